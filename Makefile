@@ -1,0 +1,26 @@
+# Two entry points, each doing all the set-up it needs on a fresh machine (Python 3.11 + a C compiler):
+#   make run    the paper's experiment (until the closed loop exists: the most complete run available)
+#   make test   the whole test suite
+PYTHON ?= $(shell command -v python3.11 || command -v python3)
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed-$(shell cat pyproject.toml | sha1sum | cut -c1-12)
+
+.PHONY: run test codegen clean
+
+run: $(STAMP)
+	$(BIN)/vdcsim robot scenarios/robots/paper_3module.yaml
+
+test: $(STAMP)
+	$(BIN)/python -m pytest
+
+codegen: $(STAMP)
+	$(BIN)/vdcsim codegen
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet -e '.[test]'
+	rm -f $(VENV)/.installed-* && touch $@
+
+clean:
+	rm -rf $(VENV) build *.egg-info

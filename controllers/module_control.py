@@ -1,0 +1,171 @@
+"""The slave node's computations for module k (paper §2.3, steps 4 and 8; spec §5.2–5.3).
+
+Plain functions of one module's signals; the adaptation state is passed in and returned, so the
+same code serves as the oracle of the module-controller FMU and of the closed-loop reference run.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .kinematics import link_required_acceleration, required_joint_acceleration, required_joint_velocity
+from .pfunction import p_update
+from .rigid_body import regressor
+from .spatial import Rz, U_joint, z_tau
+
+
+@dataclass(frozen=True)
+class BMessage:
+    """What Communication B delivers to slave k (spec §4)."""
+
+    qdot_r: float  # q̇_kr
+    C_V: np.ndarray  # C_kV (6,)
+    C_Vr: np.ndarray  # C_kVr (6,)
+    dC_Vr: np.ndarray  # d/dt(C_kVr) (6,)
+    C_g: np.ndarray  # C_kR_I g (3,)
+    qd: float  # q_kd, q̇_kd, q̈_kd at the period start
+    qd_dot: float
+    qd_ddot: float
+
+
+@dataclass(frozen=True)
+class Gains:
+    K_A: np.ndarray  # (6,6) positive definite
+    K_C: np.ndarray  # (6,6) positive definite
+    k: float  # k_k > 0
+    lam: float  # λ of (1), the same as the master's
+
+
+@dataclass(frozen=True)
+class Adaptation:
+    """Update gains ρ and bounds of every adapted parameter, (18), (19), (32), (33)."""
+
+    rho_A: np.ndarray  # (13,)
+    rho_C: np.ndarray
+    rho_m: float
+    rho_d: float
+    theta_A_lo: np.ndarray
+    theta_A_hi: np.ndarray
+    theta_C_lo: np.ndarray
+    theta_C_hi: np.ndarray
+    I_m_lo: float
+    I_m_hi: float
+    d_lo: float
+    d_hi: float
+
+
+@dataclass(frozen=True)
+class Friction:
+    """The friction compensation model of spec §5.3."""
+
+    F_c: float = 0.0  # Coulomb level, N m
+    b: float = 0.0  # viscous, N m s/rad
+    eps: float = 1e-3  # smooth-sign width, rad/s
+
+
+@dataclass(frozen=True)
+class Estimates:
+    theta_A: np.ndarray  # θ̂_A (13,)
+    theta_C: np.ndarray  # θ̂_C (13,)
+    I_m: float  # Î_m
+    d: float  # d̂
+
+
+@dataclass(frozen=True)
+class LinkStep:
+    """Step 4 of slave k: link motion, required net forces (10), (11) and adaptation signals."""
+
+    A_V: np.ndarray
+    A_Vr: np.ndarray
+    dA_Vr: np.ndarray
+    Y_A: np.ndarray
+    Y_C: np.ndarray
+    A_Fstar_r: np.ndarray
+    C_Fstar_r: np.ndarray
+    s_A: np.ndarray
+    s_C: np.ndarray
+
+
+def link_velocities(q, qdot, qdot_r, C_V, C_Vr):
+    """A_kV = C_kU_A_k^T C_kV + zτ q̇_k (8);  A_kVr = C_kU_A_k^T C_kVr + zτ q̇_kr (9)."""
+    UT = U_joint(q).T
+    return UT @ C_V + z_tau * qdot, UT @ C_Vr + z_tau * qdot_r
+
+
+def required_net_force(Y, theta_hat, K, Vr, V):
+    """F*_r = Y θ̂ + K (Vr − V)   (10), (11)"""
+    return Y @ theta_hat + K @ (Vr - V)
+
+
+def link_adaptation_signal(Y, Vr, V):
+    """s = Y^T (Vr − V)   (16), (17)"""
+    return Y.T @ (Vr - V)
+
+
+def link_step(q, qdot, B: BMessage, est: Estimates, gains: Gains) -> LinkStep:
+    """Step 4: (8)–(13), (16), (17) after Communication B has arrived."""
+    A_V, A_Vr = link_velocities(q, qdot, B.qdot_r, B.C_V, B.C_Vr)
+    qddot_r = required_joint_acceleration(B.qd_dot, B.qd_ddot, qdot, gains.lam)
+    dA_Vr = link_required_acceleration(q, qdot, qddot_r, B.C_Vr, B.dC_Vr)
+    A_g = Rz(q).T @ B.C_g
+    Y_A = regressor(dA_Vr, A_Vr, A_V[3:], A_g)  # (12), measured ω inside C
+    Y_C = regressor(B.dC_Vr, B.C_Vr, B.C_V[3:], B.C_g)  # (13)
+    return LinkStep(
+        A_V, A_Vr, dA_Vr, Y_A, Y_C,
+        A_Fstar_r=required_net_force(Y_A, est.theta_A, gains.K_A, A_Vr, A_V),
+        C_Fstar_r=required_net_force(Y_C, est.theta_C, gains.K_C, B.C_Vr, B.C_V),
+        s_A=link_adaptation_signal(Y_A, A_Vr, A_V),
+        s_C=link_adaptation_signal(Y_C, B.C_Vr, B.C_V),
+    )
+
+
+def adapt_links(est: Estimates, step: LinkStep, ad: Adaptation, dt: float) -> Estimates:
+    """(18), (19): one P-function step of θ̂_A and θ̂_C."""
+    return replace(
+        est,
+        theta_A=p_update(est.theta_A, step.s_A, ad.rho_A, ad.theta_A_lo, ad.theta_A_hi, dt),
+        theta_C=p_update(est.theta_C, step.s_C, ad.rho_C, ad.theta_C_lo, ad.theta_C_hi, dt),
+    )
+
+
+def desired_at(B: BMessage, t_since_B: float) -> tuple[float, float, float]:
+    """q_kd, q̇_kd, q̈_kd extrapolated from the samples B carried (spec §5.2)."""
+    tau = t_since_B
+    return (B.qd + B.qd_dot * tau + 0.5 * B.qd_ddot * tau * tau, B.qd_dot + B.qd_ddot * tau, B.qd_ddot)
+
+
+def friction_compensation(qdot_r, fr: Friction):
+    """f_kr = F_c tanh(q̇_kr/ε) + b q̇_kr: non-decreasing in q̇_kr, so (30) holds with s_k = 0."""
+    return fr.F_c * np.tanh(qdot_r / fr.eps) + fr.b * qdot_r
+
+
+def joint_command(q, qdot, qd, qd_dot, qd_ddot, est: Estimates, gains: Gains, fr: Friction):
+    """τ*_k = Î_mk q̈_kr + f_kr + k_k(q̇_kr − q̇_k) + d̂_k (29), with (1) evaluated locally.
+
+    Returns τ*_k, q̇_kr, q̈_kr.
+    """
+    qdot_r = required_joint_velocity(qd, qd_dot, q, gains.lam)  # (1)
+    qddot_r = required_joint_acceleration(qd_dot, qd_ddot, qdot, gains.lam)
+    tau_star = est.I_m * qddot_r + friction_compensation(qdot_r, fr) + gains.k * (qdot_r - qdot) + est.d
+    return tau_star, qdot_r, qddot_r
+
+
+def joint_adaptation_signals(qdot_r, qdot, qddot_r):
+    """s_mk = (q̇_kr − q̇_k) q̈_kr (34);  s_dk = q̇_kr − q̇_k (35)."""
+    return (qdot_r - qdot) * qddot_r, qdot_r - qdot
+
+
+def adapt_joint(est: Estimates, qdot_r, qdot, qddot_r, ad: Adaptation, dt: float) -> Estimates:
+    """(32), (33): one P-function step of Î_m and d̂."""
+    s_m, s_d = joint_adaptation_signals(qdot_r, qdot, qddot_r)
+    return replace(
+        est,
+        I_m=float(p_update(est.I_m, s_m, ad.rho_m, ad.I_m_lo, ad.I_m_hi, dt)),
+        d=float(p_update(est.d, s_d, ad.rho_d, ad.d_lo, ad.d_hi, dt)),
+    )
+
+
+def joint_torque(tau_star, tau_a):
+    """τ_k = τ*_k + τ_ak   (28)"""
+    return tau_star + tau_a

@@ -1,0 +1,253 @@
+"""The one robot description: an n-module manipulator (paper §2.2, spec §2), loaded from YAML.
+
+Units are SI throughout (m, kg, kg m², rad, N m, N m/rad, N m s/rad). Frames per module k:
+{B_k} and {C_k} on link b, {A_k} and {T_k} on link a, ``C_kR_A_k = Rz(q_k)``; link a's inertial
+data are expressed in {A_k}, link b's in {C_k}. The reference controller, the FMU parameters, the
+plant and the logs all read this model.
+"""
+from __future__ import annotations
+
+from functools import cached_property
+from pathlib import Path
+from typing import Annotated, Optional
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+from . import yamlio
+from .rigid_body import theta_from_physical
+from .spatial import U, rotation_from_rpy
+
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+Vec3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
+Row3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
+
+
+class Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True, allow_inf_nan=False)
+
+
+class Rotation(Strict):
+    """One of: ``rpy`` (rad), ``rpy_deg`` (degrees), both R = Rz(y) Ry(p) Rx(r); or ``matrix``."""
+
+    rpy: Optional[Vec3] = None
+    rpy_deg: Optional[Vec3] = None
+    matrix: Optional[Annotated[list[Row3], Field(min_length=3, max_length=3)]] = None
+
+    @model_validator(mode="after")
+    def _one_form(self):
+        given = [k for k in ("rpy", "rpy_deg", "matrix") if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError(f"give exactly one of rpy, rpy_deg, matrix (got {', '.join(given) or 'none'})")
+        if self.matrix is not None:
+            R = np.array(self.matrix)
+            err = np.abs(R.T @ R - np.eye(3)).max()
+            if err > 1e-9 or np.linalg.det(R) < 0:
+                raise ValueError(f"matrix is not a proper rotation (|RᵀR − I| = {err:.2e}, det = {np.linalg.det(R):.3f})")
+        return self
+
+    @cached_property
+    def R(self) -> np.ndarray:
+        if self.matrix is not None:
+            return np.array(self.matrix, dtype=float)
+        rpy = self.rpy if self.rpy is not None else np.radians(self.rpy_deg)
+        return rotation_from_rpy(rpy)
+
+
+class Transform(Strict):
+    """A constant frame pair XUY: ``rotation`` XRY and ``translation`` XrXY (origin of Y in X), m."""
+
+    rotation: Rotation = Rotation(rpy=[0.0, 0.0, 0.0])
+    translation: Vec3 = [0.0, 0.0, 0.0]
+
+    @cached_property
+    def U(self) -> np.ndarray:
+        return U(self.rotation.R, np.array(self.translation, dtype=float))
+
+
+class Inertia(Strict):
+    """Inertia tensor about the centre of mass, kg m² (tensor entries: xy = −∫xy dm)."""
+
+    xx: Positive
+    yy: Positive
+    zz: Positive
+    xy: Finite = 0.0
+    xz: Finite = 0.0
+    yz: Finite = 0.0
+
+    @model_validator(mode="after")
+    def _physical(self):
+        I = self.matrix
+        eig = np.linalg.eigvalsh(I)
+        if eig[0] <= 0:
+            raise ValueError(f"inertia tensor is not positive definite (eigenvalues {np.array2string(eig, precision=4)})")
+        a, b, c = eig
+        if a + b < c * (1 - 1e-12):
+            raise ValueError(f"principal moments {np.array2string(eig, precision=4)} violate the triangle inequality")
+        return self
+
+    @cached_property
+    def matrix(self) -> np.ndarray:
+        return np.array([[self.xx, self.xy, self.xz], [self.xy, self.yy, self.yz], [self.xz, self.yz, self.zz]])
+
+
+class Link(Strict):
+    mass: Positive = Field(description="kg")
+    com: Vec3 = Field(description="centre of mass in the link's frame, m")
+    inertia: Inertia
+
+    @cached_property
+    def theta(self) -> np.ndarray:
+        """The link's true 13-parameter vector θ (spec §3)."""
+        return theta_from_physical(self.mass, np.array(self.com, dtype=float), self.inertia.matrix)
+
+
+class Joint(Strict):
+    """Joint data of (27); friction and disturbance act on the joint (link-side) coordinate."""
+
+    rotor_inertia: Positive = Field(description="motor rotor inertia J_m, motor side, kg m²")
+    gear_ratio: Annotated[float, Field(ge=1, allow_inf_nan=False)] = Field(description="N, motor turns per joint turn")
+    coulomb: NonNegative = Field(0.0, description="Coulomb friction F_c, N m")
+    viscous: NonNegative = Field(0.0, description="viscous friction b, N m s/rad")
+    coulomb_smoothing: Positive = Field(1e-3, description="ε of the smooth sign tanh(q̇/ε), rad/s")
+    disturbance: Finite = Field(0.0, description="constant disturbance d_k, N m")
+    position_limits: Annotated[list[Finite], Field(min_length=2, max_length=2)] = Field(
+        [-np.pi, np.pi], description="[lower, upper], rad")
+    velocity_limit: Positive = Field(10.0, description="|q̇| bound, rad/s")
+
+    @field_validator("position_limits")
+    @classmethod
+    def _ordered(cls, v):
+        if v[0] >= v[1]:
+            raise ValueError(f"lower bound {v[0]} is not below upper bound {v[1]}")
+        return v
+
+    @property
+    def I_m(self) -> float:
+        """The joint moment of inertia of (27): the rotor reflected through the gear, N² J_m."""
+        return self.gear_ratio ** 2 * self.rotor_inertia
+
+
+class HarmonicDrive(Strict):
+    """Flexspline compliance: catalog piecewise-linear stiffness and damping (link side)."""
+
+    K1: Positive = Field(description="stiffness up to T1, N m/rad")
+    K2: Positive = Field(description="stiffness from T1 to T2, N m/rad")
+    K3: Positive = Field(description="stiffness above T2, N m/rad")
+    T1: Positive = Field(description="N m")
+    T2: Positive = Field(description="N m")
+    damping: NonNegative = Field(0.0, description="N m s/rad")
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        if self.T1 >= self.T2:
+            raise ValueError(f"T1 = {self.T1} must be below T2 = {self.T2}")
+        return self
+
+    @property
+    def phi1(self) -> float:
+        return self.T1 / self.K1
+
+    @property
+    def phi2(self) -> float:
+        return self.phi1 + (self.T2 - self.T1) / self.K2
+
+    def deflection(self, torque):
+        """The catalog law: wind-up angle φ (rad) at a transmitted torque T, odd in T."""
+        T = np.abs(torque)
+        phi = np.where(T <= self.T1, T / self.K1,
+                       np.where(T <= self.T2, self.phi1 + (T - self.T1) / self.K2,
+                                self.phi2 + (T - self.T2) / self.K3))
+        return np.sign(torque) * phi
+
+    def spring_torque(self, phi):
+        """The inverse of deflection(): transmitted torque at a wind-up angle φ."""
+        a = np.abs(phi)
+        T = np.where(a <= self.phi1, self.K1 * a,
+                     np.where(a <= self.phi2, self.T1 + self.K2 * (a - self.phi1),
+                              self.T2 + self.K3 * (a - self.phi2)))
+        return np.sign(phi) * T
+
+
+class Module(Strict):
+    name: str
+    B_U_C: Transform = Field(Transform(), description="B_kU_C_k: {C_k} in {B_k}")
+    A_U_T: Transform = Field(Transform(), description="A_kU_T_k: {T_k} in {A_k}")
+    T_U_Bnext: Transform = Field(Transform(), description="T_kU_B(k+1): {B_k+1} in {T_k}, the interface")
+    link_a: Link = Field(description="distal link, driven by the joint; data in {A_k}")
+    link_b: Link = Field(description="proximal link with the motor housing; data in {C_k}")
+    joint: Joint
+    harmonic_drive: Optional[HarmonicDrive] = None
+
+
+class Robot(Strict):
+    name: str
+    gravity: Vec3 = Field([0.0, 0.0, 9.8], description="Ig, the upward gravity vector in {I}, m/s² (spec §3)")
+    base: Transform = Field(Transform(), description="IU_B1: the base interface {B_1} in the inertial frame")
+    modules: Annotated[list[Module], Field(min_length=1)]
+
+    @model_validator(mode="after")
+    def _unique_names(self):
+        names = [m.name for m in self.modules]
+        dup = sorted({n for n in names if names.count(n) > 1})
+        if dup:
+            raise ValueError(f"module names must be unique: {', '.join(dup)}")
+        return self
+
+    @property
+    def n(self) -> int:
+        return len(self.modules)
+
+    @property
+    def g(self) -> np.ndarray:
+        return np.array(self.gravity, dtype=float)
+
+
+def load_robot(path: str | Path) -> Robot:
+    """Load a robot YAML (top-level key ``robot``); raises yamlio.InputError naming file, line, key."""
+    data, lines = yamlio.read_yaml(path)
+    if not isinstance(data, dict) or "robot" not in data:
+        raise yamlio.InputError([yamlio.Problem(str(path), 1, "robot", "expected a mapping with the key 'robot'")])
+    extra = sorted(set(data) - {"robot"}, key=str)
+    if extra:
+        raise yamlio.InputError([yamlio.Problem(str(path), lines.get((k,)), str(k), "unknown key") for k in extra])
+    return yamlio.validate(Robot, data["robot"], str(path), lines, prefix=("robot",))
+
+
+def generated_robot(n: int, seed: int = 0, twisted: bool = True) -> Robot:
+    """A plausible n-module arm drawn from a seed, for tests and benchmarks.
+
+    With ``twisted`` every constant transform gets a random rotation, so no interface is trivial;
+    otherwise the joint axes alternate vertical/horizontal like the paper's arm.
+    """
+    rng = np.random.default_rng(seed)
+
+    def rot():
+        return {"rpy": rng.uniform(-np.pi, np.pi, 3).tolist()} if twisted else {"rpy": [0.0, 0.0, 0.0]}
+
+    def link(length, mass):
+        a, b, c = length, rng.uniform(0.04, 0.08), rng.uniform(0.04, 0.08)  # a box: triangle-safe
+        D = mass / 12 * np.diag([b * b + c * c, a * a + c * c, a * a + b * b])
+        R = rotation_from_rpy(rng.uniform(-0.3, 0.3, 3))
+        I = R @ D @ R.T
+        return {"mass": mass, "com": [length / 2, *rng.uniform(-0.01, 0.01, 2).tolist()],
+                "inertia": {"xx": I[0, 0], "yy": I[1, 1], "zz": I[2, 2], "xy": I[0, 1], "xz": I[0, 2], "yz": I[1, 2]}}
+
+    modules = []
+    for k in range(n):
+        scale = 1.0 - 0.6 * k / max(n - 1, 1)  # lighter towards the tip
+        interface = rot() if twisted else {"rpy": [np.pi / 2 if k % 2 == 0 else 0.0, 0.0, 0.0]}
+        modules.append({
+            "name": f"module{k + 1}",
+            "B_U_C": {"rotation": rot(), "translation": [rng.uniform(0.04, 0.08), 0.0, 0.0]},
+            "A_U_T": {"rotation": rot(), "translation": [rng.uniform(0.15, 0.3), *rng.uniform(-0.02, 0.02, 2).tolist()]},
+            "T_U_Bnext": {"rotation": interface, "translation": [0.0, 0.0, 0.0]},
+            "link_a": link(0.25, 2.0 * scale),
+            "link_b": link(0.06, 1.2 * scale),
+            "joint": {"rotor_inertia": 3e-5 * scale, "gear_ratio": 100.0, "coulomb": 0.4 * scale,
+                      "viscous": 0.2 * scale, "disturbance": 0.1 * scale},
+            "harmonic_drive": {"K1": 1.3e4, "K2": 1.8e4, "K3": 2.3e4, "T1": 3.9, "T2": 12.0, "damping": 5.0},
+        })
+    return Robot.model_validate({"name": f"generated_{n}_{seed}", "modules": modules})

@@ -1,0 +1,53 @@
+"""6-D vector algebra of VDC (spec §1): linear part first, force/moment transforms ``U``.
+
+``AUB`` maps forces from {B} to {A} (``AF = AUB BF``) and its transpose maps velocities the other
+way (``BV = AUB^T AV``). A frame pair is stored as (ARB, ArAB): the rotation from {B} to {A} and
+the origin of {B} in {A}.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+z_tau = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 1.0])  # zτ: the joint axis as a 6-D direction
+_z_hat = np.array([0.0, 0.0, 1.0])
+
+
+def skew(r: np.ndarray) -> np.ndarray:
+    """(r×): skew(r) @ b == cross(r, b)."""
+    return np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
+
+
+def Rz(q: float) -> np.ndarray:
+    c, s = np.cos(q), np.sin(q)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def U(R: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """Force/moment transformation AUB from ARB and ArAB (Zhu's (2.65))."""
+    out = np.zeros((6, 6))
+    out[:3, :3] = R
+    out[3:, :3] = skew(r) @ R
+    out[3:, 3:] = R
+    return out
+
+
+def U_joint(q: float) -> np.ndarray:
+    """C_kU_A_k for a rotation q about the common z axis of two frames with a common origin."""
+    return U(Rz(q), np.zeros(3))
+
+
+def dU_joint_T_times(q: float, qdot: float, V: np.ndarray) -> np.ndarray:
+    """d/dt(C_kU_A_k^T) V = −q̇ diag(ẑ×, ẑ×) C_kU_A_k^T V (spec §5.1)."""
+    W = U_joint(q).T @ V
+    return -qdot * np.concatenate([np.cross(_z_hat, W[:3]), np.cross(_z_hat, W[3:])])
+
+
+def rotation_from_rpy(rpy) -> np.ndarray:
+    """R = Rz(yaw) Ry(pitch) Rx(roll), the URDF convention."""
+    r, p, y = rpy
+    cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
+    return np.array([
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ])

@@ -1,0 +1,173 @@
+"""YAML input with line numbers, and user-facing errors that name the file, line and key.
+
+Every problem in a document is reported at once: a YAML syntax error, a duplicate key, or each
+failed pydantic check, as ``file:line: key.path: reason``.
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, TypeVar
+
+import pydantic
+import yaml
+from yaml.nodes import MappingNode, ScalarNode, SequenceNode
+
+MAX_NODES = 200_000  # a larger document (e.g. an alias bomb) is refused, not expanded
+MAX_DEPTH = 64
+
+M = TypeVar("M", bound=pydantic.BaseModel)
+Path_ = tuple[str | int, ...]
+
+
+@dataclass(frozen=True)
+class Problem:
+    file: str
+    line: int | None
+    key: str
+    reason: str
+
+    def __str__(self) -> str:
+        where = f"{self.file}:{self.line}" if self.line else self.file
+        return f"{where}: {self.key}: {self.reason}" if self.key else f"{where}: {self.reason}"
+
+
+class InputError(Exception):
+    """A user error in an input file; the CLI prints it without a traceback and exits with 2."""
+
+    def __init__(self, problems: list[Problem]):
+        self.problems = problems
+        super().__init__("\n".join(str(p) for p in problems))
+
+
+def key_path(loc: Path_) -> str:
+    out = ""
+    for part in loc:
+        out += f"[{part}]" if isinstance(part, int) else (f".{part}" if out else str(part))
+    return out
+
+
+class _Loader(yaml.SafeLoader):
+    pass
+
+
+# YAML 1.2 floats: PyYAML (YAML 1.1) reads 1e4 and 1.3e4 as strings, a trap for every user.
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."),
+)
+
+
+def _build(loader: _Loader, node, path: Path_, lines: dict[Path_, int], counter: list[int]) -> Any:
+    counter[0] += 1
+    if counter[0] > MAX_NODES:
+        raise _TooLarge(f"more than {MAX_NODES} YAML nodes (aliases expanded); refusing to expand")
+    if len(path) > MAX_DEPTH:
+        raise _TooLarge(f"nested deeper than {MAX_DEPTH} levels")
+    lines.setdefault(path, node.start_mark.line + 1)
+    if isinstance(node, MappingNode):
+        n_explicit = sum(k.tag != "tag:yaml.org,2002:merge" for k, _ in node.value)
+        loader.flatten_mapping(node)  # puts the entries of '<<' merge keys first
+        n_merged = len(node.value) - n_explicit
+        out: dict = {}
+        explicit: set = set()
+        for i, (key_node, value_node) in enumerate(node.value):
+            key = loader.construct_object(key_node, deep=True)
+            if not isinstance(key, (str, int, float, bool)):
+                raise _BadKey(key_node, path, "a mapping key must be a plain scalar")
+            if i >= n_merged:  # an explicit key overrides a merged one but may not repeat itself
+                if key in explicit:
+                    raise _BadKey(key_node, path + (key,), "duplicate key")
+                explicit.add(key)
+            lines[path + (key,)] = key_node.start_mark.line + 1
+            out[key] = _build(loader, value_node, path + (key,), lines, counter)
+        return out
+    if isinstance(node, SequenceNode):
+        return [_build(loader, v, path + (i,), lines, counter) for i, v in enumerate(node.value)]
+    assert isinstance(node, ScalarNode)
+    return loader.construct_object(node, deep=True)
+
+
+class _TooLarge(Exception):
+    pass
+
+
+class _BadKey(Exception):
+    def __init__(self, node, path: Path_, reason: str):
+        self.line, self.path, self.reason = node.start_mark.line + 1, path, reason
+
+
+def read_yaml(path: str | Path) -> tuple[Any, dict[Path_, int]]:
+    """Parse one YAML document; returns the data and the line of every key path."""
+    path = Path(path)
+    name = str(path)
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise InputError([Problem(name, None, "", f"cannot read the file ({exc.strerror})")]) from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise InputError([Problem(name, None, "", "not a UTF-8 text file (binary content?)")]) from None
+    if "\x00" in text:
+        raise InputError([Problem(name, None, "", "not a text file (contains NUL bytes)")])
+    lines: dict[Path_, int] = {}
+    loader = _Loader(text)
+    try:
+        node = loader.get_single_node()
+        if node is None:
+            raise InputError([Problem(name, None, "", "the file is empty; expected a YAML mapping")])
+        data = _build(loader, node, (), lines, [0])
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        line = mark.line + 1 if mark else None
+        raise InputError([Problem(name, line, "", f"YAML syntax error: {exc.problem or exc.context}")]) from None
+    except yaml.YAMLError as exc:
+        raise InputError([Problem(name, None, "", f"YAML error: {exc}")]) from None
+    except _BadKey as exc:
+        raise InputError([Problem(name, exc.line, key_path(exc.path), exc.reason)]) from None
+    except _TooLarge as exc:
+        raise InputError([Problem(name, None, "", f"document too large: {exc}")]) from None
+    finally:
+        loader.dispose()
+    return data, lines
+
+
+def line_of(lines: dict[Path_, int], loc: Path_) -> int | None:
+    """The line of the deepest prefix of loc that the document has (a missing key: its parent)."""
+    for n in range(len(loc), -1, -1):
+        if tuple(loc[:n]) in lines:
+            return lines[tuple(loc[:n])]
+    return None
+
+
+def problems_from_validation(exc: pydantic.ValidationError, file: str, lines: dict[Path_, int],
+                             prefix: Path_ = ()) -> list[Problem]:
+    out = []
+    for err in exc.errors(include_url=False):
+        # pydantic puts the tag of a union member into loc; it is not a key of the document
+        loc = prefix + tuple(p for p in err["loc"] if not (isinstance(p, str) and p.startswith("function-")))
+        msg = err["msg"]
+        if err["type"] == "extra_forbidden":
+            msg = "unknown key"
+        elif err["type"] == "missing":
+            msg = "required key is missing"
+        elif err["type"] == "value_error":
+            msg = str(err["ctx"]["error"])  # our own validators' text, without pydantic's prefix
+        out.append(Problem(file, line_of(lines, loc), key_path(loc), msg))
+    return out
+
+
+def validate(model: type[M], data: Any, file: str, lines: dict[Path_, int], prefix: Path_ = ()) -> M:
+    try:
+        return model.model_validate(data)
+    except pydantic.ValidationError as exc:
+        raise InputError(problems_from_validation(exc, file, lines, prefix)) from None
+
+
+def load(model: type[M], path: str | Path) -> M:
+    """Read and validate a YAML file against a pydantic model, reporting every problem at once."""
+    data, lines = read_yaml(path)
+    return validate(model, data, str(path), lines)

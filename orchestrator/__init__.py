@@ -1,0 +1,1 @@
+"""vdcsim orchestrator: the co-simulation master algorithm and the ``vdcsim`` command line."""

@@ -1,0 +1,1 @@
+"""The Exudyn multibody plant of the n-module manipulator."""

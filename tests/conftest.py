@@ -1,0 +1,20 @@
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # test helpers (the Pinocchio oracle)
+
+PAPER_ROBOT = ROOT / "scenarios" / "robots" / "paper_3module.yaml"
+
+
+@pytest.fixture
+def rng():
+    return np.random.default_rng(20261212)
+
+
+def rel_err(a, b) -> float:
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return float(np.abs(a - b).max() / max(np.abs(b).max(), 1e-300))

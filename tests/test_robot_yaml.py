@@ -1,0 +1,105 @@
+"""The robot description: loading, and malformed YAML rejected with file, line, key and reason."""
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from conftest import PAPER_ROBOT
+
+from controllers.robot import load_robot
+from controllers.yamlio import InputError
+
+TEXT = PAPER_ROBOT.read_text()
+
+
+def write(tmp_path, text, name="robot.yaml"):
+    p = tmp_path / name
+    p.write_text(text) if isinstance(text, str) else p.write_bytes(text)
+    return p
+
+
+def problems(path):
+    with pytest.raises(InputError) as info:
+        load_robot(path)
+    return info.value.problems
+
+
+def mutate(old, new):
+    assert old in TEXT, old
+    return TEXT.replace(old, new, 1)
+
+
+def test_paper_robot_loads():
+    robot = load_robot(PAPER_ROBOT)
+    assert robot.n == 3 and [m.name for m in robot.modules] == ["module1", "module2", "module3"]
+    # YAML 1.2 floats such as 1.3e4 are numbers, merged modules keep what they do not override
+    assert robot.modules[1].harmonic_drive.K1 == 1.3e4 and robot.modules[2].harmonic_drive.K1 == 4.7e3
+    assert robot.modules[1].B_U_C.translation == [0.06, 0.0, 0.0]
+    assert np.allclose(robot.modules[0].T_U_Bnext.rotation.R @ [0, 0, 1], [0, -1, 0])
+
+
+@pytest.mark.parametrize("old, new, key, reason", [
+    ("coulomb: 0.5", "coulombs: 0.5", "robot.modules[0].joint.coulombs", "unknown key"),
+    ("{mass: 2.0,", "{mass: -2.0,", "robot.modules[0].link_a.mass", "greater than 0"),
+    ("inertia: {xx: 1.6e-3, yy: 1.58e-2, zz: 1.58e-2, xy: 2.0e-5}", "inertia: {xx: 1.6e-3, yy: 1.58e-2, zz: 1.58e-2, xy: 0.02}",
+     "robot.modules[0].link_a.inertia", "not positive definite"),
+    ("inertia: {xx: 6.4e-4, yy: 3.0e-3, zz: 3.0e-3}", "inertia: {xx: 6.4e-3, yy: 3.0e-3, zz: 3.0e-3}",
+     "robot.modules[2].link_a.inertia", "triangle inequality"),
+    ("disturbance: 0.05}", "disturbance: 0.05, position_limits: [1.0, -1.0]}",
+     "robot.modules[2].joint.position_limits", "lower bound 1.0 is not below upper bound -1.0"),
+    ("T1: 2.0, T2: 6.9", "T1: 7.0, T2: 6.9", "robot.modules[2].harmonic_drive", "T1 = 7.0 must be below T2 = 6.9"),
+    ("rotor_inertia: 1.0e-5", "rotor_inertia: '1.0e-5'", "robot.modules[2].joint.rotor_inertia", "valid number"),
+    ("gear_ratio: 100.0, coulomb: 0.3", "gear_ratio: .nan, coulomb: 0.3", "robot.modules[2].joint.gear_ratio", "finite"),
+    ("{rpy_deg: [90.0, 0.0, 0.0]}", "{matrix: [[1, 0, 0], [0, 1, 0], [0, 0, 2]]}",
+     "robot.modules[0].T_U_Bnext.rotation", "not a proper rotation"),
+    ("    - <<: *module1\n      name: module2", "    - <<: *module1\n      name: module1", "robot", "names must be unique"),
+])
+def test_malformed_robot_names_file_line_key_and_reason(tmp_path, old, new, key, reason):
+    path = write(tmp_path, mutate(old, new))
+    (p,) = problems(path)
+    assert p.file == str(path) and p.key == key and reason in p.reason, str(p)
+    assert p.line is not None
+    assert key == "robot" or new.split("\n")[-1].strip()[:12] in path.read_text().splitlines()[p.line - 1], str(p)
+
+
+def test_every_problem_is_reported_at_once(tmp_path):
+    text = mutate("{mass: 2.0,", "{mass: 0,").replace("coulomb: 0.4", "colomb: 0.4")
+    found = {(p.key, p.line) for p in problems(write(tmp_path, text))}
+    lines = text.splitlines()
+    keys = {k for k, _ in found}
+    assert {"robot.modules[0].link_a.mass", "robot.modules[1].joint.colomb"} <= keys
+    for k, line in found:
+        assert k.rsplit(".", 1)[-1] in lines[line - 1]
+
+
+@pytest.mark.parametrize("content, reason", [
+    ("", "empty"),
+    (b"\x89PNG\r\n\x1a\n\x00\x00", "not a UTF-8 text file"),
+    ("robot:\n  name: x\n  name: y\n", "duplicate key"),
+    ("robot: [unclosed\n", "YAML syntax error"),
+    ("robots: {}\n", "expected a mapping with the key 'robot'"),
+    ("robot:\n  name: x\n", "required key is missing"),
+])
+def test_unreadable_documents(tmp_path, content, reason):
+    (p,) = problems(write(tmp_path, content))
+    assert reason in p.reason, str(p)
+
+
+def test_alias_bomb_is_refused(tmp_path):
+    lines = ["a0: &a0 [x, x, x, x, x, x, x, x, x, x]"]
+    lines += [f"a{i}: &a{i} [{', '.join([f'*a{i-1}'] * 10)}]" for i in range(1, 8)]
+    (p,) = problems(write(tmp_path, "\n".join(lines) + "\nrobot: *a7\n"))
+    assert "too large" in p.reason
+
+
+def test_missing_file():
+    (p,) = problems("does/not/exist.yaml")
+    assert "cannot read" in p.reason and p.file == "does/not/exist.yaml"
+
+
+def test_cli_reports_bad_input_with_exit_2_and_no_traceback(tmp_path):
+    path = write(tmp_path, mutate("{mass: 2.0,", "{mass: -2.0,"))
+    res = subprocess.run([sys.executable, "-m", "orchestrator.cli", "robot", str(path)], capture_output=True, text=True)
+    assert res.returncode == 2
+    assert "Traceback" not in res.stderr
+    assert f"{path}:" in res.stderr and "robot.modules[0].link_a.mass" in res.stderr
