@@ -21,6 +21,7 @@ class Chain:
     U_AT: np.ndarray  # (n,6,6) A_kU_T_k
     U_TB: np.ndarray  # (n,6,6) T_kU_B(k+1); the last one is the tip interface
     R_IB1: np.ndarray  # (3,3) base orientation IRB_1
+    p_IB1: np.ndarray  # (3,) base position
     g: np.ndarray  # (3,) Ig
 
     @classmethod
@@ -31,6 +32,7 @@ class Chain:
             U_AT=np.array([m.A_U_T.U for m in mods]),
             U_TB=np.array([m.T_U_Bnext.U for m in mods]),
             R_IB1=robot.base.rotation.R.copy(),
+            p_IB1=np.array(robot.base.translation, dtype=float),
             g=robot.g,
         )
 
@@ -98,20 +100,40 @@ def link_required_acceleration(q_k, qdot_k, qddot_rk, C_Vr_k, dC_Vr_k):
     return z_tau * qddot_rk + U_joint(q_k).T @ dC_Vr_k + dU_joint_T_times(q_k, qdot_k, C_Vr_k)
 
 
-def orientations(chain: Chain, q) -> np.ndarray:
-    """IR_C_k for every module (n,3,3): forward kinematics of the rotations."""
+@dataclass(frozen=True)
+class FramePoses:
+    """Poses in {I}: rotation IR_X (n,3,3) and origin Ip_X (n,3) of {C_k} (= origin of {A_k}) and {T_k}."""
+
+    R_C: np.ndarray
+    p_C: np.ndarray
+    R_A: np.ndarray
+    R_T: np.ndarray
+    p_T: np.ndarray
+
+
+def frame_poses(chain: Chain, q) -> FramePoses:
+    """Forward kinematics of every module's frames, for energies, logs and visualisation."""
     n = chain.n
-    out = np.zeros((n, 3, 3))
-    R = chain.R_IB1
+    R_C, R_A, R_T = np.zeros((n, 3, 3)), np.zeros((n, 3, 3)), np.zeros((n, 3, 3))
+    p_C, p_T = np.zeros((n, 3)), np.zeros((n, 3))
+    R, p = chain.R_IB1, chain.p_IB1
     for k in range(n):
-        out[k] = R @ chain.U_BC[k][:3, :3]
-        R = out[k] @ Rz(q[k]) @ chain.U_AT[k][:3, :3] @ chain.U_TB[k][:3, :3]
-    return out
+        R_C[k], p_C[k] = R @ chain.U_BC[k][:3, :3], p + R @ _origin(chain.U_BC[k])
+        R_A[k] = R_C[k] @ Rz(q[k])
+        R_T[k], p_T[k] = R_A[k] @ chain.U_AT[k][:3, :3], p_C[k] + R_A[k] @ _origin(chain.U_AT[k])
+        R, p = R_T[k] @ chain.U_TB[k][:3, :3], p_T[k] + R_T[k] @ _origin(chain.U_TB[k])
+    return FramePoses(R_C, p_C, R_A, R_T, p_T)
+
+
+def _origin(AUB: np.ndarray) -> np.ndarray:
+    """ArAB from AUB: the lower-left block is (r×) ARB."""
+    S = AUB[3:, :3] @ AUB[:3, :3].T
+    return np.array([S[2, 1], S[0, 2], S[1, 0]])
 
 
 def gravity_in_C(chain: Chain, q) -> np.ndarray:
     """C_kR_I g for every module (n,3), as Communication B carries it."""
-    return np.einsum("kji,j->ki", orientations(chain, q), chain.g)
+    return np.einsum("kji,j->ki", frame_poses(chain, q).R_C, chain.g)
 
 
 def forces(chain: Chain, q, A_Fstar, C_Fstar) -> ChainForces:

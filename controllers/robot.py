@@ -162,6 +162,15 @@ class HarmonicDrive(Strict):
                                 self.phi2 + (T - self.T2) / self.K3))
         return np.sign(torque) * phi
 
+    def spring_energy(self, phi):
+        """∫₀^φ spring_torque: the flexspline's potential energy, J."""
+        a = np.abs(phi)
+        e1 = 0.5 * self.K1 * np.minimum(a, self.phi1) ** 2
+        s2 = np.clip(a - self.phi1, 0.0, self.phi2 - self.phi1)
+        e2 = self.T1 * s2 + 0.5 * self.K2 * s2 ** 2
+        s3 = np.maximum(a - self.phi2, 0.0)
+        return e1 + e2 + self.T2 * s3 + 0.5 * self.K3 * s3 ** 2
+
     def spring_torque(self, phi):
         """The inverse of deflection(): transmitted torque at a wind-up angle φ."""
         a = np.abs(phi)

@@ -32,13 +32,15 @@ def test_paper_robot_gravity_torques_match_pinocchio(rng):
     assert rel_err(inverse_dynamics(robot, q, np.zeros(3), np.zeros(3)), expected) <= 1e-10
 
 
-def test_forward_kinematics_orientations_match_pinocchio(rng):
+def test_forward_kinematics_matches_pinocchio(rng):
     robot = generated_robot(7, seed=3, twisted=True)
     model = build(robot)
     data = model.createData()
     q = rng.uniform(-np.pi, np.pi, robot.n)
     pin.forwardKinematics(model, data, q)
-    R_IC = kin.orientations(kin.Chain.from_robot(robot), q)
+    poses = kin.frame_poses(kin.Chain.from_robot(robot), q)
     for k in range(robot.n):
         # Pinocchio's joint k frame is {A_k} = {C_k} turned by q_k about z
-        assert np.allclose(R_IC[k] @ Rz(q[k]), data.oMi[k + 1].rotation, atol=1e-13)
+        assert np.allclose(poses.R_C[k] @ Rz(q[k]), data.oMi[k + 1].rotation, atol=1e-13)
+        assert np.allclose(poses.R_A[k], data.oMi[k + 1].rotation, atol=1e-13)
+        assert np.allclose(poses.p_C[k], data.oMi[k + 1].translation, atol=1e-13)

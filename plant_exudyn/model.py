@@ -1,0 +1,179 @@
+"""The Exudyn model of the arm: a minimal-coordinate kinematic tree, optionally with drive compliance.
+
+Rigid: one ``NodeGenericODE2`` holds the joint angles q; an ``ObjectKinematicTree`` carries the
+links; an ``ObjectGenericODE2`` on the same node adds the reflected rotor inertia N²J_m; the joint
+torque minus the disturbance enters through ``jointForceVector``, viscous friction through the
+tree's D-control terms, and Coulomb friction F_c tanh(q̇/ε) through a symbolic (C++) user function of
+a ``CoordinateSpringDamperExt`` to ground, per joint: the paper's joint model (27).
+
+Compliant: a second ``NodeGenericODE2`` holds the reflected motor angles θ = θ_m/N (inertia N²J_m,
+which keeps the connector Jacobians exact), with the motor torque, disturbance and friction; per
+joint a ``CoordinateSpringDamperExt`` from q_k to θ_k is the flexspline: the catalog's piecewise
+stiffness (a symbolic user function; plain stiffness when K1 = K2 = K3) and damping.
+"""
+from __future__ import annotations
+
+import contextlib
+import io
+import sys
+from dataclasses import dataclass
+
+import numpy as np
+
+from controllers.robot import HarmonicDrive, Robot, Transform
+
+sys.exudynFast = True  # the build without range checks: 18–27 % faster (field notes)
+with contextlib.redirect_stdout(io.StringIO()):  # it announces itself on stdout
+    import exudyn as exu
+from exudyn.advancedUtilities import CreateSymbolicUserFunction  # noqa: E402
+from exudyn.itemInterface import (MarkerNodeCoordinate, NodeGenericODE2, NodePointGround,  # noqa: E402
+                                  ObjectConnectorCoordinateSpringDamperExt, ObjectGenericODE2,
+                                  ObjectKinematicTree)
+
+esym = exu.symbolic
+
+
+def _pose(tf: Transform) -> tuple[np.ndarray, np.ndarray]:
+    return tf.rotation.R, np.array(tf.translation, dtype=float)
+
+
+def _compose(a, b):
+    return a[0] @ b[0], a[1] + a[0] @ b[1]
+
+
+def _combine(parts):
+    """One rigid body from (mass, com, inertia about com) parts, all in the same frame."""
+    m = sum(p[0] for p in parts)
+    c = sum(p[0] * p[1] for p in parts) / m
+    I = sum(p[2] + p[0] * ((p[1] - c) @ (p[1] - c) * np.eye(3) - np.outer(p[1] - c, p[1] - c)) for p in parts)
+    return m, c, I
+
+
+@dataclass(frozen=True)
+class TreeData:
+    """ObjectKinematicTree's parameters: joint k's body is link a of module k and link b of k+1."""
+
+    rotations: list  # parent-joint R this-joint at q = 0: {A_k-1} → {C_k}
+    offsets: list  # this joint's origin in the parent joint's frame
+    masses: list
+    coms: list
+    inertias: list
+
+
+def tree_data(robot: Robot) -> TreeData:
+    rotations, offsets, masses, coms, inertias = [], [], [], [], []
+    to_B = _pose(robot.base)
+    mods = robot.modules
+    for k, mod in enumerate(mods):
+        R, p = _compose(to_B, _pose(mod.B_U_C))
+        rotations.append(R)
+        offsets.append(p)
+        parts = [(mod.link_a.mass, np.array(mod.link_a.com, dtype=float), mod.link_a.inertia.matrix)]
+        to_B = _compose(_pose(mod.A_U_T), _pose(mod.T_U_Bnext))
+        if k + 1 < len(mods):  # link b of module 1 sits on the fixed base and never moves
+            nxt = mods[k + 1]
+            Rb, pb = _compose(to_B, _pose(nxt.B_U_C))
+            parts.append((nxt.link_b.mass, pb + Rb @ np.array(nxt.link_b.com, dtype=float),
+                          Rb @ nxt.link_b.inertia.matrix @ Rb.T))
+        m, c, I = _combine(parts)
+        masses.append(m)
+        coms.append(c)
+        inertias.append(I)
+    return TreeData(rotations, offsets, masses, coms, inertias)
+
+
+def _coulomb(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset, velocityOffset,
+             dynamicFrictionForce, staticFrictionOffsetForce, exponentialDecayStatic, viscousFrictionFactor,
+             frictionProportionalZone):
+    """F_c tanh(v/ε): F_c travels as dynamicFrictionForce, ε as frictionProportionalZone."""
+    return dynamicFrictionForce * esym.tanh(velocity / frictionProportionalZone)
+
+
+def flexspline_torque_function(hd: HarmonicDrive):
+    """The piecewise stiffness law of HarmonicDrive.spring_torque, plus damping, as a user function."""
+    K1, K2, K3, T1, T2 = hd.K1, hd.K2, hd.K3, hd.T1, hd.T2
+    phi1, phi2 = hd.phi1, hd.phi2
+
+    def flexspline(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset, velocityOffset,
+                   dynamicFrictionForce, staticFrictionOffsetForce, exponentialDecayStatic, viscousFrictionFactor,
+                   frictionProportionalZone):
+        a = esym.abs(displacement)
+        T = esym.IfThenElse(a <= phi1, K1 * a, esym.IfThenElse(a <= phi2, T1 + K2 * (a - phi1), T2 + K3 * (a - phi2)))
+        return esym.sign(displacement) * T + damping * velocity
+
+    return flexspline
+
+
+@dataclass
+class Model:
+    """Handles of the built Exudyn system."""
+
+    SC: object
+    mbs: object
+    tree: object  # ObjectKinematicTree
+    rotor: object  # ObjectGenericODE2 carrying N²J_m (and, compliant, the motor torque)
+    link_node: object
+    motor_node: object | None
+    springs: list  # compliant: the flexspline connectors
+    keep_alive: list  # symbolic user functions must outlive the system
+
+
+def build(robot: Robot, variant: str, friction: bool) -> Model:
+    n = robot.n
+    td = tree_data(robot)
+    joints = [m.joint for m in robot.modules]
+    I_m = np.array([j.I_m for j in joints])
+    b = np.array([j.viscous for j in joints]) if friction else np.zeros(n)
+    SC = exu.SystemContainer()
+    mbs = SC.AddSystem()
+    zeros = [0.0] * n
+    link_node = mbs.AddNode(NodeGenericODE2(referenceCoordinates=zeros, initialCoordinates=zeros,
+                                            initialCoordinates_t=zeros, numberOfODE2Coordinates=n))
+    rigid = variant == "rigid"
+    tree = mbs.AddObject(ObjectKinematicTree(
+        nodeNumber=link_node, jointTypes=[exu.JointType.RevoluteZ] * n, linkParents=list(range(-1, n - 1)),
+        jointTransformations=exu.Matrix3DList(td.rotations), jointOffsets=exu.Vector3DList(td.offsets),
+        linkInertiasCOM=exu.Matrix3DList(td.inertias), linkCOMs=exu.Vector3DList(td.coms), linkMasses=td.masses,
+        gravity=list(-robot.g), baseOffset=[0.0, 0.0, 0.0], jointForceVector=zeros,
+        # D-control with zero velocity offset is viscous friction −b q̇ (rigid joints only)
+        jointPControlVector=zeros, jointDControlVector=list(b) if rigid else zeros,
+        jointPositionOffsetVector=zeros, jointVelocityOffsetVector=zeros))
+    motor_node = None if rigid else mbs.AddNode(NodeGenericODE2(
+        referenceCoordinates=zeros, initialCoordinates=zeros, initialCoordinates_t=zeros, numberOfODE2Coordinates=n))
+    rotor = mbs.AddObject(ObjectGenericODE2(
+        nodeNumbers=[link_node if rigid else motor_node], massMatrix=np.diag(I_m), stiffnessMatrix=np.zeros((n, n)),
+        dampingMatrix=np.zeros((n, n)) if rigid else np.diag(b), forceVector=zeros))
+    keep_alive: list = []
+    friction_node = link_node if rigid else motor_node
+    if friction and any(j.coulomb > 0 for j in joints):
+        ground = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=mbs.AddNode(NodePointGround()), coordinate=0))
+        uf = CreateSymbolicUserFunction(mbs, _coulomb, "springForceUserFunction",
+                                        itemTypeName="ObjectConnectorCoordinateSpringDamperExt")
+        keep_alive.append(uf)
+        for k, j in enumerate(joints):
+            if j.coulomb > 0:
+                mk = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=friction_node, coordinate=k))
+                mbs.AddObject(ObjectConnectorCoordinateSpringDamperExt(
+                    markerNumbers=[ground, mk], dynamicFrictionForce=j.coulomb,
+                    frictionProportionalZone=j.coulomb_smoothing, springForceUserFunction=uf))
+    springs = []
+    if not rigid:
+        for k, mod in enumerate(robot.modules):
+            hd = mod.harmonic_drive
+            if hd is None:
+                raise ValueError(f"module '{mod.name}' has no harmonic_drive data; the compliant plant needs it")
+            linear = hd.K1 == hd.K2 == hd.K3
+            extra = {}
+            if not linear:
+                uf = CreateSymbolicUserFunction(mbs, flexspline_torque_function(hd), "springForceUserFunction",
+                                                itemTypeName="ObjectConnectorCoordinateSpringDamperExt")
+                keep_alive.append(uf)
+                extra["springForceUserFunction"] = uf
+            m_link = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=link_node, coordinate=k))
+            m_motor = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=motor_node, coordinate=k))
+            # deflection φ = θ_k − q_k; the connector pulls θ back and drives the link
+            springs.append(mbs.AddObject(ObjectConnectorCoordinateSpringDamperExt(
+                markerNumbers=[m_link, m_motor], stiffness=hd.K1,
+                damping=hd.damping if friction else 0.0, **extra)))
+    mbs.Assemble()
+    return Model(SC, mbs, tree, rotor, link_node, motor_node, springs, keep_alive)

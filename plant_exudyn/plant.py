@@ -1,0 +1,195 @@
+"""The plant's co-simulation interface: hold a torque per joint, advance to a time, read the sensors."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from controllers import kinematics as kin
+from controllers.reference import inverse_dynamics
+from controllers.rigid_body import mass_matrix
+from controllers.robot import Robot
+
+from .model import build, exu
+from .sensors import Encoders
+from .settings import PlantSettings
+
+@dataclass(frozen=True)
+class Outputs:
+    """What a user wants to look at or check, at the plant's current time."""
+
+    t: float
+    q: np.ndarray  # link angles
+    qdot: np.ndarray
+    theta: np.ndarray  # reflected motor angles θ_m/N (= q when rigid)
+    theta_dot: np.ndarray
+    tau: np.ndarray  # the held joint torque command τ_k
+    deflection: np.ndarray  # φ = θ − q (zero when rigid)
+    spring_torque: np.ndarray  # torque the flexspline transmits (rigid: none, zeros)
+    kinetic_energy: float
+    potential_energy: float  # gravity + flexspline
+    poses: kin.FramePoses
+
+    @property
+    def total_energy(self) -> float:
+        return self.kinetic_energy + self.potential_energy
+
+
+class Plant:
+    """The Exudyn arm of one robot description, stepped from an outer co-simulation loop."""
+
+    def __init__(self, robot: Robot, settings: PlantSettings = PlantSettings(), q0=None, qdot0=None):
+        self.robot, self.settings = robot, settings
+        n = robot.n
+        self.rigid = settings.variant == "rigid"
+        self.chain = kin.Chain.from_robot(robot)
+        self.model = build(robot, settings.variant, settings.friction)
+        joints = [m.joint for m in robot.modules]
+        self.d = np.array([j.disturbance for j in joints]) if settings.disturbance else np.zeros(n)
+        self.I_m = np.array([j.I_m for j in joints])
+        self.encoders = Encoders(settings.encoder, np.array([j.gear_ratio for j in joints]))
+        self._tau = np.zeros(n)
+        self._force_item, self._force_name = ((self.model.tree, "jointForceVector") if self.rigid
+                                              else (self.model.rotor, "forceVector"))
+        q0 = np.zeros(n) if q0 is None else np.asarray(q0, dtype=float)
+        qdot0 = np.zeros(n) if qdot0 is None else np.asarray(qdot0, dtype=float)
+        # compliant: start with each flexspline wound up to carry the static load at q0
+        theta0 = q0 if self.rigid else q0 + self._deflection(self.static_torque(q0) - self.d)
+        self._set_state(q0, qdot0, theta0, qdot0)
+        ss = exu.SimulationSettings()
+        ss.timeIntegration.solverType = getattr(exu.DynamicSolverType, settings.solver)
+        ss.timeIntegration.numberOfSteps = 1
+        ss.timeIntegration.endTime = settings.step  # the solver's step: SolveSteps cuts exchanges into it
+        ss.timeIntegration.verboseMode = 0
+        ss.timeIntegration.explicit.computeEndOfStepAccelerations = False  # 11–20 % faster (field notes)
+        ss.solution.file.write = False
+        self._ss = ss
+        self._solver = exu.MainSolverExplicit()
+        self._solver.InitializeSolver(self.model.mbs, ss)
+        self._set_state(q0, qdot0, theta0, qdot0)
+        self.t = 0.0
+        self._check_step()
+
+    # -- the co-simulation interface -------------------------------------------------------------
+    def set_torque(self, tau) -> None:
+        """Hold the joint torque command τ_k (zero-order hold until the next call)."""
+        self._tau = np.array(tau, dtype=float)
+        self.model.mbs.SetObjectParameter(self._force_item, self._force_name, (self._tau - self.d).tolist())
+
+    def advance(self, t_end: float) -> None:
+        """Integrate from the current time to t_end with the held torques."""
+        if t_end <= self.t:
+            return
+        it = self._solver.it
+        it.startTime, it.endTime = self.t, t_end
+        self._solver.SolveSteps(self.model.mbs, self._ss)
+        self.t = t_end
+
+    def read(self) -> tuple[np.ndarray, np.ndarray]:
+        """The joint angle and rate each module's encoder reports now."""
+        q, qdot, theta, theta_dot = self._state()
+        if self.settings.encoder.side == "motor":
+            return self.encoders.read(self.t, theta, theta_dot)
+        return self.encoders.read(self.t, q, qdot)
+
+    def outputs(self) -> Outputs:
+        q, qdot, theta, theta_dot = self._state()
+        phi = theta - q
+        if self.rigid:
+            spring, e_spring = np.zeros_like(q), 0.0
+        else:
+            hds = [m.harmonic_drive for m in self.robot.modules]
+            phidot = theta_dot - qdot
+            damp = [hd.damping if self.settings.friction else 0.0 for hd in hds]
+            spring = np.array([hd.spring_torque(p) + c * v for hd, p, c, v in zip(hds, phi, damp, phidot)])
+            e_spring = float(sum(hd.spring_energy(p) for hd, p in zip(hds, phi)))
+        V = kin.velocities(self.chain, q, qdot)
+        poses = kin.frame_poses(self.chain, q)
+        kinetic = 0.5 * float(self.I_m @ theta_dot**2)
+        potential = e_spring
+        for k, mod in enumerate(self.robot.modules):
+            for link, Vk, R in ((mod.link_a, V.A[k], poses.R_A[k]), (mod.link_b, V.C[k], poses.R_C[k])):
+                kinetic += 0.5 * Vk @ mass_matrix(link.mass, np.array(link.com), link.inertia.matrix) @ Vk
+                potential += link.mass * self.robot.g @ (poses.p_C[k] + R @ np.array(link.com))
+        return Outputs(self.t, q, qdot, theta, theta_dot, self._tau.copy(), phi, spring, kinetic, potential, poses)
+
+    # -- checks and helpers ----------------------------------------------------------------------
+    def static_torque(self, q) -> np.ndarray:
+        """τ that holds the arm at rest at q: gravity (reference core) plus the disturbance."""
+        n = self.robot.n
+        return inverse_dynamics(self.robot, np.asarray(q, dtype=float), np.zeros(n), np.zeros(n), self.chain) + self.d
+
+    def accelerations(self, q, qdot, tau, theta=None, theta_dot=None) -> np.ndarray:
+        """Exudyn's ODE2 accelerations at a given state and torque (all coordinates); time unchanged."""
+        self._set_state(q, qdot, q if theta is None else theta, qdot if theta_dot is None else theta_dot)
+        self.set_torque(tau)
+        mbs, solver = self.model.mbs, self._solver
+        solver.ComputeMassMatrix(mbs)
+        solver.ComputeODE2RHS(mbs)
+        M = np.array(solver.GetSystemMassMatrix())
+        rhs = np.array(solver.GetSystemResidual())[: M.shape[0]]
+        return np.linalg.solve(M, rhs)
+
+    def max_stable_step(self) -> float:
+        """The largest RK44 step that keeps the arm, linearised at its current state, stable.
+
+        Stiff terms: the flexsplines (K at its largest segment, damping) and the Coulomb friction,
+        whose smooth sign acts near rest as a damper F_c/ε. The bound solves |R(hλ)| ≤ 1 for every
+        eigenvalue λ of the linearisation, R(z) = 1 + z + z²/2 + z³/6 + z⁴/24.
+        """
+        n, mods = self.robot.n, self.robot.modules
+        mbs, solver = self.model.mbs, self._solver
+        solver.ComputeMassMatrix(mbs)
+        m = n if self.rigid else 2 * n
+        M = np.array(solver.GetSystemMassMatrix())[:m, :m]
+        friction = np.array([(j.coulomb / j.coulomb_smoothing + j.viscous) if self.settings.friction else 0.0
+                             for j in (mod.joint for mod in mods)])
+        K, C = np.zeros((m, m)), np.zeros((m, m))
+        C[-n:, -n:] = np.diag(friction)  # on q (rigid) or on θ (compliant)
+        if not self.rigid:
+            k = np.diag([max(x.harmonic_drive.K1, x.harmonic_drive.K2, x.harmonic_drive.K3) for x in mods])
+            c = np.diag([x.harmonic_drive.damping if self.settings.friction else 0.0 for x in mods])
+            K += np.block([[k, -k], [-k, k]])
+            C += np.block([[c, -c], [-c, c]])
+        Minv = np.linalg.inv(M)
+        lam = np.linalg.eigvals(np.block([[np.zeros((m, m)), np.eye(m)], [-Minv @ K, -Minv @ C]]))
+        lam = lam[np.abs(lam) > 1e-9]
+        lam = np.minimum(lam.real, 0.0) + 1j * lam.imag  # Re λ ≤ 0 for SPD M and PSD K, C: drop round-off
+        if lam.size == 0:
+            return np.inf
+
+        def stable(h):
+            z = h * lam
+            return np.all(np.abs(1 + z + z**2 / 2 + z**3 / 6 + z**4 / 24) <= 1 + 1e-12)
+
+        lo, hi = 0.0, 4.0 / np.abs(lam).max()
+        for _ in range(60):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if stable(mid) else (lo, mid)
+        return lo
+
+    def _check_step(self) -> None:
+        if self.settings.solver == "RK44" and self.settings.step > (h := self.max_stable_step()):
+            raise ValueError(f"plant.step = {self.settings.step:g} s is above the RK44 stability limit {h:.3g} s "
+                             "of this arm (stiffest drive or Coulomb smoothing); use a smaller step")
+
+    def _deflection(self, torque) -> np.ndarray:
+        return np.array([m.harmonic_drive.deflection(t) for m, t in zip(self.robot.modules, torque)])
+
+    def _state(self):
+        sd = self.model.mbs.systemData
+        x, v = np.array(sd.GetODE2Coordinates()), np.array(sd.GetODE2Coordinates_t())
+        n = self.robot.n
+        if self.rigid:
+            return x, v, x, v
+        return x[:n], v[:n], x[n:], v[n:]
+
+    def _set_state(self, q, qdot, theta, theta_dot) -> None:
+        sd = self.model.mbs.systemData
+        if self.rigid:
+            x, v = np.asarray(q, dtype=float), np.asarray(qdot, dtype=float)
+        else:
+            x, v = np.concatenate([q, theta]), np.concatenate([qdot, theta_dot])
+        for config in (exu.ConfigurationType.Initial, exu.ConfigurationType.Current):
+            sd.SetODE2Coordinates(x.tolist(), configuration=config)
+            sd.SetODE2Coordinates_t(v.tolist(), configuration=config)

@@ -1,0 +1,175 @@
+"""The Exudyn plant against Pinocchio, energy conservation, the stiff limit and static loads."""
+import numpy as np
+import pinocchio as pin
+import pytest
+from conftest import PAPER_ROBOT
+from pinocchio_model import build
+
+from controllers.robot import Robot, generated_robot, load_robot
+from plant_exudyn.plant import Plant
+from plant_exudyn.settings import Encoder, PlantSettings
+
+CONSERVATIVE = dict(friction=False, disturbance=False)
+
+
+@pytest.mark.parametrize("n", [1, 3, 7])
+def test_rigid_forward_dynamics_equals_pinocchio_aba(n, rng):
+    robot = generated_robot(n, seed=n, twisted=True)
+    plant = Plant(robot, PlantSettings(**CONSERVATIVE))
+    model = build(robot)
+    model.armature = np.array([m.joint.I_m for m in robot.modules])
+    data = model.createData()
+    for _ in range(20):
+        q, qdot, tau = rng.uniform(-np.pi, np.pi, n), rng.normal(size=n), rng.normal(scale=5, size=n)
+        expected = pin.aba(model, data, q, qdot, tau)
+        assert np.abs(plant.accelerations(q, qdot, tau) - expected).max() <= 1e-9 * np.abs(expected).max()
+
+
+def test_rigid_friction_and_disturbance_follow_the_joint_model(rng):
+    """(27): I_m q̈ + f + d = τ − zτᵀ A_kF with f = F_c tanh(q̇/ε) + b q̇."""
+    robot = load_robot(PAPER_ROBOT)
+    plant = Plant(robot, PlantSettings())
+    model = build(robot)
+    model.armature = np.array([m.joint.I_m for m in robot.modules])
+    data = model.createData()
+    j = [m.joint for m in robot.modules]
+    for _ in range(10):
+        q, qdot, tau = rng.uniform(-1, 1, 3), rng.normal(scale=2e-3, size=3), rng.normal(scale=5, size=3)
+        f = np.array([x.coulomb * np.tanh(v / x.coulomb_smoothing) + x.viscous * v for x, v in zip(j, qdot)])
+        d = np.array([x.disturbance for x in j])
+        expected = pin.aba(model, data, q, qdot, tau - f - d)
+        assert np.abs(plant.accelerations(q, qdot, tau) - expected).max() <= 1e-9 * np.abs(expected).max()
+
+
+def free_motion_energy_drift(variant, step, duration=2.0):
+    robot = load_robot(PAPER_ROBOT)
+    plant = Plant(robot, PlantSettings(variant=variant, step=step, **CONSERVATIVE),
+                  q0=[0.3, -0.4, 0.8], qdot0=[1.0, -0.5, 2.0])
+    plant.set_torque(np.zeros(3))
+    E0 = plant.outputs().total_energy
+    drift = 0.0
+    for i in range(1, int(round(duration / 1e-3)) + 1):
+        plant.advance(i * 1e-3)
+        drift = max(drift, abs(plant.outputs().total_energy - E0))
+    return drift / abs(E0), plant.outputs()
+
+
+@pytest.mark.parametrize("variant, steps", [("rigid", (1e-3, 5e-4, 2.5e-4)), ("compliant", (4e-4, 2e-4, 1e-4))])
+def test_free_motion_conserves_energy_and_drift_falls_with_the_step(variant, steps):
+    drifts = [free_motion_energy_drift(variant, h)[0] for h in steps]
+    print(f"\n{variant}: relative energy drift over 2 s at h = {steps}: {drifts}")
+    assert drifts[-1] < 1e-6
+    assert drifts[0] > drifts[1] > drifts[2]
+    assert drifts[0] / drifts[2] > 8  # RK44 is fourth order; at least a clear fall
+
+
+def test_compliant_trajectory_converges_to_rigid_as_stiffness_grows():
+    base = load_robot(PAPER_ROBOT)
+    duration, T = 0.3, 1e-3
+    t = np.arange(1, int(round(duration / T)) + 1) * T
+
+    def run(robot, variant, step):
+        plant = Plant(robot, PlantSettings(variant=variant, step=step, **CONSERVATIVE))
+        tau0 = plant.static_torque(np.zeros(robot.n))
+        out = []
+        for ti in t:
+            plant.set_torque(tau0 + np.array([1.0, 2.0, 0.5]) * np.sin(2 * np.pi * 3 * (ti - T)))
+            plant.advance(ti)
+            out.append(plant.outputs().q)
+        return np.array(out)
+
+    rigid = run(base, "rigid", 1e-4)
+    errors = []
+    for K in (1e4, 1e5, 1e6, 1e7, 1e8):
+        data = base.model_dump()
+        for m in data["modules"]:
+            m["harmonic_drive"] = {"K1": K, "K2": K, "K3": K, "T1": 1.0, "T2": 2.0, "damping": 0.0}
+        robot = Robot.model_validate(data)
+        step = min(1e-4, 0.5 * Plant(robot, PlantSettings(variant="compliant", step=1e-7, **CONSERVATIVE)).max_stable_step())
+        step = T / np.ceil(T / step)
+        errors.append(np.abs(run(robot, "compliant", step) - rigid).max())
+    print("\nmax |q_compliant − q_rigid| for K = 1e4..1e8:", errors)
+    assert all(a > b for a, b in zip(errors, errors[1:]))
+    assert errors[-1] < 1e-3 * errors[0]
+
+
+def test_holding_the_gravity_torques_keeps_the_rigid_arm_at_rest():
+    robot = load_robot(PAPER_ROBOT)
+    q0 = np.array([0.2, -0.5, 0.9])
+    plant = Plant(robot, PlantSettings(), q0=q0)
+    plant.set_torque(plant.static_torque(q0))
+    plant.advance(1.0)
+    out = plant.outputs()
+    assert np.abs(out.q - q0).max() < 1e-10 and np.abs(out.qdot).max() < 1e-10
+
+
+def heavy_pendulum(load_kg, q0):
+    """One horizontal-axis module whose gravity torque reaches the K3 segment of its drive, with
+    motor-side viscous friction that damps its swing critically."""
+    stiffness = load_kg * 9.8 * 0.2 * abs(np.sin(q0))  # of gravity, about the hold pose
+    inertia = load_kg * 0.04 + 1e-2 + 0.3
+    return Robot.model_validate({"name": "pendulum", "modules": [{
+        "name": "m1", "B_U_C": {"rotation": {"rpy_deg": [90.0, 0.0, 0.0]}},
+        "link_a": {"mass": load_kg, "com": [0.2, 0.0, 0.0], "inertia": {"xx": 1e-3, "yy": 1e-2, "zz": 1e-2}},
+        "link_b": {"mass": 1.0, "com": [0.0, 0.0, 0.0], "inertia": {"xx": 1e-3, "yy": 1e-3, "zz": 1e-3}},
+        "joint": {"rotor_inertia": 3e-5, "gear_ratio": 100.0, "viscous": 2 * np.sqrt(stiffness * inertia)},
+        "harmonic_drive": {"K1": 1.3e4, "K2": 1.8e4, "K3": 2.3e4, "T1": 3.9, "T2": 12.0, "damping": 20.0}}]})
+
+
+@pytest.mark.parametrize("load_kg", [1.0, 4.0, 10.0])  # K1, K2 and K3 segments
+def test_compliant_steady_deflection_follows_the_piecewise_stiffness(load_kg):
+    q0 = np.array([-0.8])  # below the horizontal: a constant torque holds it stably
+    robot = heavy_pendulum(load_kg, q0[0])
+    plant = Plant(robot, PlantSettings(variant="compliant", step=1e-4, friction=True), q0=q0)
+    # start unwound (θ = q0): under the held static torque the arm swings into its equilibrium
+    plant._set_state(q0, [0.0], q0, [0.0])
+    plant.set_torque(plant.static_torque(q0))
+    plant.advance(4.0)
+    out = plant.outputs()
+    hd = robot.modules[0].harmonic_drive
+    transmitted = plant.static_torque(out.q)[0]  # the gravity load at the pose it settled in
+    assert np.abs(out.qdot).max() < 1e-6
+    assert out.deflection[0] == pytest.approx(hd.deflection(transmitted), rel=1e-6)
+    assert out.spring_torque[0] == pytest.approx(transmitted, rel=1e-6)
+    segment = 1 if abs(transmitted) <= hd.T1 else 2 if abs(transmitted) <= hd.T2 else 3
+    assert segment == {1.0: 1, 4.0: 2, 10.0: 3}[load_kg]
+
+
+def test_compliant_plant_starts_in_static_equilibrium():
+    robot = load_robot(PAPER_ROBOT)
+    q0 = np.array([0.0, 0.4, -0.3])
+    plant = Plant(robot, PlantSettings(variant="compliant"), q0=q0)
+    plant.set_torque(plant.static_torque(q0))
+    plant.advance(0.5)
+    assert np.abs(plant.outputs().q - q0).max() < 1e-9
+
+
+def test_step_above_the_stability_limit_is_refused():
+    with pytest.raises(ValueError, match="stability limit"):
+        Plant(load_robot(PAPER_ROBOT), PlantSettings(variant="compliant", step=3e-3))
+
+
+def test_motor_encoder_reads_the_reflected_motor_angle_quantised():
+    robot = load_robot(PAPER_ROBOT)
+    enc = Encoder(side="motor", counts_per_rev=4096)
+    plant = Plant(robot, PlantSettings(variant="compliant", encoder=enc), q0=[0.0, 0.4, 0.0])
+    q_meas, _ = plant.read()
+    out = plant.outputs()
+    res = 2 * np.pi / (4096 * 100)
+    assert np.abs(q_meas - out.theta).max() <= res / 2 + 1e-15
+    assert np.allclose(q_meas / res, np.round(q_meas / res), atol=1e-9)
+    assert abs(out.theta[1] - out.q[1]) > res  # the motor side sees the wind-up, not the link
+
+
+def test_difference_velocity_estimate():
+    robot = load_robot(PAPER_ROBOT)
+    enc = Encoder(side="link", velocity="difference", velocity_window=1e-3)
+    plant = Plant(robot, PlantSettings(encoder=enc, **CONSERVATIVE), qdot0=[0.5, 0.0, 0.0])
+    plant.set_torque(plant.static_torque(np.zeros(3)))
+    qs = []
+    for i in range(0, 21):
+        plant.advance(i * 1e-4)
+        q, v = plant.read()
+        qs.append(q)
+    # at t = 2 ms the estimate spans exactly the last millisecond
+    assert v[0] == pytest.approx((qs[20][0] - qs[10][0]) / 1e-3, rel=1e-12)
