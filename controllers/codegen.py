@@ -82,10 +82,11 @@ def differs_from_checked_in() -> list[str]:
         return [f for f in FILES if not (OUT_DIR / f).exists() or not filecmp.cmp(Path(tmp) / f, OUT_DIR / f, shallow=False)]
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="vdcsim codegen", description=__doc__.splitlines()[0])
+def add_arguments(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--check", action="store_true", help="fail if the checked-in code is out of date")
-    args = ap.parse_args(argv)
+
+
+def run(args) -> int:
     if args.check:
         stale = differs_from_checked_in()
         if stale:
@@ -96,6 +97,12 @@ def main(argv=None) -> int:
     for p in generate():
         print(p)
     return 0
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="vdcsim codegen", description=__doc__.splitlines()[0])
+    add_arguments(ap)
+    return run(ap.parse_args(argv))
 
 
 if __name__ == "__main__":

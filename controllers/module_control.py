@@ -27,6 +27,8 @@ class BMessage:
     qd: float  # q_kd, q̇_kd, q̈_kd at the period start
     qd_dot: float
     qd_ddot: float
+    seq: int = 0  # number of the period (0: no message)
+    t0: float = 0.0  # start time of the period, when the samples hold
 
 
 @dataclass(frozen=True)

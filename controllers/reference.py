@@ -1,14 +1,19 @@
 """One VDC control cycle of the whole arm, composed from the master's and the slaves' blocks."""
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from . import kinematics as kin
 from . import module_control as mc
+from .rigid_body import mass_matrix_from_theta
 from .robot import Robot
+from .stability import nu_joint, nu_link
 
 
-def communication_B(chain: kin.Chain, lam: float, q, qdot, qd, qd_dot, qd_ddot) -> list[mc.BMessage]:
+def communication_B(chain: kin.Chain, lam: float, q, qdot, qd, qd_dot, qd_ddot, seq: int = 0,
+                    t0: float = 0.0) -> list[mc.BMessage]:
     """Step 2 after Communication A: (1)–(7), §5.1 and C_kR_I g, packed per slave (step 3)."""
     qdot_r = kin.required_joint_velocity(qd, qd_dot, q, lam)  # (1)
     qddot_r = kin.required_joint_acceleration(qd_dot, qd_ddot, qdot, lam)
@@ -16,7 +21,7 @@ def communication_B(chain: kin.Chain, lam: float, q, qdot, qd, qd_dot, qd_ddot) 
     Vr = kin.velocities(chain, q, qdot_r)  # (5)–(7)
     dC_Vr, _ = kin.required_accelerations(chain, q, qdot, qddot_r, Vr.C)
     C_g = kin.gravity_in_C(chain, q)
-    return [mc.BMessage(qdot_r[k], V.C[k], Vr.C[k], dC_Vr[k], C_g[k], qd[k], qd_dot[k], qd_ddot[k])
+    return [mc.BMessage(qdot_r[k], V.C[k], Vr.C[k], dC_Vr[k], C_g[k], qd[k], qd_dot[k], qd_ddot[k], seq, t0)
             for k in range(chain.n)]
 
 
@@ -42,3 +47,114 @@ def inverse_dynamics(robot: Robot, q, qdot, qddot, chain: kin.Chain | None = Non
     tau_star = [mc.joint_command(q[k], qdot[k], q[k], qdot[k], qddot[k], est[k], gains, mc.Friction())[0]
                 for k in range(robot.n)]
     return mc.joint_torque(np.array(tau_star), tau_a)
+
+
+@dataclass(frozen=True)
+class ModuleSettings:
+    """Everything a slave node is configured with (the module-controller FMU's parameters)."""
+
+    gains: mc.Gains
+    adaptation: mc.Adaptation
+    friction: mc.Friction
+    initial: mc.Estimates
+    T: float  # master period: the sensors are sampled for A at its multiples
+    adaptation_step: float  # internal step of the adaptation laws
+    truth: mc.Estimates | None = None  # true parameters, for the diagnostic ν only
+
+
+@dataclass
+class _Sample:
+    period: int
+    t: float
+    q: float
+    qdot: float
+
+
+class ModuleNode:
+    """One slave node with the module-controller FMU's timing semantics, in Python (its oracle).
+
+    Inputs are set as attributes (``q``, ``qdot``, ``B``, ``tau_a``); ``evaluate()`` computes
+    the outputs at ``time``; ``step(h)`` runs the adaptation over [time, time + h] on sub-steps of at
+    most ``adaptation_step`` with the inputs held.
+    """
+
+    def __init__(self, settings: ModuleSettings, time: float = 0.0):
+        self.s = settings
+        self.time = time
+        self.q = self.qdot = 0.0
+        self.B: mc.BMessage | None = None
+        self.tau_a = 0.0
+        self.est = settings.initial
+        self.samples: list[_Sample] = []  # this period's and the previous one's
+        self.last_seq = 0.0
+        self.link: mc.LinkStep | None = None
+        self.out: dict = {}
+
+    def _current_sample(self) -> _Sample:
+        """A's sample of this period: committed when a step leaves the period start, until then
+        (at the period start itself) the sensor inputs as they are."""
+        p = int(np.floor(self.time / self.s.T + 1e-9))
+        if self.samples and self.samples[-1].period == p:
+            return self.samples[-1]
+        return _Sample(p, p * self.s.T, self.q, self.qdot)
+
+    def _commit_sample(self) -> None:
+        now = self._current_sample()
+        if not self.samples or self.samples[-1] is not now:
+            self.samples = (self.samples + [now])[-2:]
+
+    def _sample_for_B(self) -> _Sample:
+        """The sample that A sent for the B now arriving: a late B finds the previous period's."""
+        for smp in [self._current_sample(), *self.samples]:
+            if abs(smp.t - self.B.t0) <= 1e-6 * self.s.T:
+                return smp
+        return self._current_sample()
+
+    def _desired(self, t: float):
+        if self.link is None:
+            return self._current_sample().q, 0.0, 0.0
+        return mc.desired_at(self.B, t - self.B.t0)
+
+    def evaluate(self) -> dict:
+        s = self.s
+        if self.B is not None and self.B.seq > self.last_seq:  # a new Communication B
+            self.last_seq = self.B.seq
+            smp = self._sample_for_B()
+            self.link = mc.link_step(smp.q, smp.qdot, self.B, self.est, s.gains)
+        tau_star, qdot_r, qddot_r = mc.joint_command(self.q, self.qdot, *self._desired(self.time), self.est,
+                                                     s.gains, s.friction)
+        zeros6, zeros13 = np.zeros(6), np.zeros(13)
+        link = self.link
+        A_Vr, A_V = (link.A_Vr, link.A_V) if link else (zeros6, zeros6)
+        C_Vr, C_V = (self.B.C_Vr, self.B.C_V) if link else (zeros6, zeros6)
+        dV_A, dV_C = A_Vr - A_V, C_Vr - C_V
+        out = {
+            "A.q": self._current_sample().q, "A.qdot": self._current_sample().qdot,
+            "C.A_Fstar_r": link.A_Fstar_r if link else zeros6, "C.C_Fstar_r": link.C_Fstar_r if link else zeros6,
+            "tau": mc.joint_torque(tau_star, self.tau_a), "tau_star": tau_star, "qdot_r": qdot_r, "qddot_r": qddot_r,
+            "theta_hat_A": self.est.theta_A, "theta_hat_C": self.est.theta_C, "I_m_hat": self.est.I_m,
+            "d_hat": self.est.d, "s_A": link.s_A if link else zeros13, "s_C": link.s_C if link else zeros13,
+            "dV_A": dV_A, "dV_C": dV_C, "dqdot": qdot_r - self.qdot,
+        }
+        if s.truth is not None:
+            ad = s.adaptation
+            t = s.truth
+            out["nu_A"] = nu_link(mass_matrix_from_theta(t.theta_A), A_Vr, A_V, t.theta_A, self.est.theta_A, ad.rho_A)
+            out["nu_C"] = nu_link(mass_matrix_from_theta(t.theta_C), C_Vr, C_V, t.theta_C, self.est.theta_C, ad.rho_C)
+            out["nu_joint"] = nu_joint(t.I_m, qdot_r, self.qdot, self.est.I_m, ad.rho_m, t.d, self.est.d, ad.rho_d)
+            out["nu_m"] = out["nu_A"] + out["nu_C"] + out["nu_joint"]  # (36)
+        self.out = out
+        return out
+
+    def step(self, h: float) -> None:
+        self.evaluate()  # the step starts from the inputs as they are now
+        self._commit_sample()
+        n = max(1, int(np.ceil(h / self.s.adaptation_step - 1e-9)))
+        dt = h / n
+        for i in range(n):
+            _, qdot_r, qddot_r = mc.joint_command(self.q, self.qdot, *self._desired(self.time + i * dt), self.est,
+                                                  self.s.gains, self.s.friction)
+            self.est = mc.adapt_joint(self.est, qdot_r, self.qdot, qddot_r, self.s.adaptation, dt)
+            if self.link is not None:
+                self.est = mc.adapt_links(self.est, self.link, self.s.adaptation, dt)
+        self.time += h

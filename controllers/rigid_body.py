@@ -42,6 +42,18 @@ def mass_matrix(m: float, r: np.ndarray, I: np.ndarray) -> np.ndarray:
     return M
 
 
+def mass_matrix_from_theta(theta: np.ndarray) -> np.ndarray:
+    """M_X written linearly in θ: h = m r = θ2..4 and I_o = I − m(r×)(r×) (spec §3)."""
+    t = theta
+    M = np.zeros((6, 6))
+    M[:3, :3] = t[0] * np.eye(3)
+    M[:3, 3:] = -skew(t[1:4])
+    M[3:, :3] = skew(t[1:4])
+    M[3:, 3:] = [[t[10] + t[5] + t[6], -t[7], -t[8]], [-t[7], t[11] + t[4] + t[6], -t[9]],
+                 [-t[8], -t[9], t[12] + t[4] + t[5]]]
+    return M
+
+
 def coriolis_matrix(m: float, r: np.ndarray, I: np.ndarray, omega: np.ndarray) -> np.ndarray:
     """C_X(ω), skew-symmetric (spec §3)."""
     S, W = skew(r), skew(omega)

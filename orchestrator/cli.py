@@ -9,6 +9,7 @@ from rich.console import Console
 from rich.table import Table
 
 from controllers import codegen
+from fmus import build as fmu_build
 from controllers.reference import inverse_dynamics
 from controllers.robot import load_robot
 from controllers.trajectory import paper_experiment
@@ -51,9 +52,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("robot", help="robot description YAML (top-level key 'robot')")
     p.add_argument("--duration", type=float, default=2.0, help="seconds of the paper's trajectory (default 2)")
     p.set_defaults(func=cmd_robot)
-    p = sub.add_parser("codegen", help="generate the CasADi regressor C code into fmus/generated")
-    p.add_argument("--check", action="store_true", help="fail if the checked-in code is out of date")
-    p.set_defaults(func=lambda a: codegen.main(["--check"] if a.check else []))
+    for name, module, text in (("build-fmus", fmu_build, "build the controller FMUs (FMI 2.0 and 3.0)"),
+                               ("codegen", codegen, "generate the CasADi regressor C code into fmus/generated")):
+        p = sub.add_parser(name, help=text, description=text)
+        module.add_arguments(p)
+        p.set_defaults(func=module.run)
     return ap
 
 

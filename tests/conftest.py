@@ -18,3 +18,11 @@ def rng():
 def rel_err(a, b) -> float:
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     return float(np.abs(a - b).max() / max(np.abs(b).max(), 1e-300))
+
+
+@pytest.fixture(scope="session")
+def fmus(tmp_path_factory):
+    """The four controller FMUs, built once per test session from the checked-in sources."""
+    from fmus.build import build_all
+
+    return build_all(tmp_path_factory.mktemp("fmus"), n_modules=3)

@@ -1,0 +1,277 @@
+/* A slave node (paper §2.3): step 4 when a new Communication B arrives, step 8 and the adaptation
+ * of (18), (19), (32), (33) in its local loop. The regressor is CasADi's (fmus/generated). */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "model.h"
+#include "spatial.h"
+#include "vdc_regressor.h"
+
+#define SAME_TIME(a, b, T) (fabs((a) - (b)) <= 1e-6 * (T))
+
+static void regressor(const double dVr[6], const double Vr[6], const double omega[3], const double g[3], double Y[78]) {
+    const double *arg[4];
+    double *res[1];
+    arg[0] = dVr, arg[1] = Vr, arg[2] = omega, arg[3] = g;
+    res[0] = Y; /* column-major 6x13 */
+    vdc_regressor(arg, res, NULL, NULL, 0);
+}
+
+/* θ̂ ← clip(θ̂ + Δt ρ κ, lo, hi), κ of the P function (spec §5.4) */
+static double p_update(double theta_hat, double s, double rho, double lo, double hi, double dt) {
+    double kappa = ((theta_hat <= lo && s <= 0) || (theta_hat >= hi && s >= 0)) ? 0.0 : s;
+    double x = theta_hat + dt * rho * kappa;
+    return x < lo ? lo : (x > hi ? hi : x);
+}
+
+static int positive_definite(const double K[36]) {
+    double L[36];
+    int i, j, p;
+    for (i = 0; i < 6; i++)
+        for (j = 0; j < 6; j++)
+            if (fabs(K[6 * i + j] - K[6 * j + i]) > 1e-12 * (1.0 + fabs(K[6 * i + j]))) return 0;
+    memcpy(L, K, sizeof(L));
+    for (j = 0; j < 6; j++) { /* Cholesky */
+        double d = L[6 * j + j];
+        for (p = 0; p < j; p++) d -= L[6 * j + p] * L[6 * j + p];
+        if (!(d > 0)) return 0;
+        L[6 * j + j] = sqrt(d);
+        for (i = j + 1; i < 6; i++) {
+            double v = L[6 * i + j];
+            for (p = 0; p < j; p++) v -= L[6 * i + p] * L[6 * j + p];
+            L[6 * i + j] = v / L[6 * j + j];
+        }
+    }
+    return 1;
+}
+
+#define REQUIRE(cond, ...)                                                                                             \
+    if (!(cond)) {                                                                                                     \
+        snprintf(msg, len, __VA_ARGS__);                                                                               \
+        return 1;                                                                                                      \
+    }
+
+static int check_bounds(const char *name, const double *lo, const double *hi, const double *x0, int n, char *msg,
+                        size_t len) {
+    int i;
+    for (i = 0; i < n; i++) {
+        char label[64];
+        if (n > 1) snprintf(label, sizeof(label), "%s[%d]", name, i + 1);
+        else snprintf(label, sizeof(label), "%s", name);
+        REQUIRE(lo[i] <= hi[i], "%s: lower bound %g is above upper bound %g", label, lo[i], hi[i]);
+        REQUIRE(lo[i] <= x0[i] && x0[i] <= hi[i], "%s: initial estimate %g is outside [%g, %g]", label, x0[i], lo[i],
+                hi[i]);
+    }
+    return 0;
+}
+
+int model_check(const ModelData *m, char *msg, size_t len) {
+    int i;
+    REQUIRE(positive_definite(m->K_A), "K_A must be symmetric positive definite");
+    REQUIRE(positive_definite(m->K_C), "K_C must be symmetric positive definite");
+    REQUIRE(m->k > 0, "k = %g must be > 0", m->k);
+    REQUIRE(m->lambda_ > 0, "lambda = %g must be > 0", m->lambda_);
+    REQUIRE(m->T > 0, "T = %g must be > 0", m->T);
+    REQUIRE(m->h_adapt > 0, "adaptation_step = %g must be > 0", m->h_adapt);
+    for (i = 0; i < 13; i++) {
+        REQUIRE(m->rho_A[i] > 0, "rho_A[%d] = %g must be > 0", i + 1, m->rho_A[i]);
+        REQUIRE(m->rho_C[i] > 0, "rho_C[%d] = %g must be > 0", i + 1, m->rho_C[i]);
+    }
+    REQUIRE(m->rho_m > 0, "rho_m = %g must be > 0", m->rho_m);
+    REQUIRE(m->rho_d > 0, "rho_d = %g must be > 0", m->rho_d);
+    REQUIRE(m->F_c >= 0, "F_c = %g must be >= 0", m->F_c);
+    REQUIRE(m->b >= 0, "b = %g must be >= 0", m->b);
+    REQUIRE(m->eps > 0, "eps = %g must be > 0", m->eps);
+    if (check_bounds("theta_A", m->theta_A_lo, m->theta_A_hi, m->theta_A0, 13, msg, len) ||
+        check_bounds("theta_C", m->theta_C_lo, m->theta_C_hi, m->theta_C0, 13, msg, len) ||
+        check_bounds("I_m", &m->I_m_lo, &m->I_m_hi, &m->I_m0, 1, msg, len) ||
+        check_bounds("d", &m->d_lo, &m->d_hi, &m->d0, 1, msg, len))
+        return 1;
+    return 0;
+}
+
+void model_initialize(ModelData *m) {
+    ModelState *s = &m->state;
+    memcpy(m->theta_hat_A, m->theta_A0, sizeof(m->theta_hat_A));
+    memcpy(m->theta_hat_C, m->theta_C0, sizeof(m->theta_hat_C));
+    m->I_m_hat = m->I_m0;
+    m->d_hat = m->d0;
+    memset(s, 0, sizeof(*s));
+    s->samples[0].period = s->samples[1].period = -1;
+    memset(m->A_Fs_r, 0, sizeof(m->A_Fs_r));
+    memset(m->C_Fs_r, 0, sizeof(m->C_Fs_r));
+    memset(m->s_A, 0, sizeof(m->s_A));
+    memset(m->s_C, 0, sizeof(m->s_C));
+    memset(m->dV_A, 0, sizeof(m->dV_A));
+    memset(m->dV_C, 0, sizeof(m->dV_C));
+}
+
+/* The sensors as Communication A samples them at the start of the current period: committed when
+ * a step leaves the period start, until then (at the period start itself) the inputs as they are. */
+static Sample current_sample(const ModelData *m) {
+    const ModelState *s = &m->state;
+    Sample now;
+    now.period = (long)floor(m->time / m->T + 1e-9);
+    if (s->samples[s->latest].period == now.period) return s->samples[s->latest];
+    now.t = now.period * m->T;
+    now.q = m->q;
+    now.qdot = m->qdot;
+    return now;
+}
+
+static void commit_sample(ModelData *m) {
+    ModelState *s = &m->state;
+    Sample now = current_sample(m);
+    if (s->samples[s->latest].period == now.period) return;
+    s->latest = s->samples[s->latest].period < 0 ? s->latest : 1 - s->latest;
+    s->samples[s->latest] = now;
+}
+
+/* The sample that A sent for the B now arriving: a late B finds the previous period's. */
+static Sample sample_for_B(const ModelData *m) {
+    const ModelState *s = &m->state;
+    Sample now = current_sample(m);
+    int i;
+    if (SAME_TIME(now.t, m->B_t0, m->T)) return now;
+    for (i = 0; i < 2; i++)
+        if (s->samples[i].period >= 0 && SAME_TIME(s->samples[i].t, m->B_t0, m->T)) return s->samples[i];
+    return now;
+}
+
+/* Step 4: (8)–(13), (16), (17) with the sample that A sent for this B. */
+static void link_step(ModelData *m) {
+    const Sample sm = sample_for_B(m);
+    double A_V[6], A_Vr[6], dA_Vr[6], w[6], A_g[3], R[9], Y_A[78], Y_C[78];
+    double qddot_r;
+    int i, j;
+    vdc_joint_velocity(sm.q, m->B_C_V, A_V); /* (8) */
+    A_V[5] += sm.qdot;
+    vdc_joint_velocity(sm.q, m->B_C_Vr, A_Vr); /* (9) */
+    A_Vr[5] += m->B_qdot_r;
+    qddot_r = m->B_qd_ddot + m->lambda_ * (m->B_qd_dot - sm.qdot);
+    vdc_joint_velocity(sm.q, m->B_dC_Vr, dA_Vr); /* spec §5.1 */
+    vdc_joint_velocity_rate(sm.q, sm.qdot, m->B_C_Vr, w);
+    for (i = 0; i < 6; i++) dA_Vr[i] += w[i];
+    dA_Vr[5] += qddot_r;
+    vdc_rz(sm.q, R);
+    vdc_mat3T_vec(R, m->B_C_g, A_g);
+    regressor(dA_Vr, A_Vr, A_V + 3, A_g, Y_A);                  /* (12) */
+    regressor(m->B_dC_Vr, m->B_C_Vr, m->B_C_V + 3, m->B_C_g, Y_C); /* (13) */
+    for (i = 0; i < 6; i++) {
+        m->dV_A[i] = A_Vr[i] - A_V[i];
+        m->dV_C[i] = m->B_C_Vr[i] - m->B_C_V[i];
+    }
+    for (i = 0; i < 6; i++) { /* (10), (11) */
+        double fa = 0, fc = 0;
+        for (j = 0; j < 13; j++) {
+            fa += Y_A[6 * j + i] * m->theta_hat_A[j];
+            fc += Y_C[6 * j + i] * m->theta_hat_C[j];
+        }
+        for (j = 0; j < 6; j++) {
+            fa += m->K_A[6 * i + j] * m->dV_A[j];
+            fc += m->K_C[6 * i + j] * m->dV_C[j];
+        }
+        m->A_Fs_r[i] = fa;
+        m->C_Fs_r[i] = fc;
+    }
+    for (j = 0; j < 13; j++) { /* (16), (17) */
+        double sa = 0, sc = 0;
+        for (i = 0; i < 6; i++) {
+            sa += Y_A[6 * j + i] * m->dV_A[i];
+            sc += Y_C[6 * j + i] * m->dV_C[i];
+        }
+        m->s_A[j] = sa;
+        m->s_C[j] = sc;
+    }
+}
+
+/* q_kd, q̇_kd, q̈_kd at time t: extrapolated from B (spec §5.2), or holding the first sample. */
+static void desired(const ModelData *m, double t, double *qd, double *qd_dot, double *qd_ddot) {
+    const ModelState *s = &m->state;
+    if (s->has_B) {
+        double tau = t - m->B_t0;
+        *qd = m->B_qd + m->B_qd_dot * tau + 0.5 * m->B_qd_ddot * tau * tau;
+        *qd_dot = m->B_qd_dot + m->B_qd_ddot * tau;
+        *qd_ddot = m->B_qd_ddot;
+    } else {
+        *qd = current_sample(m).q;
+        *qd_dot = 0.0;
+        *qd_ddot = 0.0;
+    }
+}
+
+static void required(const ModelData *m, double t, double *qdot_r, double *qddot_r) {
+    double qd, qd_dot, qd_ddot;
+    desired(m, t, &qd, &qd_dot, &qd_ddot);
+    *qdot_r = qd_dot + m->lambda_ * (qd - m->q);           /* (1), local */
+    *qddot_r = qd_ddot + m->lambda_ * (qd_dot - m->qdot);
+}
+
+/* ½ ΔVᵀ M(θ) ΔV + ½ Σ (θ − θ̂)²/ρ (37), (38); M is linear in θ */
+static double nu_link(const double th[13], const double th_hat[13], const double rho[13], const double dV[6]) {
+    double M[36] = {0}, e = 0;
+    int i, j;
+    for (i = 0; i < 3; i++) M[6 * i + i] = th[0];
+    M[4] = th[3], M[5] = -th[2]; /* −(h×), h = θ2..4 */
+    M[9] = -th[3], M[11] = th[1];
+    M[15] = th[2], M[16] = -th[1];
+    M[19] = -th[3], M[20] = th[2]; /* (h×) */
+    M[24] = th[3], M[26] = -th[1];
+    M[30] = -th[2], M[31] = th[1];
+    M[21] = th[10] + th[5] + th[6], M[22] = -th[7], M[23] = -th[8]; /* I_o */
+    M[27] = -th[7], M[28] = th[11] + th[4] + th[6], M[29] = -th[9];
+    M[33] = -th[8], M[34] = -th[9], M[35] = th[12] + th[4] + th[5];
+    for (i = 0; i < 6; i++)
+        for (j = 0; j < 6; j++) e += 0.5 * dV[i] * M[6 * i + j] * dV[j];
+    for (i = 0; i < 13; i++) e += 0.5 * (th[i] - th_hat[i]) * (th[i] - th_hat[i]) / rho[i];
+    return e;
+}
+
+void model_evaluate(ModelData *m) {
+    ModelState *s = &m->state;
+    const Sample now = current_sample(m);
+    double f_r;
+    m->A_q = now.q;
+    m->A_qdot = now.qdot;
+    if (m->B_seq > s->last_seq) { /* a new Communication B */
+        s->has_B = 1;
+        s->last_seq = m->B_seq;
+        link_step(m);
+    }
+    required(m, m->time, &m->qdot_r, &m->qddot_r);
+    f_r = m->F_c * tanh(m->qdot_r / m->eps) + m->b * m->qdot_r; /* spec §5.3 */
+    m->dqdot = m->qdot_r - m->qdot;
+    m->tau_star = m->I_m_hat * m->qddot_r + f_r + m->k * m->dqdot + m->d_hat; /* (29) */
+    m->tau = m->tau_star + m->D_tau_a;                                           /* (28) */
+    m->nu_A = nu_link(m->true_theta_A, m->theta_hat_A, m->rho_A, m->dV_A);
+    m->nu_C = nu_link(m->true_theta_C, m->theta_hat_C, m->rho_C, m->dV_C);
+    m->nu_joint = 0.5 * m->true_I_m * m->dqdot * m->dqdot + /* (39) */
+                  0.5 * (m->true_I_m - m->I_m_hat) * (m->true_I_m - m->I_m_hat) / m->rho_m +
+                  0.5 * (m->true_d - m->d_hat) * (m->true_d - m->d_hat) / m->rho_d;
+    m->nu_m = m->nu_A + m->nu_C + m->nu_joint; /* (36) */
+}
+
+int model_step(ModelData *m, double h, char *msg, size_t len) {
+    long n = (long)ceil(h / m->h_adapt - 1e-9), i;
+    double dt;
+    int j;
+    (void)msg;
+    (void)len;
+    commit_sample(m);
+    if (n < 1) n = 1;
+    dt = h / n;
+    for (i = 0; i < n; i++) {
+        double qdot_r, qddot_r;
+        required(m, m->time + i * dt, &qdot_r, &qddot_r);
+        m->I_m_hat = p_update(m->I_m_hat, (qdot_r - m->qdot) * qddot_r, m->rho_m, m->I_m_lo, m->I_m_hi, dt); /* (32), (34) */
+        m->d_hat = p_update(m->d_hat, qdot_r - m->qdot, m->rho_d, m->d_lo, m->d_hi, dt);                   /* (33), (35) */
+        if (m->state.has_B) {
+            for (j = 0; j < 13; j++) { /* (18), (19) */
+                m->theta_hat_A[j] = p_update(m->theta_hat_A[j], m->s_A[j], m->rho_A[j], m->theta_A_lo[j], m->theta_A_hi[j], dt);
+                m->theta_hat_C[j] = p_update(m->theta_hat_C[j], m->s_C[j], m->rho_C[j], m->theta_C_lo[j], m->theta_C_hi[j], dt);
+            }
+        }
+    }
+    return 0;
+}

@@ -1,0 +1,18 @@
+/* Internal state of a module controller beyond its variables. */
+#ifndef VDC_MODULE_STATE_H
+#define VDC_MODULE_STATE_H
+
+/* A sample of the sensors taken at a period start (what Communication A sent). */
+typedef struct {
+    long period; /* -1: none */
+    double t, q, qdot;
+} Sample;
+
+typedef struct {
+    Sample samples[2]; /* this period's and the previous one's: a late B still finds its own */
+    int latest;
+    double last_seq; /* the last B processed */
+    int has_B;
+} ModelState;
+
+#endif

@@ -1,0 +1,196 @@
+"""The one variable table of each FMU. config.h and both modelDescription.xml files come from here.
+
+A row declares a scalar or an array of scalars: its FMI name (arrays get ``[i]`` per element,
+1-based), the C member of ModelData that holds it, causality, start value(s), unit and meaning.
+Arrays of a module (master FMU) are ``member[N_MODULES][size]`` and are named ``group[k].name``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+EYE3 = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+V6 = ["m/s"] * 3 + ["rad/s"] * 3
+A6 = ["m/s2"] * 3 + ["rad/s2"] * 3
+F6 = ["N"] * 3 + ["N.m"] * 3
+THETA = ["kg", "kg.m", "kg.m", "kg.m"] + ["kg.m2"] * 9
+
+# name: (kg, m, s, rad) exponents, for the UnitDefinitions of both FMI versions
+UNITS = {
+    "s": (0, 0, 1, 0), "1/s": (0, 0, -1, 0), "m": (0, 1, 0, 0), "m/s": (0, 1, -1, 0), "m/s2": (0, 1, -2, 0),
+    "rad": (0, 0, 0, 1), "rad/s": (0, 0, -1, 1), "rad/s2": (0, 0, -2, 1), "kg": (1, 0, 0, 0),
+    "kg.m": (1, 1, 0, 0), "kg.m2": (1, 2, 0, 0), "N": (1, 1, -2, 0), "N.m": (1, 2, -2, 0),
+    "N.m.s/rad": (1, 2, -1, -1), "N.m/rad": (1, 2, -2, -1), "N.s/m": (1, 0, -1, 0),
+    "N.m.s2/rad2": (1, 2, 0, -2), "J": (1, 2, -2, 0),
+}
+
+
+@dataclass(frozen=True)
+class Row:
+    name: str  # FMI name; "{k}" is the module index in the master FMU
+    member: str  # C member of ModelData
+    causality: str  # parameter | input | output
+    size: int = 1  # elements per module (or in all)
+    start: float | list = 0.0
+    unit: str | list | None = None
+    description: str = ""
+    per_module: bool = False  # master FMU: one block per module
+
+
+@dataclass(frozen=True)
+class Scalar:
+    vr: int
+    name: str
+    member: str
+    index: int  # flat element index into the member
+    causality: str
+    start: float
+    unit: str | None
+    description: str
+
+
+@dataclass
+class Table:
+    model_identifier: str
+    description: str
+    rows: list[Row]
+    n_modules: int | None = None  # master FMU: built for this many modules
+    state_header: str | None = "state.h"  # internal state beyond the variables (ModelState)
+    scalars: list[Scalar] = field(default_factory=list)
+
+    def __post_init__(self):
+        vr = 1
+        for row in self.rows:
+            blocks = range(self.n_modules) if row.per_module else [None]
+            for k in blocks:
+                for i in range(row.size):
+                    base = row.name.format(k=k + 1) if k is not None else row.name
+                    name = f"{base}[{i + 1}]" if row.size > 1 else base
+                    start = row.start[i] if isinstance(row.start, list) else row.start
+                    unit = row.unit[i] if isinstance(row.unit, list) else row.unit
+                    flat = (k or 0) * row.size + i
+                    self.scalars.append(Scalar(vr, name, row.member, flat, row.causality, float(start), unit,
+                                               row.description))
+                    vr += 1
+
+    def members(self):
+        """(member, C declarator) in declaration order."""
+        out = []
+        for row in self.rows:
+            if row.per_module:
+                out.append((row.member, f"{row.member}[N_MODULES]" + (f"[{row.size}]" if row.size > 1 else "")))
+            else:
+                out.append((row.member, row.member + (f"[{row.size}]" if row.size > 1 else "")))
+        return out
+
+    def vr(self, name: str) -> int:
+        return next(s.vr for s in self.scalars if s.name == name)
+
+
+def _gain(diag):
+    return np.diag(diag).ravel().tolist()
+
+
+def master(n: int) -> Table:
+    m = dict(per_module=True)
+    return Table("vdc_master", f"VDC master node: kinematics of a {n}-module arm (paper §2.3 steps 2 and 6)", [
+        Row("lambda", "lambda_", "parameter", start=50.0, unit="1/s", description="λ of (1)"),
+        Row("gravity", "g", "parameter", 3, [0.0, 0.0, 9.8], "m/s2", "Ig, the upward gravity vector in {I}"),
+        Row("base.R", "base_R", "parameter", 9, EYE3, None, "IRB_1, row by row"),
+        Row("base.p", "base_p", "parameter", 3, 0.0, "m", "origin of {B_1} in {I}"),
+        Row("module[{k}].B_U_C.R", "BC_R", "parameter", 9, EYE3, None, "B_kRC_k, row by row", **m),
+        Row("module[{k}].B_U_C.p", "BC_p", "parameter", 3, 0.0, "m", "origin of {C_k} in {B_k}", **m),
+        Row("module[{k}].A_U_T.R", "AT_R", "parameter", 9, EYE3, None, "A_kRT_k, row by row", **m),
+        Row("module[{k}].A_U_T.p", "AT_p", "parameter", 3, 0.0, "m", "origin of {T_k} in {A_k}", **m),
+        Row("module[{k}].T_U_Bnext.R", "TB_R", "parameter", 9, EYE3, None, "T_kRB_k+1, row by row", **m),
+        Row("module[{k}].T_U_Bnext.p", "TB_p", "parameter", 3, 0.0, "m", "origin of {B_k+1} in {T_k}", **m),
+        Row("seq", "seq", "input", 1, 0.0, None, "number of the period (1, 2, ...); B carries it"),
+        Row("t0", "t0", "input", 1, 0.0, "s", "start time of the period, when the trajectory samples hold"),
+        Row("A[{k}].q", "q", "input", 1, 0.0, "rad", "Communication A: joint angle q_k", **m),
+        Row("A[{k}].qdot", "qdot", "input", 1, 0.0, "rad/s", "Communication A: joint rate q̇_k", **m),
+        Row("traj[{k}].qd", "qd", "input", 1, 0.0, "rad", "desired angle q_kd at t0", **m),
+        Row("traj[{k}].qd_dot", "qd_dot", "input", 1, 0.0, "rad/s", "desired rate at t0", **m),
+        Row("traj[{k}].qd_ddot", "qd_ddot", "input", 1, 0.0, "rad/s2", "desired acceleration at t0", **m),
+        Row("C[{k}].A_Fstar_r", "A_Fs_r", "input", 6, 0.0, F6, "Communication C: A_kF*_r", **m),
+        Row("C[{k}].C_Fstar_r", "C_Fs_r", "input", 6, 0.0, F6, "Communication C: C_kF*_r", **m),
+        Row("B[{k}].seq", "B_seq", "output", 1, 0.0, None, "Communication B: period number", **m),
+        Row("B[{k}].t0", "B_t0", "output", 1, 0.0, "s", "Communication B: time of the samples", **m),
+        Row("B[{k}].qdot_r", "B_qdot_r", "output", 1, 0.0, "rad/s", "Communication B: q̇_kr (1)", **m),
+        Row("B[{k}].C_V", "B_C_V", "output", 6, 0.0, V6, "Communication B: C_kV (2)", **m),
+        Row("B[{k}].C_Vr", "B_C_Vr", "output", 6, 0.0, V6, "Communication B: C_kVr (5)", **m),
+        Row("B[{k}].dC_Vr", "B_dC_Vr", "output", 6, 0.0, A6, "Communication B: d/dt(C_kVr) (spec §5.1)", **m),
+        Row("B[{k}].C_g", "B_C_g", "output", 3, 0.0, "m/s2", "Communication B: C_kR_I g", **m),
+        Row("B[{k}].qd", "B_qd", "output", 1, 0.0, "rad", "Communication B: q_kd at t0", **m),
+        Row("B[{k}].qd_dot", "B_qd_dot", "output", 1, 0.0, "rad/s", "Communication B: q̇_kd at t0", **m),
+        Row("B[{k}].qd_ddot", "B_qd_ddot", "output", 1, 0.0, "rad/s2", "Communication B: q̈_kd at t0", **m),
+        Row("D[{k}].tau_a", "D_tau_a", "output", 1, 0.0, "N.m", "Communication D: τ_ak (26)", **m),
+    ], n_modules=n, state_header=None)
+
+
+def module() -> Table:
+    return Table("vdc_module", "VDC slave node: dynamics control of one module (paper §2.3 steps 4 and 8)", [
+        Row("K_A", "K_A", "parameter", 36, _gain([200, 200, 200, 2, 2, 2]), None, "K_A of (10), row by row"),
+        Row("K_C", "K_C", "parameter", 36, _gain([200, 200, 200, 2, 2, 2]), None, "K_C of (11), row by row"),
+        Row("k", "k", "parameter", 1, 50.0, "N.m.s/rad", "k_k of (29)"),
+        Row("lambda", "lambda_", "parameter", 1, 50.0, "1/s", "λ of (1), as the master's"),
+        Row("T", "T", "parameter", 1, 1e-3, "s", "master period: the sensors are sampled for A at its multiples"),
+        Row("adaptation_step", "h_adapt", "parameter", 1, 1e-4, "s", "internal step of the adaptation laws"),
+        Row("rho_A", "rho_A", "parameter", 13, 100.0, None, "ρ_Aγ of (18)"),
+        Row("rho_C", "rho_C", "parameter", 13, 100.0, None, "ρ_Cγ of (19)"),
+        Row("rho_m", "rho_m", "parameter", 1, 1000.0, None, "ρ_m of (32)"),
+        Row("rho_d", "rho_d", "parameter", 1, 1e4, None, "ρ_d of (33)"),
+        Row("theta_A_lo", "theta_A_lo", "parameter", 13, -1e3, THETA, "lower bounds of θ_A"),
+        Row("theta_A_hi", "theta_A_hi", "parameter", 13, 1e3, THETA, "upper bounds of θ_A"),
+        Row("theta_C_lo", "theta_C_lo", "parameter", 13, -1e3, THETA, "lower bounds of θ_C"),
+        Row("theta_C_hi", "theta_C_hi", "parameter", 13, 1e3, THETA, "upper bounds of θ_C"),
+        Row("theta_A0", "theta_A0", "parameter", 13, 0.0, THETA, "initial estimate of θ_A"),
+        Row("theta_C0", "theta_C0", "parameter", 13, 0.0, THETA, "initial estimate of θ_C"),
+        Row("I_m_lo", "I_m_lo", "parameter", 1, 0.0, "kg.m2", "lower bound of I_m"),
+        Row("I_m_hi", "I_m_hi", "parameter", 1, 10.0, "kg.m2", "upper bound of I_m"),
+        Row("I_m0", "I_m0", "parameter", 1, 0.1, "kg.m2", "initial estimate of I_m"),
+        Row("d_lo", "d_lo", "parameter", 1, -10.0, "N.m", "lower bound of d"),
+        Row("d_hi", "d_hi", "parameter", 1, 10.0, "N.m", "upper bound of d"),
+        Row("d0", "d0", "parameter", 1, 0.0, "N.m", "initial estimate of d"),
+        Row("F_c", "F_c", "parameter", 1, 0.0, "N.m", "Coulomb level of the friction compensation (spec §5.3)"),
+        Row("b", "b", "parameter", 1, 0.0, "N.m.s/rad", "viscous coefficient of the friction compensation"),
+        Row("eps", "eps", "parameter", 1, 1e-3, "rad/s", "smooth-sign width ε of tanh(q̇_r/ε)"),
+        Row("truth.theta_A", "true_theta_A", "parameter", 13, 0.0, THETA, "true θ_A, for the diagnostic ν only"),
+        Row("truth.theta_C", "true_theta_C", "parameter", 13, 0.0, THETA, "true θ_C, for the diagnostic ν only"),
+        Row("truth.I_m", "true_I_m", "parameter", 1, 0.0, "kg.m2", "true I_m, for the diagnostic ν only"),
+        Row("truth.d", "true_d", "parameter", 1, 0.0, "N.m", "true d, for the diagnostic ν only"),
+        Row("q", "q", "input", 1, 0.0, "rad", "measured joint angle"),
+        Row("qdot", "qdot", "input", 1, 0.0, "rad/s", "measured joint rate"),
+        Row("B.seq", "B_seq", "input", 1, 0.0, None, "Communication B: period number (0: none yet)"),
+        Row("B.t0", "B_t0", "input", 1, 0.0, "s", "Communication B: time of the samples"),
+        Row("B.qdot_r", "B_qdot_r", "input", 1, 0.0, "rad/s", "Communication B: q̇_kr"),
+        Row("B.C_V", "B_C_V", "input", 6, 0.0, V6, "Communication B: C_kV"),
+        Row("B.C_Vr", "B_C_Vr", "input", 6, 0.0, V6, "Communication B: C_kVr"),
+        Row("B.dC_Vr", "B_dC_Vr", "input", 6, 0.0, A6, "Communication B: d/dt(C_kVr)"),
+        Row("B.C_g", "B_C_g", "input", 3, 0.0, "m/s2", "Communication B: C_kR_I g"),
+        Row("B.qd", "B_qd", "input", 1, 0.0, "rad", "Communication B: q_kd at t0"),
+        Row("B.qd_dot", "B_qd_dot", "input", 1, 0.0, "rad/s", "Communication B: q̇_kd at t0"),
+        Row("B.qd_ddot", "B_qd_ddot", "input", 1, 0.0, "rad/s2", "Communication B: q̈_kd at t0"),
+        Row("D.tau_a", "D_tau_a", "input", 1, 0.0, "N.m", "Communication D: τ_ak"),
+        Row("A.q", "A_q", "output", 1, 0.0, "rad", "Communication A: q_k sampled at the period start"),
+        Row("A.qdot", "A_qdot", "output", 1, 0.0, "rad/s", "Communication A: q̇_k sampled at the period start"),
+        Row("C.A_Fstar_r", "A_Fs_r", "output", 6, 0.0, F6, "Communication C: A_kF*_r (10)"),
+        Row("C.C_Fstar_r", "C_Fs_r", "output", 6, 0.0, F6, "Communication C: C_kF*_r (11)"),
+        Row("tau", "tau", "output", 1, 0.0, "N.m", "joint torque command τ_k = τ*_k + τ_ak (28)"),
+        Row("tau_star", "tau_star", "output", 1, 0.0, "N.m", "τ*_k (29)"),
+        Row("qdot_r", "qdot_r", "output", 1, 0.0, "rad/s", "q̇_kr of the local loop (1)"),
+        Row("qddot_r", "qddot_r", "output", 1, 0.0, "rad/s2", "q̈_kr of the local loop"),
+        Row("theta_hat_A", "theta_hat_A", "output", 13, 0.0, THETA, "θ̂_A (18)"),
+        Row("theta_hat_C", "theta_hat_C", "output", 13, 0.0, THETA, "θ̂_C (19)"),
+        Row("I_m_hat", "I_m_hat", "output", 1, 0.0, "kg.m2", "Î_m (32)"),
+        Row("d_hat", "d_hat", "output", 1, 0.0, "N.m", "d̂ (33)"),
+        Row("s_A", "s_A", "output", 13, 0.0, None, "s_A (16)"),
+        Row("s_C", "s_C", "output", 13, 0.0, None, "s_C (17)"),
+        Row("dV_A", "dV_A", "output", 6, 0.0, V6, "A_kVr − A_kV at the last B"),
+        Row("dV_C", "dV_C", "output", 6, 0.0, V6, "C_kVr − C_kV at the last B"),
+        Row("dqdot", "dqdot", "output", 1, 0.0, "rad/s", "q̇_kr − q̇_k of the local loop"),
+        Row("nu_A", "nu_A", "output", 1, 0.0, "J", "ν_Ak (37), with the truth parameters"),
+        Row("nu_C", "nu_C", "output", 1, 0.0, "J", "ν_Ck (38), with the truth parameters"),
+        Row("nu_joint", "nu_joint", "output", 1, 0.0, "J", "ν_k (39), with the truth parameters"),
+        Row("nu_m", "nu_m", "output", 1, 0.0, "J", "ν_mk = ν_Ak + ν_Ck + ν_k (36)"),
+    ])

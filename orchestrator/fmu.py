@@ -1,0 +1,122 @@
+"""One co-simulation FMU instance (FMI 2.0 or 3.0) driven through fmpy, addressed by variable name.
+
+Every failing call raises FMUError naming the FMU, the function, the simulated time and what the
+FMU logged, so a run can stop with a message instead of running on garbage.
+"""
+from __future__ import annotations
+
+import ctypes
+from pathlib import Path
+
+import numpy as np
+from fmpy import calloc, extract, free, read_model_description
+from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                       fmi2CallbackLoggerTYPE)
+from fmpy.fmi3 import FMU3Slave
+from fmpy.logging import addLoggerProxy
+
+
+def _text(message) -> str:
+    return message.decode(errors="replace") if isinstance(message, bytes) else str(message)
+
+
+# FMI 2 loggers are variadic, which ctypes cannot receive: fmpy's native proxy formats the message and
+# calls one Python function, process-wide. Ours lives forever and routes by componentEnvironment.
+_MESSAGES2: dict[int, list[str]] = {}
+
+
+def _route2(env, instance_name, status, category, message):
+    _MESSAGES2.setdefault(env or 0, []).append(_text(message))
+
+
+_LOGGER2 = fmi2CallbackLoggerTYPE(_route2)
+_PROXY2 = fmi2CallbackFunctions()
+_PROXY2.logger = _LOGGER2
+addLoggerProxy(ctypes.byref(_PROXY2))  # _PROXY2.logger is now the native proxy
+
+
+class FMUError(RuntimeError):
+    pass
+
+
+class FMUInstance:
+    def __init__(self, path: str | Path, instance_name: str, unzipdir: str | None = None):
+        self.path = Path(path)
+        self.name = instance_name
+        self.md = read_model_description(str(self.path))
+        self.variables = {v.name: v for v in self.md.modelVariables}
+        self.unzipdir = unzipdir or extract(str(self.path))
+        self.fmi3 = self.md.fmiVersion.startswith("3")
+        cls = FMU3Slave if self.fmi3 else FMU2Slave
+        self.messages: list[str] = []
+        self.time = 0.0
+        self.fmu = cls(guid=self.md.guid, unzipDirectory=self.unzipdir,
+                       modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=instance_name)
+        if self.fmi3:
+            self._call("instantiate", lambda: self.fmu.instantiate(logMessage=self._log3))
+        else:
+            self._call("instantiate", lambda: self.fmu.instantiate(callbacks=self._callbacks2()))
+
+    def _log3(self, env, status, category, message):
+        self.messages.append(_text(message))
+
+    def _callbacks2(self) -> fmi2CallbackFunctions:
+        cb = fmi2CallbackFunctions()
+        cb.logger = _PROXY2.logger
+        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        cb.componentEnvironment = id(self)  # routes the FMU's messages back to this instance
+        _MESSAGES2[id(self)] = self.messages
+        self._cb = cb  # must outlive the FMU instance
+        return cb
+
+    def _call(self, what: str, fn):
+        try:
+            return fn()
+        except Exception as exc:  # fmpy raises on any status above warning
+            detail = self.messages[-1] if self.messages else str(exc)
+            raise FMUError(f"FMU '{self.name}' ({self.path.name}): {what} failed at t = {self.time:.9g} s: {detail}") \
+                from None
+
+    def vrs(self, names) -> list[int]:
+        missing = [n for n in names if n not in self.variables]
+        if missing:
+            raise FMUError(f"FMU '{self.name}' ({self.path.name}) has no variable {missing[0]!r}")
+        return [self.variables[n].valueReference for n in names]
+
+    def initialize(self, parameters: dict[str, float], start_time: float = 0.0) -> None:
+        self.time = start_time
+        if self.fmi3:
+            self._call("enterInitializationMode", lambda: self.fmu.enterInitializationMode(startTime=start_time))
+        else:
+            self._call("setupExperiment", lambda: self.fmu.setupExperiment(startTime=start_time))
+            self._call("enterInitializationMode", self.fmu.enterInitializationMode)
+        if parameters:
+            self.set(list(parameters), list(parameters.values()))
+        self._call("exitInitializationMode", self.fmu.exitInitializationMode)
+
+    def set(self, names_or_vrs, values) -> None:
+        vrs = self.vrs(names_or_vrs) if names_or_vrs and isinstance(names_or_vrs[0], str) else list(names_or_vrs)
+        values = [float(v) for v in values]
+        if self.fmi3:
+            self._call("setFloat64", lambda: self.fmu.setFloat64(vrs, values))
+        else:
+            self._call("setReal", lambda: self.fmu.setReal(vrs, values))
+
+    def get(self, names_or_vrs) -> np.ndarray:
+        vrs = self.vrs(names_or_vrs) if names_or_vrs and isinstance(names_or_vrs[0], str) else list(names_or_vrs)
+        if self.fmi3:
+            return np.array(self._call("getFloat64", lambda: self.fmu.getFloat64(vrs)))
+        return np.array(self._call("getReal", lambda: self.fmu.getReal(vrs)))
+
+    def do_step(self, t: float, h: float) -> None:
+        self._call("doStep", lambda: self.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h))
+        self.time = t + h
+
+    def close(self) -> None:
+        try:
+            self.fmu.terminate()
+        except Exception:
+            pass
+        self.fmu.freeInstance()
+        _MESSAGES2.pop(id(self), None)

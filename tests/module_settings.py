@@ -1,0 +1,25 @@
+"""Random, valid module-controller settings for the FMU tests."""
+import numpy as np
+
+from controllers import module_control as mc
+from controllers.reference import ModuleSettings
+
+
+def random_pd(rng, scale):
+    A = rng.normal(size=(6, 6))
+    return scale * (A @ A.T / 6 + np.eye(6))
+
+
+def random_settings(rng, tight_bounds=True) -> ModuleSettings:
+    theta_A0, theta_C0 = rng.uniform(-1, 1, 13), rng.uniform(-1, 1, 13)
+    width = 0.05 if tight_bounds else 100.0  # tight: the P function's clipping is exercised
+    ad = mc.Adaptation(
+        rho_A=rng.uniform(10, 1e3, 13), rho_C=rng.uniform(10, 1e3, 13), rho_m=rng.uniform(10, 1e3),
+        rho_d=rng.uniform(10, 1e4), theta_A_lo=theta_A0 - width * rng.uniform(0.1, 1, 13),
+        theta_A_hi=theta_A0 + width * rng.uniform(0.1, 1, 13), theta_C_lo=theta_C0 - width,
+        theta_C_hi=theta_C0 + width, I_m_lo=0.05, I_m_hi=0.5, d_lo=-1.0, d_hi=1.0)
+    return ModuleSettings(
+        gains=mc.Gains(random_pd(rng, 50.0), random_pd(rng, 20.0), rng.uniform(10, 80), rng.uniform(20, 80)),
+        adaptation=ad, friction=mc.Friction(F_c=rng.uniform(0, 0.5), b=rng.uniform(0, 0.3), eps=1e-2),
+        initial=mc.Estimates(theta_A0, theta_C0, 0.2, 0.1), T=1e-3, adaptation_step=2.5e-4,
+        truth=mc.Estimates(theta_A0 + 0.01, theta_C0 - 0.01, 0.25, -0.05))

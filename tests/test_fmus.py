@@ -1,0 +1,331 @@
+"""The controller FMUs against the Python reference core, in fmpy and in libcosim; their build,
+sources, validation and error handling."""
+import shutil
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import PAPER_ROBOT
+from module_settings import random_settings
+
+from controllers import kinematics as kin
+from controllers import module_control as mc
+from controllers.reference import ModuleNode, communication_B, communication_D
+from controllers.robot import generated_robot, load_robot
+from fmus import variables
+from fmus.parameters import master_parameters, module_parameters
+from orchestrator.fmu import FMUError, FMUInstance
+
+N = 3
+FMIS = [2, 3]
+
+
+def names(prefix, size):
+    return [f"{prefix}[{i}]" for i in range(1, size + 1)] if size > 1 else [prefix]
+
+
+def close(a, b, rel=1e-12):
+    a, b = np.atleast_1d(a).astype(float), np.atleast_1d(b).astype(float)
+    scale = max(np.abs(b).max(), 1e-9)
+    return np.abs(a - b).max() <= rel * scale
+
+
+# -- master ---------------------------------------------------------------------------------------
+MASTER_IN = (["seq", "t0"] + [f"A[{k}].{x}" for x in ("q", "qdot") for k in range(1, N + 1)]
+             + [f"traj[{k}].{x}" for x in ("qd", "qd_dot", "qd_ddot") for k in range(1, N + 1)])
+MASTER_C = [f"C[{k}].{x}[{i}]" for k in range(1, N + 1) for x in ("A_Fstar_r", "C_Fstar_r") for i in range(1, 7)]
+
+
+@pytest.mark.parametrize("fmi", FMIS)
+def test_master_fmu_equals_reference(fmus, fmi):
+    robot = generated_robot(N, seed=11, twisted=True)
+    chain = kin.Chain.from_robot(robot)
+    fmu = FMUInstance(fmus[("vdc_master", fmi)], "master")
+    fmu.initialize(master_parameters(robot, 40.0))
+    rng = np.random.default_rng(fmi)
+    out_B = [f"B[{k}].{x}" for k in range(1, N + 1) for x in ("seq", "t0", "qdot_r")]
+    out_vec = {x: [n for k in range(1, N + 1) for n in names(f"B[{k}].{x}", 6)] for x in ("C_V", "C_Vr", "dC_Vr")}
+    out_g = [n for k in range(1, N + 1) for n in names(f"B[{k}].C_g", 3)]
+    out_D = [f"D[{k}].tau_a" for k in range(1, N + 1)]
+    for step in range(200):
+        t0 = step * 1e-3
+        q, qdot, qd, qd_dot, qd_ddot = (rng.uniform(-3, 3, N) for _ in range(5))
+        fmu.set(MASTER_IN, [step + 1, t0, *q, *qdot, *qd, *qd_dot, *qd_ddot])
+        B = communication_B(chain, 40.0, q, qdot, qd, qd_dot, qd_ddot)
+        got = fmu.get(out_B).reshape(N, 3)
+        assert np.all(got[:, 0] == step + 1) and np.all(got[:, 1] == t0)
+        assert close(got[:, 2], [b.qdot_r for b in B])
+        for x, ns in out_vec.items():
+            assert close(fmu.get(ns), np.concatenate([getattr(b, x) for b in B])), x
+        assert close(fmu.get(out_g), np.concatenate([b.C_g for b in B]))
+        F = rng.normal(scale=10, size=(N, 2, 6))
+        fmu.set(MASTER_C, F.ravel())
+        assert close(fmu.get(out_D), communication_D(chain, q, F[:, 0], F[:, 1]))
+        fmu.do_step(t0, 1e-3)
+    fmu.close()
+
+
+# -- module controller -----------------------------------------------------------------------------
+MODULE_OUT = ["A.q", "A.qdot", *names("C.A_Fstar_r", 6), *names("C.C_Fstar_r", 6), "tau", "tau_star", "qdot_r",
+              "qddot_r", *names("theta_hat_A", 13), *names("theta_hat_C", 13), "I_m_hat", "d_hat",
+              *names("s_A", 13), *names("s_C", 13), *names("dV_A", 6), *names("dV_C", 6), "dqdot",
+              "nu_A", "nu_C", "nu_joint", "nu_m"]
+B_IN = ["B.seq", "B.t0", "B.qdot_r", *names("B.C_V", 6), *names("B.C_Vr", 6), *names("B.dC_Vr", 6),
+        *names("B.C_g", 3), "B.qd", "B.qd_dot", "B.qd_ddot"]
+
+
+def oracle_outputs(node: ModuleNode) -> np.ndarray:
+    out = node.evaluate()
+    groups = {}
+    for key, value in out.items():
+        groups[key] = np.atleast_1d(value)
+    flat = []
+    for name in MODULE_OUT:
+        base, _, idx = name.partition("[")
+        v = groups[base]
+        flat.append(v[int(idx[:-1]) - 1] if idx else v[0])
+    return np.array(flat)
+
+
+def random_B(rng, seq, t0):
+    return mc.BMessage(rng.normal(), rng.normal(size=6), rng.normal(size=6), rng.normal(size=6) * 5,
+                       rng.normal(size=3) * 9.8, rng.normal(), rng.normal(), rng.normal(), seq, t0)
+
+
+def B_values(B):
+    return [B.seq, B.t0, B.qdot_r, *B.C_V, *B.C_Vr, *B.dC_Vr, *B.C_g, B.qd, B.qd_dot, B.qd_ddot]
+
+
+def run_module(fmu, rng, settings, periods=150, late_B_every=7):
+    """Drive FMU and oracle through the same timeline: sensors at every sub-period, B at 0.3 T
+    (or late, after the next period start), D at 0.6 T; compare all outputs after every event."""
+    node = ModuleNode(settings)
+    T = settings.T
+    worst = 0.0
+
+    def compare():
+        nonlocal worst
+        got, want = fmu.get(MODULE_OUT), oracle_outputs(node)
+        for name, a, b in zip(MODULE_OUT, got, want):
+            err = abs(a - b) / max(abs(b), 1e-9)
+            worst = max(worst, err)
+            assert abs(a - b) <= 1e-12 * max(abs(b), 1.0), f"{name}: FMU {a!r} oracle {b!r} at t = {node.time}"
+
+    def advance(to):
+        h = to - node.time
+        if h > 1e-15:
+            fmu.do_step(node.time, h)
+            node.step(h)
+
+    def sensors():
+        q, qdot = rng.uniform(-1, 1), rng.uniform(-2, 2)
+        fmu.set(["q", "qdot"], [q, qdot])
+        node.q, node.qdot = q, qdot
+
+    pending = None
+    for p in range(periods):
+        t0 = p * T
+        sensors()
+        compare()
+        if pending:  # a late B from the previous period arrives now
+            fmu.set(B_IN, B_values(pending))
+            node.B = pending
+            compare()
+            pending = None
+        advance(t0 + 0.3 * T)
+        sensors()
+        B = random_B(rng, p + 1, t0)
+        if p % late_B_every == late_B_every - 1:
+            pending = B
+        else:
+            fmu.set(B_IN, B_values(B))
+            node.B = B
+        compare()
+        advance(t0 + 0.6 * T)
+        tau_a = rng.normal()
+        fmu.set(["D.tau_a"], [tau_a])
+        node.tau_a = tau_a
+        compare()
+        advance(t0 + T)
+    return worst
+
+
+@pytest.mark.parametrize("fmi", FMIS)
+@pytest.mark.parametrize("tight", [True, False])
+def test_module_fmu_equals_reference_with_adaptation(fmus, fmi, tight):
+    rng = np.random.default_rng(100 * fmi + tight)
+    settings = random_settings(rng, tight_bounds=tight)
+    fmu = FMUInstance(fmus[("vdc_module", fmi)], "module")
+    fmu.initialize(module_parameters(settings))
+    worst = run_module(fmu, rng, settings)
+    est = fmu.get(names("theta_hat_A", 13))
+    assert np.any(np.abs(est - settings.initial.theta_A) > 1e-6), "adaptation never moved"
+    if tight:  # some estimates sit on their bounds: the clipping path was taken
+        ad = settings.adaptation
+        assert np.any(np.isclose(est, ad.theta_A_lo, rtol=0, atol=1e-15) | np.isclose(est, ad.theta_A_hi, rtol=0, atol=1e-15))
+    print(f"\nFMI {fmi}, tight bounds {tight}: worst relative difference {worst:.2e}")
+    fmu.close()
+
+
+# -- libcosim ----------------------------------------------------------------------------------
+def test_fmus_run_unchanged_in_libcosim(fmus):
+    """libcosim (FMI 2 only) drives the master and a module FMU; outputs equal fmpy's."""
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimManipulator import CosimManipulator
+    from libcosimpy.CosimObserver import CosimObserver
+    from libcosimpy.CosimSlave import CosimLocalSlave
+
+    log_output_level(CosimLogLevel.ERROR)
+    rng = np.random.default_rng(7)
+    settings = random_settings(rng, tight_bounds=True)
+    robot = load_robot(PAPER_ROBOT)
+    params = {"vdc_master": master_parameters(robot, 40.0), "vdc_module": module_parameters(settings)}
+    inputs = {"vdc_master": MASTER_IN + MASTER_C, "vdc_module": ["q", "qdot", *B_IN, "D.tau_a"]}
+    outputs = {"vdc_master": [v.name for v in variables.master(N).scalars if v.causality == "output"],
+               "vdc_module": MODULE_OUT}
+    h = 1e-3
+    ex = CosimExecution.from_step_size(int(round(h * 1e9)))
+    man, obs = CosimManipulator.create_override(), CosimObserver.create_last_value()
+    ex.add_manipulator(man)
+    ex.add_observer(obs)
+    fm, idx = {}, {}
+    for ident in ("vdc_master", "vdc_module"):
+        idx[ident] = ex.add_local_slave(CosimLocalSlave(fmu_path=str(fmus[(ident, 2)]), instance_name=ident))
+        fm[ident] = FMUInstance(fmus[(ident, 2)], ident)
+        for name, value in params[ident].items():
+            ex.real_initial_value(idx[ident], fm[ident].vrs([name])[0], value)
+        fm[ident].initialize(params[ident])
+    worst = 0.0
+    for step in range(100):
+        for ident in fm:
+            n_in = len(inputs[ident])
+            x = rng.normal(size=n_in)
+            x[inputs[ident].index("seq" if ident == "vdc_master" else "B.seq")] = step + 1
+            x[inputs[ident].index("t0" if ident == "vdc_master" else "B.t0")] = step * h
+            vrs = fm[ident].vrs(inputs[ident])
+            man.slave_real_values(idx[ident], vrs, list(x))
+            fm[ident].set(vrs, x)
+        assert ex.step()
+        for ident in fm:
+            fm[ident].do_step(step * h, h)
+            vrs = fm[ident].vrs(outputs[ident])
+            a, b = np.array(obs.last_real_values(idx[ident], vrs)), fm[ident].get(vrs)
+            assert np.all(np.abs(a - b) <= 1e-12 * np.maximum(np.abs(b), 1.0)), ident
+            worst = max(worst, np.abs(a - b).max())
+    print(f"\nlibcosim vs fmpy: worst absolute difference {worst:.1e}")
+    for f in fm.values():
+        f.close()
+
+
+# -- validation, sources, documentation --------------------------------------------------------
+@pytest.mark.parametrize("key", [("vdc_master", 2), ("vdc_master", 3), ("vdc_module", 2), ("vdc_module", 3)])
+def test_fmpy_validate_finds_no_problem(fmus, key):
+    fmpy_cli = str(Path(sys.executable).with_name("fmpy"))
+    res = subprocess.run([fmpy_cli, "validate", str(fmus[key])], capture_output=True, text=True)
+    assert res.returncode == 0 and "No problems found" in res.stdout, res.stdout + res.stderr
+
+
+@pytest.mark.parametrize("fmi", FMIS)
+def test_fmu_rebuilt_from_its_sources_gives_the_same_outputs(fmus, fmi, tmp_path):
+    from fmpy.build import build_platform_binary
+    from fmpy.util import create_zip_archive
+
+    original = fmus[("vdc_module", fmi)]
+    unzipped = tmp_path / "unzipped"
+    with zipfile.ZipFile(original) as z:
+        z.extractall(unzipped)
+    shutil.rmtree(unzipped / "binaries")
+    build_platform_binary(unzipdir=unzipped, cmake_options={"CMAKE_COMPILE_WARNING_AS_ERROR:BOOL": "ON"})
+    rebuilt = tmp_path / "rebuilt.fmu"
+    create_zip_archive(rebuilt, unzipped)
+    rng_a, rng_b = np.random.default_rng(5), np.random.default_rng(5)
+    settings = random_settings(np.random.default_rng(6))
+    results = []
+    for path, rng in ((original, rng_a), (rebuilt, rng_b)):
+        fmu = FMUInstance(path, "m")
+        fmu.initialize(module_parameters(settings))
+        run_module(fmu, rng, settings, periods=20)
+        results.append(fmu.get(MODULE_OUT))
+        fmu.close()
+    assert np.array_equal(results[0], results[1])
+
+
+@pytest.mark.parametrize("ident", ["master", "module"])
+def test_fmu_readme_lists_every_variable_and_is_current(ident):
+    from fmus.build import HERE, readme
+
+    table = variables.master(N) if ident == "master" else variables.module()
+    text = (HERE / ident / "README.md").read_text()
+    assert text == readme(table), f"run 'vdcsim build-fmus --docs' and commit fmus/{ident}/README.md"
+    for row in table.rows:
+        assert row.name.format(k="k") in text
+
+
+# -- bad parameters and call sequences ---------------------------------------------------------
+@pytest.mark.parametrize("fmi", FMIS)
+@pytest.mark.parametrize("change, message", [
+    ({"k": -5.0}, "k = -5 must be > 0"),
+    ({"theta_A_lo[3]": 2.0, "theta_A_hi[3]": 1.0, "theta_A0[3]": 1.5}, "theta_A[3]: lower bound 2 is above upper bound 1"),
+    ({"I_m0": 20.0}, "I_m: initial estimate 20 is outside [0, 10]"),
+    ({"adaptation_step": 0.0}, "adaptation_step = 0 must be > 0"),
+    ({"K_A[1]": -1.0}, "K_A must be symmetric positive definite"),
+    ({"rho_C[13]": 0.0}, "rho_C[13] = 0 must be > 0"),
+])
+def test_bad_module_parameters_are_refused_by_name(fmus, fmi, change, message):
+    fmu = FMUInstance(fmus[("vdc_module", fmi)], "bad")
+    with pytest.raises(FMUError, match="exitInitializationMode") as info:
+        fmu.initialize(change)
+    assert message in str(info.value)
+
+
+@pytest.mark.parametrize("fmi", FMIS)
+def test_master_refuses_a_non_rotation(fmus, fmi):
+    fmu = FMUInstance(fmus[("vdc_master", fmi)], "bad")
+    with pytest.raises(FMUError, match=r"module\[2\]\.A_U_T\.R is not a rotation matrix"):
+        fmu.initialize({"module[2].A_U_T.R[1]": 2.0})
+
+
+@pytest.mark.parametrize("fmi", FMIS)
+def test_illegal_call_sequences_return_errors(fmus, fmi):
+    fmu = FMUInstance(fmus[("vdc_module", fmi)], "seq")
+    with pytest.raises(FMUError, match="must not be called in state Instantiated"):
+        fmu.do_step(0.0, 1e-3)
+    fmu = FMUInstance(fmus[("vdc_module", fmi)], "seq2")
+    fmu.initialize({})
+    with pytest.raises(FMUError, match="'k' is a fixed parameter"):
+        fmu.set(["k"], [1.0])
+    with pytest.raises(FMUError, match="'tau' is an output"):
+        fmu.set(["tau"], [1.0])
+    with pytest.raises(FMUError, match="unknown value reference"):
+        fmu.get([99999])
+    with pytest.raises(FMUError, match="must be positive"):
+        fmu.do_step(0.0, 0.0)
+    with pytest.raises(FMUError, match="differs from the FMU's time"):
+        fmu.do_step(1.0, 1e-3)
+
+
+@pytest.mark.parametrize("fmi", FMIS)
+def test_wrong_instantiation_token_is_refused(fmus, fmi, tmp_path):
+    from fmpy import read_model_description
+    from fmpy.fmi2 import FMU2Slave
+    from fmpy.fmi3 import FMU3Slave
+
+    path = fmus[("vdc_module", fmi)]
+    with zipfile.ZipFile(path) as z:
+        z.extractall(tmp_path)
+    md = read_model_description(str(path))
+    cls = FMU3Slave if fmi == 3 else FMU2Slave
+    fmu = cls(guid="{00000000-0000-0000-0000-000000000000}", unzipDirectory=str(tmp_path),
+              modelIdentifier=md.coSimulation.modelIdentifier, instanceName="x")
+    messages = []
+    if fmi == 3:
+        with pytest.raises(Exception, match="instantiate"):
+            fmu.instantiate(logMessage=lambda env, status, cat, msg: messages.append(msg.decode()))
+        assert any("wrong instantiation token" in m for m in messages)
+    else:
+        with pytest.raises(Exception, match="instantiate"):
+            fmu.instantiate()
