@@ -173,10 +173,14 @@ def build_fmu(table: Table, fmi: int, out_dir: Path, cc: str | None = None) -> P
         if res.returncode != 0:
             raise RuntimeError(f"compiling {table.model_identifier} (FMI {fmi}) failed:\n{res.stderr}")
         fmu = out_dir / f"{table.model_identifier}.fmu"
-        with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as z:
+        partial = root / "partial.fmu"
+        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as z:
             for p in sorted(root.rglob("*")):
-                if p.is_file():
+                if p.is_file() and p != partial:
                     z.write(p, p.relative_to(root).as_posix())
+        staged = out_dir / f".{fmu.name}.{uuid.uuid4().hex}"
+        shutil.move(partial, staged)
+        staged.replace(fmu)  # atomic: a run in parallel never sees half a file
     return fmu
 
 

@@ -2,28 +2,33 @@
 from __future__ import annotations
 
 import argparse
+import json
 import sys
+from pathlib import Path
 
 import numpy as np
 from rich.console import Console
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
 from controllers import codegen
-from fmus import build as fmu_build
 from controllers.reference import inverse_dynamics
 from controllers.robot import load_robot
 from controllers.trajectory import paper_experiment
 from controllers.yamlio import InputError
+from fmus import build as fmu_build
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+err = Console(stderr=True)
 
 
 def cmd_robot(args) -> int:
     """Validate a robot description and report its data and the torques of the paper's motion."""
     robot = load_robot(args.robot)
     out = Console()
-    table = Table(title=f"{robot.name}: {robot.n} modules ({args.robot})")
-    for col in ("module", "link a kg", "link b kg", "I_m kg m²", "N", "F_c N m", "b N m s", "d N m", "harmonic drive K1/K2/K3 N m/rad"):
+    table = Table(title=f"{robot.name}: {robot.n} modules ({args.robot})",
+                  caption="masses kg, I_m = N²J_m kg m², friction N m and N m s/rad, stiffness N m/rad")
+    for col in ("module", "m_a", "m_b", "I_m", "N", "F_c", "b", "d", "K1/K2/K3"):
         table.add_column(col, justify="right")
     for m in robot.modules:
         hd = m.harmonic_drive
@@ -34,8 +39,8 @@ def cmd_robot(args) -> int:
     # The feed-forward torques the paper's motion (q_kd = k q_d, §4) needs, by the VDC inverse dynamics.
     t = np.arange(0.0, args.duration + 1e-12, 1e-3)
     tau = np.array([inverse_dynamics(robot, *paper_experiment(ti, robot.n)) for ti in t])
-    table = Table(title=f"rigid-body torques along the paper's trajectory, {t[-1]:g} s at 1 kHz (no friction)")
-    for col in ("joint", "q_d(end) rad", "τ(0) N m", "max |τ| N m", "at t s"):
+    table = Table(title="rigid-body torques along the paper's trajectory (no friction), N m")
+    for col in ("joint", "q_d(end) rad", "τ(0)", "max |τ|", "at t s"):
         table.add_column(col, justify="right")
     q_end = paper_experiment(t[-1], robot.n)[0]
     for k in range(robot.n):
@@ -45,9 +50,125 @@ def cmd_robot(args) -> int:
     return EXIT_OK
 
 
+def cmd_validate(args) -> int:
+    from orchestrator.scenario import load_scenario
+
+    sc, robot = load_scenario(args.scenario, args.set)
+    Console().print(f"{args.scenario}: valid — '{sc.name}', {robot.n} modules, {sc.plant.variant} plant, "
+                    f"{sc.duration:g} s at {sc.rates.master:g} Hz master / {sc.rates.slave:g} Hz slaves, "
+                    f"network {'ideal' if sc.network.ideal else sc.network.latency.type}")
+    return EXIT_OK
+
+
+def cmd_schema(args) -> int:
+    from orchestrator.scenario import Scenario
+
+    print(json.dumps(Scenario.model_json_schema(by_alias=True), indent=2))
+    return EXIT_OK
+
+
+def summary_table(summary, n: int) -> Table:
+    table = Table(title=f"{summary.duration:g} s simulated in {summary.wall_time:.2f} s "
+                        f"(×{summary.real_time_factor:.2f} real time)")
+    for col in ("joint", "max |e| µrad", "RMS e µrad", "peak |τ| N m"):
+        table.add_column(col, justify="right")
+    for k in range(n):
+        table.add_row(str(k + 1), f"{summary.max_error[k] * 1e6:.2f}", f"{summary.rms_error[k] * 1e6:.2f}",
+                      f"{summary.peak_torque[k]:.3f}")
+    late = sum(v["late"] for v in summary.messages.values())
+    lost = sum(v["lost"] for v in summary.messages.values())
+    skipped = sum(v["not sent"] for v in summary.messages.values())
+    table.caption = f"messages: {late} late, {lost} lost, {skipped} not sent (skipped cycles)"
+    return table
+
+
+def cmd_run(args) -> int:
+    from orchestrator.cosim import RunFailed
+    from orchestrator.run import execute
+    from orchestrator.scenario import load_scenario
+
+    sc, robot = load_scenario(args.scenario, args.set)
+    out = Path(args.output or Path("runs") / f"{sc.name}.mcap")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    console = Console()
+    with Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.fields[status]}"),
+                  TimeElapsedColumn(), console=console, transient=not console.is_terminal,
+                  disable=args.quiet) as bar:
+        task = bar.add_task(sc.name, total=sc.duration, status="")
+
+        def progress(t, wall):
+            bar.update(task, completed=t, status=f"t = {t:.3f} s, ×{t / wall if wall else 0:.2f} real time")
+
+        try:
+            summary = execute(sc, robot, out, progress)
+        except RunFailed as exc:
+            err.print(f"[red]run failed:[/red] {exc}")
+            if getattr(exc, "summary", None) is not None:
+                console.print(summary_table(exc.summary, robot.n))
+            err.print(f"the log up to the failure: {out}")
+            return EXIT_FAILED
+        except KeyboardInterrupt:
+            err.print(f"interrupted; the log so far is finished: {out}")
+            return EXIT_FAILED
+    console.print(summary_table(summary, robot.n))
+    console.print(f"log: {out}")
+    return EXIT_OK
+
+
+def cmd_inspect(args) -> int:
+    from mcap.reader import make_reader
+
+    from orchestrator.runlog import read_metadata
+
+    path = Path(args.run)
+    with open(path, "rb") as f:
+        summary = make_reader(f).get_summary()
+    console = Console()
+    stats = summary.statistics
+    console.print(f"{path}: {stats.message_count} messages, {len(summary.channels)} channels, "
+                  f"{(stats.message_end_time - stats.message_start_time) / 1e9:.3f} s")
+    table = Table("topic", "schema", "encoding", "messages")
+    for cid, ch in sorted(summary.channels.items()):
+        table.add_row(ch.topic, summary.schemas[ch.schema_id].name, ch.message_encoding,
+                      str(stats.channel_message_counts.get(cid, 0)))
+    console.print(table)
+    meta = read_metadata(path)
+    for name in ("versions", "summary"):
+        if name in meta:
+            console.print(f"[bold]{name}[/bold]: " + ", ".join(f"{k}={v}" for k, v in meta[name].items()))
+    return EXIT_OK
+
+
+def cmd_plot(args) -> int:
+    from orchestrator.plots import plot_run
+
+    for f in plot_run(args.run, args.output):
+        print(f)
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="vdcsim", description="Networked VDC co-simulation workbench")
     sub = ap.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("run", help="run a scenario and write its MCAP log")
+    p.add_argument("scenario")
+    p.add_argument("-o", "--output", help="the MCAP file (default runs/<name>.mcap)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE", help="override a scenario key")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_run)
+    p = sub.add_parser("validate", help="check a scenario without running it")
+    p.add_argument("scenario")
+    p.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE")
+    p.set_defaults(func=cmd_validate)
+    p = sub.add_parser("schema", help="print the scenario's JSON Schema")
+    p.set_defaults(func=cmd_schema)
+    p = sub.add_parser("inspect", help="summarise a run's MCAP log")
+    p.add_argument("run")
+    p.set_defaults(func=cmd_inspect)
+    p = sub.add_parser("plot", help="write PNG figures of a run (positions, errors, torques, latencies)")
+    p.add_argument("run")
+    p.add_argument("-o", "--output", help="folder (default: beside the log)")
+    p.set_defaults(func=cmd_plot)
     p = sub.add_parser("robot", help="validate a robot YAML and show its data and the paper's torques")
     p.add_argument("robot", help="robot description YAML (top-level key 'robot')")
     p.add_argument("--duration", type=float, default=2.0, help="seconds of the paper's trajectory (default 2)")
@@ -66,10 +187,10 @@ def main(argv=None) -> int:
         return args.func(args)
     except InputError as exc:
         for problem in exc.problems:
-            print(f"error: {problem}", file=sys.stderr)
+            err.print(f"error: {problem}", markup=False, highlight=False)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
+        err.print("interrupted")
         return EXIT_FAILED
 
 

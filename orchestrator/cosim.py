@@ -1,0 +1,269 @@
+"""The co-simulation master algorithm: one explicit, event-driven timeline per sampling period.
+
+Per period T starting at t0 (spec §4): at t0 every slave samples its sensors and sends A; the
+master runs step 2 when the last A is in and broadcasts B; each slave runs step 4 on its B and
+answers C; the master runs step 6 when the last C is in and broadcasts D; at D's arrival the
+slave's torque τ_k = τ*_k + τ_ak changes and is held. Between these events each slave's local
+loop ticks at the slave rate: it reads its sensors and updates τ*_k (29). Messages have latencies
+and may be lost; one that arrives after the deadline is late; a lost or late message is handled
+by the scenario's policy (hold the last value, or skip the rest of the cycle). The plant and the
+slave FMUs are advanced exactly to every event; the master FMU is stateless (direct feedthrough).
+"""
+from __future__ import annotations
+
+import heapq
+import time as wallclock
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from controllers.robot import Robot
+from fmus.parameters import master_parameters, module_parameters
+from plant_exudyn.plant import Plant
+
+from . import ports
+from .fmu import FMUInstance
+from .fmu_cache import fmu_paths
+from .network import DELIVERED, FATES, KINDS, Message, NetworkModel
+from .scenario import Scenario, desired
+from .setup import module_settings
+
+PRIO_TICK, PRIO_A, PRIO_B, PRIO_C, PRIO_D = range(5)
+
+
+class RunFailed(RuntimeError):
+    """The run stopped: an FMU error, a diverging state, an interruption."""
+
+
+@dataclass
+class Cycle:
+    """What the network has done so far in one period."""
+
+    period: int
+    t0: float
+    deadline: float
+    pending: int
+    complete: bool = True  # no message of this cycle lost or late so far
+    C_ready: list = field(default_factory=list)
+    C_values: list = field(default_factory=list)
+
+
+@dataclass
+class Summary:
+    duration: float
+    wall_time: float
+    max_error: np.ndarray
+    rms_error: np.ndarray
+    peak_torque: np.ndarray
+    messages: dict  # kind -> {fate: count}
+    stopped: str | None = None
+
+    @property
+    def real_time_factor(self) -> float:
+        return self.duration / self.wall_time if self.wall_time > 0 else float("inf")
+
+    def as_dict(self) -> dict:
+        return {"duration": self.duration, "wall_time": self.wall_time, "real_time_factor": self.real_time_factor,
+                "max_error": self.max_error.tolist(), "rms_error": self.rms_error.tolist(),
+                "peak_torque": self.peak_torque.tolist(), "messages": self.messages, "stopped": self.stopped}
+
+
+class CoSimulation:
+    def __init__(self, sc: Scenario, robot: Robot, log=None, fmu_dir=None):
+        self.sc, self.robot, self.log = sc, robot, log
+        n = self.n = robot.n
+        self.T = sc.T
+        self.ticks = int(round(sc.rates.slave / sc.rates.master))
+        self.h = self.T / self.ticks
+        self.desired = desired(sc, n)
+        qd0, qd_dot0, _ = self.desired(0.0)
+        self.plant = Plant(robot, sc.plant, q0=qd0, qdot0=qd_dot0)
+        paths = fmu_paths(sc, n, fmu_dir)
+        self.fmu_files = paths
+        self.master = FMUInstance(paths["master"], "master")
+        self.master.initialize(master_parameters(robot, sc.controller.lambda_))
+        self.settings = module_settings(sc, robot)
+        self.modules = []
+        for k, s in enumerate(self.settings):
+            fmu = FMUInstance(paths["module"], f"module{k + 1}")
+            fmu.initialize(module_parameters(s))
+            self.modules.append(fmu)
+        m, s0 = self.master, self.modules[0]
+        self.vr_m = {kind: [m.vrs(ports.master_names(kind, k + 1)) for k in range(n)] for kind in KINDS}
+        self.vr_m_B_all = sum(self.vr_m["B"], [])
+        self.vr_m_D_all = sum(self.vr_m["D"], [])
+        self.vr_m_cycle = m.vrs(["seq", "t0"] + [f"traj[{k}].{x}" for x in ("qd", "qd_dot", "qd_ddot")
+                                                  for k in range(1, n + 1)])
+        self.vr_s = {kind: s0.vrs(ports.module_names(kind)) for kind in KINDS}
+        self.vr_sensors, self.vr_tau = s0.vrs(ports.SENSORS), s0.vrs([ports.TORQUE])
+        self.vr_diag = s0.vrs(ports.DIAGNOSTICS)
+        self.net = NetworkModel(sc.network, n, np.random.default_rng(sc.seed))
+        self.module_time = np.zeros(n)
+        self.tau = np.zeros(n)
+        self.events: list = []
+        self._counter = 0
+        self.cycle: Cycle | None = None
+        self.errors: list[np.ndarray] = []
+        self.peak = np.zeros(n)
+        if log is not None:
+            from .recording import Recorder
+
+            self.recorder = Recorder(log, self)
+        else:
+            self.recorder = None
+
+    # -- event queue -----------------------------------------------------------------------------
+    def _push(self, t: float, prio: int, fn, *args) -> None:
+        self._counter += 1
+        heapq.heappush(self.events, (t, prio, self._counter, fn, args))
+
+    def _advance_module(self, k: int, t: float) -> None:
+        h = t - self.module_time[k]
+        if h > 1e-13:
+            self.modules[k].do_step(self.module_time[k], h)
+            self.module_time[k] = t
+
+    # -- handlers --------------------------------------------------------------------------------
+    def _tick(self, t: float, period_start: bool, p: int) -> None:
+        self.plant.advance(t)
+        q, qdot = self.plant.read()
+        for k, mod in enumerate(self.modules):
+            self._advance_module(k, t)
+            mod.set(self.vr_sensors, (q[k], qdot[k]))
+            self.tau[k] = mod.get(self.vr_tau)[0]
+        self.plant.set_torque(self.tau)
+        if period_start:
+            self._start_cycle(p, t)
+
+    def _start_cycle(self, p: int, t0: float) -> None:
+        deadline = t0 + self.sc.network.deadline * self.T
+        self.cycle = Cycle(p, t0, deadline, pending=self.n)
+        A = [mod.get(self.vr_s["A"]) for mod in self.modules]
+        self._record_period(t0, A)
+        for msg in self.net.uplink("A", p, [t0] * self.n, deadline):
+            msg.values = A[msg.k]
+            self._push(min(msg.t_arrival, deadline), PRIO_A, self._on_A, msg)
+
+    def _skip(self, kind: str, t: float) -> bool:
+        """Under 'skip', a cycle with a lost or late message does not go on."""
+        c = self.cycle
+        if self.sc.network.policy == "skip" and not c.complete:
+            for k in range(self.n):
+                self._note(self.net.not_sent(kind, k, c.period, t))
+            return True
+        return False
+
+    def _on_A(self, t: float, msg: Message) -> None:
+        c = self._receive(msg)
+        if msg.fate == DELIVERED:
+            self.master.set(self.vr_m["A"][msg.k], msg.values)
+        c.pending -= 1
+        if c.pending or self._skip("B", t):
+            return
+        qd, qd_dot, qd_ddot = self.desired(c.t0)
+        self.master.set(self.vr_m_cycle, [c.period + 1, c.t0, *qd, *qd_dot, *qd_ddot])  # step 2
+        B = self.master.get(self.vr_m_B_all).reshape(self.n, -1)
+        c.pending = self.n
+        c.C_ready, c.C_values = [None] * self.n, [None] * self.n
+        for out in self.net.downlink("B", c.period, t + self.net.compute_master(), c.deadline):
+            out.values = B[out.k]
+            self._push(min(out.t_arrival, c.deadline), PRIO_B, self._on_B, out)
+
+    def _on_B(self, t: float, msg: Message) -> None:
+        c = self._receive(msg)
+        k, mod = msg.k, self.modules[msg.k]
+        if msg.fate == DELIVERED or self.sc.network.policy == "hold":
+            self._advance_module(k, t)
+            if msg.fate == DELIVERED:
+                mod.set(self.vr_s["B"], msg.values)  # step 4 runs on the new B
+            c.C_ready[k], c.C_values[k] = t + self.net.compute_slave(), mod.get(self.vr_s["C"])
+        c.pending -= 1
+        if c.pending:
+            return
+        c.pending = self.n
+        for out in self.net.uplink("C", c.period, c.C_ready, c.deadline):
+            out.values = c.C_values[out.k]
+            self._push(min(out.t_arrival, c.deadline), PRIO_C, self._on_C, out)
+
+    def _on_C(self, t: float, msg: Message) -> None:
+        c = self._receive(msg)
+        if msg.fate == DELIVERED:
+            self.master.set(self.vr_m["C"][msg.k], msg.values)
+        c.pending -= 1
+        if c.pending or self._skip("D", t):
+            return
+        D = self.master.get(self.vr_m_D_all)  # step 6 from the tip
+        for out in self.net.downlink("D", c.period, t + self.net.compute_master(), c.deadline):
+            out.values = D[out.k:out.k + 1]
+            self._push(min(out.t_arrival, c.deadline), PRIO_D, self._on_D, out)
+
+    def _on_D(self, t: float, msg: Message) -> None:
+        self._receive(msg)
+        if msg.fate != DELIVERED:
+            return  # the slave holds its τ_ak
+        k = msg.k
+        self.plant.advance(t)
+        self._advance_module(k, t)
+        self.modules[k].set(self.vr_s["D"], msg.values)
+        self.tau[k] = self.modules[k].get(self.vr_tau)[0]
+        self.plant.set_torque(self.tau)
+
+    def _receive(self, msg: Message) -> Cycle:
+        if msg.fate != DELIVERED:
+            self.cycle.complete = False
+        self._note(msg)
+        return self.cycle
+
+    def _note(self, msg: Message) -> None:
+        if self.recorder:
+            self.recorder.message(msg)
+
+    def _record_period(self, t0: float, A) -> None:
+        out = self.plant.outputs()
+        qd, qd_dot, _ = self.desired(t0)
+        e = qd - out.q
+        if not np.all(np.isfinite(out.q)):
+            raise RunFailed(f"the plant state is not finite at t = {t0:.6g} s")
+        self.errors.append(e)
+        self.peak = np.maximum(self.peak, np.abs(self.tau))
+        if self.recorder:
+            diag = np.array([mod.get(self.vr_diag) for mod in self.modules])
+            self.recorder.period(t0, out, qd, qd_dot, np.array(A), self.tau, diag)
+
+    # -- the run ---------------------------------------------------------------------------------
+    def run(self, progress=None) -> Summary:
+        periods = int(round(self.sc.duration / self.T))
+        start = wallclock.perf_counter()
+        stopped = None
+        try:
+            for p in range(periods):
+                t0 = p * self.T
+                for j in range(self.ticks):
+                    self._push(t0 + j * self.h, PRIO_TICK, self._tick, j == 0, p)
+                end = t0 + self.T
+                # this period's ticks and messages; one arriving exactly at its deadline t0 + T counts too
+                while self.events and self.events[0][0] <= end + 1e-12:
+                    t, _, _, fn, args = heapq.heappop(self.events)
+                    fn(t, *args)
+                if self.recorder:
+                    self.recorder.flush(end)
+                if progress:
+                    progress(end, wallclock.perf_counter() - start)
+            self.plant.advance(periods * self.T)
+        except KeyboardInterrupt:
+            stopped = "interrupted"
+            raise
+        finally:
+            wall = wallclock.perf_counter() - start
+            self.summary = self._summary(wall, stopped)
+        return self.summary
+
+    def _summary(self, wall: float, stopped) -> Summary:
+        e = np.array(self.errors) if self.errors else np.zeros((1, self.n))
+        msgs = {kind: {FATES[f]: int(c) for f, c in enumerate(self.net.counts[kind])} for kind in KINDS}
+        return Summary(len(self.errors) * self.T, wall, np.abs(e).max(axis=0), np.sqrt((e ** 2).mean(axis=0)),
+                       self.peak.copy(), msgs, stopped)
+
+    def close(self) -> None:
+        for fmu in [self.master, *self.modules]:
+            fmu.close()

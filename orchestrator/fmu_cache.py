@@ -1,0 +1,32 @@
+"""Which FMU files a run uses: the scenario's, or vdcsim's own, built on demand for n modules."""
+from __future__ import annotations
+
+from pathlib import Path
+
+from fmpy import read_model_description
+
+from fmus import variables
+from fmus.build import DEFAULT_OUT, build_fmu, token
+
+
+def _current(path: Path, guid: str) -> bool:
+    try:
+        return read_model_description(str(path)).guid == guid
+    except Exception:
+        return False
+
+
+def default_fmu(kind: str, n: int, fmi: int, cache: Path | None = None) -> Path:
+    """vdcsim's master or module FMU, rebuilt when the sources or tables changed (the token differs)."""
+    table = variables.master(n) if kind == "master" else variables.module()
+    folder = (cache or DEFAULT_OUT) / (f"n{n}" if kind == "master" else "module") / f"fmi{fmi}"
+    path = folder / f"{table.model_identifier}.fmu"
+    if not _current(path, token(table)):
+        build_fmu(table, fmi, folder)
+    return path
+
+
+def fmu_paths(sc, n: int, cache: Path | None = None) -> dict[str, Path]:
+    f = sc.fmus
+    return {"master": Path(f.master) if f.master else default_fmu("master", n, f.fmi_version, cache),
+            "module": Path(f.module) if f.module else default_fmu("module", n, f.fmi_version, cache)}

@@ -1,0 +1,141 @@
+"""What a run writes into its MCAP log, topic by topic."""
+from __future__ import annotations
+
+import numpy as np
+from foxglove_schemas_protobuf.Color_pb2 import Color
+from foxglove_schemas_protobuf.CylinderPrimitive_pb2 import CylinderPrimitive
+from foxglove_schemas_protobuf.FrameTransform_pb2 import FrameTransform
+from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
+from foxglove_schemas_protobuf.Pose_pb2 import Pose
+from foxglove_schemas_protobuf.Quaternion_pb2 import Quaternion
+from foxglove_schemas_protobuf.SceneEntity_pb2 import SceneEntity
+from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
+from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
+from google.protobuf.timestamp_pb2 import Timestamp
+
+from . import ports
+from .network import KINDS, Message
+from .runlog import RunLog, ns
+
+
+def quaternion(R: np.ndarray) -> tuple[float, float, float, float]:
+    """(x, y, z, w) of a rotation matrix (Shepperd's method: the largest diagonal term first)."""
+    tr = np.trace(R)
+    cands = [tr, R[0, 0], R[1, 1], R[2, 2]]
+    i = int(np.argmax(cands))
+    if i == 0:
+        w = 0.5 * np.sqrt(1 + tr)
+        x, y, z = (R[2, 1] - R[1, 2]) / (4 * w), (R[0, 2] - R[2, 0]) / (4 * w), (R[1, 0] - R[0, 1]) / (4 * w)
+    elif i == 1:
+        x = 0.5 * np.sqrt(1 + 2 * R[0, 0] - tr)
+        w, y, z = (R[2, 1] - R[1, 2]) / (4 * x), (R[0, 1] + R[1, 0]) / (4 * x), (R[0, 2] + R[2, 0]) / (4 * x)
+    elif i == 2:
+        y = 0.5 * np.sqrt(1 + 2 * R[1, 1] - tr)
+        w, x, z = (R[0, 2] - R[2, 0]) / (4 * y), (R[0, 1] + R[1, 0]) / (4 * y), (R[1, 2] + R[2, 1]) / (4 * y)
+    else:
+        z = 0.5 * np.sqrt(1 + 2 * R[2, 2] - tr)
+        w, x, y = (R[1, 0] - R[0, 1]) / (4 * z), (R[0, 2] + R[2, 0]) / (4 * z), (R[1, 2] + R[2, 1]) / (4 * z)
+    return float(x), float(y), float(z), float(w)
+
+
+def _stamp(t: float) -> Timestamp:
+    total = ns(t)
+    return Timestamp(seconds=total // 1_000_000_000, nanos=total % 1_000_000_000)
+
+
+def _cylinder(p0, p1, diameter, rgba) -> CylinderPrimitive:
+    """A cylinder from p0 to p1 (in its frame): Foxglove's cylinders stand on their z axis."""
+    p0, p1 = np.asarray(p0, dtype=float), np.asarray(p1, dtype=float)
+    d = p1 - p0
+    length = float(np.linalg.norm(d))
+    z = np.array([0.0, 0.0, 1.0])
+    axis = np.cross(z, d / length) if length > 0 else np.zeros(3)
+    s, c = np.linalg.norm(axis), (d @ z) / length if length > 0 else 1.0
+    if s < 1e-12:
+        q = (0.0, 0.0, 0.0, 1.0) if c > 0 else (1.0, 0.0, 0.0, 0.0)
+    else:
+        half = 0.5 * np.arctan2(s, c)
+        ax = axis / s * np.sin(half)
+        q = (float(ax[0]), float(ax[1]), float(ax[2]), float(np.cos(half)))
+    mid = 0.5 * (p0 + p1)
+    return CylinderPrimitive(pose=Pose(position=Vector3(x=mid[0], y=mid[1], z=mid[2]),
+                                       orientation=Quaternion(x=q[0], y=q[1], z=q[2], w=q[3])),
+                             size=Vector3(x=diameter, y=diameter, z=max(length, 1e-3)),
+                             bottom_scale=1.0, top_scale=1.0, color=Color(r=rgba[0], g=rgba[1], b=rgba[2], a=rgba[3]))
+
+
+class Recorder:
+    """Registers the topics and writes one record per period, per message and per display frame."""
+
+    def __init__(self, log: RunLog, sim):
+        self.log, self.sim = log, sim
+        n = sim.n
+        self.joints = log.topic("/joints", [("t", 1), ("qd", n), ("qd_dot", n), ("q", n), ("qdot", n),
+                                            ("q_measured", n), ("qdot_measured", n), ("error", n)],
+                                "vdcsim/msg/Joints")
+        self.torques = log.topic("/torques", [("t", 1), ("tau", n), ("tau_star", n), ("tau_a", n)], "vdcsim/msg/Torques")
+        self.adaptation = [log.topic(f"/module{k + 1}/estimates", [("t", 1), ("theta_hat_A", 13), ("theta_hat_C", 13),
+                                                                    ("I_m_hat", 1), ("d_hat", 1)],
+                                     "vdcsim/msg/Estimates") for k in range(n)]
+        self.stability = log.topic("/stability", [("t", 1), ("nu_A", n), ("nu_C", n), ("nu_joint", n), ("nu_m", n),
+                                                  ("nu", 1)], "vdcsim/msg/Stability")
+        self.plant = log.topic("/plant", [("t", 1), ("kinetic", 1), ("potential", 1), ("total", 1), ("theta", n),
+                                          ("deflection", n), ("spring_torque", n)], "vdcsim/msg/Plant")
+        self.network = log.topic("/network", [("t", 1), ("period", 1), ("kind", 1), ("module", 1), ("t_send", 1),
+                                              ("t_arrival", 1), ("fate", 1), ("bits", 1)], "vdcsim/msg/Message")
+        self.display_dt = 1.0 / sim.sc.logging.display_rate
+        self.next_display = 0.0
+        self._scene()
+
+    def _scene(self) -> None:
+        """The links as Foxglove primitives, each fixed in its frame: link b in {C_k}, link a in {A_k}."""
+        entities = []
+        for k, mod in enumerate(self.sim.robot.modules):
+            p_BC = np.array(mod.B_U_C.translation)
+            R_BC = mod.B_U_C.rotation.R
+            back = -R_BC.T @ p_BC  # {B_k}'s origin in {C_k}
+            entities.append(SceneEntity(timestamp=_stamp(0.0), frame_id=f"C{k + 1}", id=f"module{k + 1}/link_b",
+                                        frame_locked=True,
+                                        cylinders=[_cylinder(back, [0, 0, 0], 0.07, (0.35, 0.4, 0.45, 1.0)),
+                                                   _cylinder([0, 0, -0.04], [0, 0, 0.04], 0.09, (0.9, 0.5, 0.1, 1.0))]))
+            entities.append(SceneEntity(timestamp=_stamp(0.0), frame_id=f"A{k + 1}", id=f"module{k + 1}/link_a",
+                                        frame_locked=True,
+                                        cylinders=[_cylinder([0, 0, 0], mod.A_U_T.translation, 0.06,
+                                                             (0.75, 0.78, 0.8, 1.0))]))
+        self.log.write_proto("/robot", 0.0, SceneUpdate(entities=entities))
+
+    def period(self, t: float, out, qd, qd_dot, A: np.ndarray, tau: np.ndarray, diag: np.ndarray) -> None:
+        lg = self.log
+        lg.write(self.joints, t, np.concatenate([[t], qd, qd_dot, out.q, out.qdot, A[:, 0], A[:, 1], qd - out.q]))
+        tau_star = diag[:, 0]
+        lg.write(self.torques, t, np.concatenate([[t], tau, tau_star, tau - tau_star]))
+        for k, topic in enumerate(self.adaptation):
+            lg.write(topic, t, np.concatenate([[t], diag[k, 1:29]]))
+        nu = diag[:, 29:33]
+        lg.write(self.stability, t, np.concatenate([[t], nu[:, 0], nu[:, 1], nu[:, 2], nu[:, 3], [nu[:, 3].sum()]]))
+        lg.write(self.plant, t, np.concatenate([[t, out.kinetic_energy, out.potential_energy, out.total_energy],
+                                                out.theta, out.deflection, out.spring_torque]))
+        if t >= self.next_display - 1e-12:
+            self.next_display = t + self.display_dt
+            self._poses(t, out.poses)
+
+    def _poses(self, t: float, poses) -> None:
+        tfs = []
+        for k in range(self.sim.n):
+            for name, R, p in ((f"C{k + 1}", poses.R_C[k], poses.p_C[k]), (f"A{k + 1}", poses.R_A[k], poses.p_C[k])):
+                x, y, z, w = quaternion(R)
+                tfs.append(FrameTransform(timestamp=_stamp(t), parent_frame_id="world", child_frame_id=name,
+                                          translation=Vector3(x=p[0], y=p[1], z=p[2]),
+                                          rotation=Quaternion(x=x, y=y, z=z, w=w)))
+        self.log.write_proto("/tf", t, FrameTransforms(transforms=tfs))
+
+    def message(self, msg: Message) -> None:
+        t = msg.t_arrival
+        self.log.write(self.network, t, [t, msg.period, KINDS.index(msg.kind), msg.k + 1, msg.t_send, msg.t_arrival,
+                                         msg.fate, msg.bits])
+
+    def flush(self, t: float) -> None:
+        self.log.maybe_flush(t)
+
+
+assert len(ports.DIAGNOSTICS) == 33  # tau_star, θ̂_A (13), θ̂_C (13), Î_m, d̂, ν_A, ν_C, ν_joint, ν_m

@@ -1,0 +1,327 @@
+"""The scenario: one YAML file that says everything about a run, validated as a whole.
+
+Units are SI (s, Hz, rad, N m). Every problem is reported at once as file:line: key: reason.
+"""
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+from typing import Annotated, Literal, Optional, Union
+
+import numpy as np
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from controllers import trajectory as traj
+from controllers.robot import Robot, load_robot
+from controllers.yamlio import InputError, Problem, line_of, read_yaml, validate
+from plant_exudyn.settings import PlantSettings
+
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+PerJoint = Union[Finite, list[Finite]]  # a scalar for every joint, or one value per joint
+
+
+class Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True, allow_inf_nan=False, populate_by_name=True)
+
+
+# -- delays -----------------------------------------------------------------------------------
+class Fixed(Strict):
+    type: Literal["fixed"]
+    value: NonNegative = Field(description="s")
+
+
+class Uniform(Strict):
+    type: Literal["uniform"]
+    low: NonNegative = Field(description="s")
+    high: NonNegative = Field(description="s")
+
+    @model_validator(mode="after")
+    def _ordered(self):
+        if self.low > self.high:
+            raise ValueError(f"low = {self.low} is above high = {self.high}")
+        return self
+
+
+class Normal(Strict):
+    """Normal jitter, truncated at zero."""
+
+    type: Literal["normal"]
+    mean: NonNegative = Field(description="s")
+    std: NonNegative = Field(description="s")
+
+
+Delay = Annotated[Union[Fixed, Uniform, Normal], Field(discriminator="type")]
+ZERO = Fixed(type="fixed", value=0.0)
+
+
+class Bus(Strict):
+    """A SpaceWire-like daisy chain: the master polls A and C from each module in turn and broadcasts
+    B and D in one frame; a frame takes (header + payload bits)/bit_rate on the wire plus one
+    hop_delay per module it passes, so far modules wait longer."""
+
+    type: Literal["bus"]
+    bit_rate: Positive = Field(100e6, description="bit/s")
+    hop_delay: NonNegative = Field(0.6e-6, description="per module passed, s")
+    header_bits: Annotated[int, Field(ge=0)] = Field(64, description="per frame")
+    word_bits: Literal[32, 64] = Field(64, description="bits per transmitted number")
+    jitter: Delay = Field(ZERO, description="extra delay per frame")
+
+
+class Network(Strict):
+    latency: Annotated[Union[Fixed, Uniform, Normal, Bus], Field(discriminator="type")] = ZERO
+    loss: Annotated[float, Field(ge=0, lt=1)] = Field(0.0, description="probability that a message is lost")
+    deadline: Annotated[float, Field(gt=0, le=1)] = Field(
+        1.0, description="fraction of the period by which a cycle's messages must arrive; later ones are late")
+    policy: Literal["hold", "skip"] = Field(
+        "hold", description="hold: a lost or late message is replaced by the last one received; "
+                            "skip: the rest of that cycle is not run")
+    compute_master: Delay = Field(ZERO, description="master computation time per step (2 and 6)")
+    compute_slave: Delay = Field(ZERO, description="slave computation time for step 4")
+
+    @property
+    def ideal(self) -> bool:
+        zero = lambda d: isinstance(d, Fixed) and d.value == 0  # noqa: E731
+        return zero(self.latency) and zero(self.compute_master) and zero(self.compute_slave) and self.loss == 0
+
+
+class Rates(Strict):
+    master: Positive = Field(1000.0, description="Hz: the communication period T = 1/master")
+    slave: Positive = Field(10000.0, description="Hz: the slaves' local loop, a multiple of master")
+
+    @model_validator(mode="after")
+    def _multiple(self):
+        ratio = self.slave / self.master
+        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+            raise ValueError(f"slave rate {self.slave:g} Hz must be a whole multiple of master rate {self.master:g} Hz")
+        return self
+
+
+# -- controller -------------------------------------------------------------------------------
+class Adaptation(Strict):
+    enabled: bool = True
+    rho_link: Union[Positive, Annotated[list[Positive], Field(min_length=13, max_length=13)]] = Field(
+        100.0, description="ρ of (18), (19): one value or 13")
+    rho_m: Positive = Field(1000.0, description="ρ_m of (32)")
+    rho_d: Positive = Field(1e4, description="ρ_d of (33)")
+    initial_error: Annotated[float, Field(gt=-1, allow_inf_nan=False)] = Field(
+        0.3, description="θ̂ and Î_m start at (1 + initial_error) × truth; d̂ at 0")
+    bound_width: Positive = Field(1.0, description="bounds are truth ± bound_width·|truth| ± bound_floor")
+    bound_floor: NonNegative = Field(0.05, description="absolute margin of every bound, SI units of the parameter")
+    step: Positive = Field(1e-4, description="internal step of the adaptation laws, s")
+
+    @model_validator(mode="after")
+    def _start_inside(self):
+        if abs(self.initial_error) > self.bound_width:
+            raise ValueError(f"initial_error = {self.initial_error} puts the estimates outside bound_width = "
+                             f"{self.bound_width}")
+        return self
+
+
+class FrictionCompensation(Strict):
+    coulomb_scale: NonNegative = Field(1.0, description="F_c of §5.3 as a fraction of the robot's")
+    viscous_scale: NonNegative = Field(1.0, description="b of §5.3 as a fraction of the robot's")
+    eps: Positive = Field(1e-3, description="ε of tanh(q̇_r/ε), rad/s")
+
+
+Gain6 = Union[Annotated[list[Positive], Field(min_length=6, max_length=6)],
+              Annotated[list[Finite], Field(min_length=36, max_length=36)]]
+
+
+class Controller(Strict):
+    lambda_: Positive = Field(50.0, alias="lambda", description="λ of (1), 1/s")
+    K_A: Gain6 = Field([200.0, 200.0, 200.0, 2.0, 2.0, 2.0], description="K_A of (10): a diagonal (6) or 6×6 rows (36)")
+    K_C: Gain6 = Field([200.0, 200.0, 200.0, 2.0, 2.0, 2.0], description="K_C of (11)")
+    k: Optional[PerJoint] = Field(None, description="k_k of (29), N m s/rad; default k_ratio × I_m")
+    k_ratio: Positive = Field(300.0, description="k_k / I_mk when k is not given, 1/s")
+    adaptation: Adaptation = Adaptation()
+    friction_compensation: FrictionCompensation = FrictionCompensation()
+
+
+# -- trajectory -------------------------------------------------------------------------------
+class Quintic(Strict):
+    type: Literal["quintic"]
+    start: PerJoint = Field(0.0, description="rad")
+    end: PerJoint = Field(description="rad")
+    duration: Positive = Field(description="s; held at end afterwards")
+
+
+class Sinusoid(Strict):
+    type: Literal["sinusoid"]
+    offset: PerJoint = 0.0
+    amplitude: PerJoint = Field(description="rad")
+    frequency: PerJoint = Field(description="Hz")
+    phase: PerJoint = Field(0.0, description="rad")
+
+
+class Segment(Strict):
+    to: PerJoint = Field(description="rad")
+    duration: Positive = Field(description="s")
+
+
+class Segments(Strict):
+    type: Literal["segments"]
+    start: PerJoint = 0.0
+    segments: Annotated[list[Segment], Field(min_length=1)]
+
+
+Trajectory = Annotated[Union[Quintic, Sinusoid, Segments], Field(discriminator="type")]
+
+
+class FMUs(Strict):
+    fmi_version: Literal[2, 3] = 2
+    master: Optional[str] = Field(None, description="path of a master FMU; default: vdcsim's, built for n modules")
+    module: Optional[str] = Field(None, description="path of a module-controller FMU; default: vdcsim's")
+
+
+class Logging(Strict):
+    display_rate: Positive = Field(30.0, description="Hz of the Foxglove link poses")
+    flush_interval: Positive = Field(0.1, description="simulated s between flushes of the MCAP file")
+
+
+class Scenario(Strict):
+    name: str
+    description: str = ""
+    seed: Annotated[int, Field(ge=0)] = 0
+    duration: Positive = Field(description="simulated s")
+    robot: Union[str, Robot] = Field(description="a robot YAML (path relative to the scenario) or the robot inline")
+    plant: PlantSettings = PlantSettings()
+    controller: Controller = Controller()
+    network: Network = Network()
+    rates: Rates = Rates()
+    trajectory: Trajectory
+    fmus: FMUs = FMUs()
+    logging: Logging = Logging()
+
+    @property
+    def T(self) -> float:
+        return 1.0 / self.rates.master
+
+    @property
+    def slave_period(self) -> float:
+        return 1.0 / self.rates.slave
+
+
+# -- loading ----------------------------------------------------------------------------------
+def apply_overrides(data: dict, overrides: list[str], file: str) -> dict:
+    """--set key.path=value: the value is read as YAML; the key path must name an existing mapping."""
+    data = copy.deepcopy(data)
+    problems = []
+    for item in overrides:
+        key, sep, raw = item.partition("=")
+        if not sep or not key:
+            problems.append(Problem("--set", None, item, "expected key.path=value"))
+            continue
+        try:
+            value = yaml.safe_load(raw)
+        except yaml.YAMLError as exc:
+            problems.append(Problem("--set", None, key, f"value is not YAML: {exc}"))
+            continue
+        node, parts = data, key.split(".")
+        for part in parts[:-1]:
+            if not isinstance(node.get(part), dict):
+                node[part] = {} if part not in node else node[part]
+                if not isinstance(node[part], dict):
+                    problems.append(Problem("--set", None, key, f"'{part}' is not a mapping"))
+                    break
+            node = node[part]
+        else:
+            node[parts[-1]] = value
+    if problems:
+        raise InputError(problems)
+    return data
+
+
+def resolve_robot(sc: Scenario, scenario_path: Path, lines) -> Robot:
+    if isinstance(sc.robot, Robot):
+        return sc.robot
+    path = Path(sc.robot)
+    if not path.is_absolute():
+        path = scenario_path.parent / path
+    if not path.exists():
+        raise InputError([Problem(str(scenario_path), line_of(lines, ("robot",)), "robot",
+                                  f"robot file '{sc.robot}' not found (looked for {path})")])
+    return load_robot(path)
+
+
+def check_against_robot(sc: Scenario, robot: Robot, file: str, lines) -> None:
+    """What depends on the robot: list lengths, the plant step, the drive data a variant needs."""
+    n, problems = robot.n, []
+
+    def per_joint(loc, value):
+        if isinstance(value, list) and len(value) != n:
+            problems.append(Problem(file, line_of(lines, loc), ".".join(map(str, loc)),
+                                    f"{len(value)} values given; the robot has {n} joints"))
+
+    c = sc.controller
+    if c.k is not None:
+        per_joint(("controller", "k"), c.k)
+    tj = sc.trajectory
+    for field in ("start", "end", "offset", "amplitude", "frequency", "phase"):
+        if hasattr(tj, field):
+            per_joint(("trajectory", field), getattr(tj, field))
+    if isinstance(tj, Segments):
+        for i, seg in enumerate(tj.segments):
+            per_joint(("trajectory", "segments", i, "to"), seg.to)
+    ratio = sc.slave_period / sc.plant.step
+    if abs(ratio - round(ratio)) > 1e-6 * ratio or round(ratio) < 1:
+        problems.append(Problem(file, line_of(lines, ("plant", "step")), "plant.step",
+                                f"the slave period {sc.slave_period:g} s is not a whole multiple of the plant step "
+                                f"{sc.plant.step:g} s"))
+    if sc.plant.variant == "compliant":
+        for k, m in enumerate(robot.modules):
+            if m.harmonic_drive is None:
+                problems.append(Problem(file, line_of(lines, ("plant", "variant")), "plant.variant",
+                                        f"'compliant' needs harmonic_drive data; module '{m.name}' has none"))
+    for key in ("master", "module"):
+        path = getattr(sc.fmus, key)
+        if path is not None and not Path(path).exists():
+            problems.append(Problem(file, line_of(lines, ("fmus", key)), f"fmus.{key}", f"FMU file '{path}' not found"))
+    if problems:
+        raise InputError(problems)
+
+
+def load_scenario(path: str | Path, overrides: list[str] = ()) -> tuple[Scenario, Robot]:
+    path = Path(path)
+    data, lines = read_yaml(path)
+    if not isinstance(data, dict):
+        raise InputError([Problem(str(path), 1, "", "expected a mapping of scenario keys")])
+    if overrides:
+        data = apply_overrides(data, list(overrides), str(path))
+    sc = validate(Scenario, data, str(path), lines)
+    # relative FMU paths are relative to the scenario file
+    fmus = {k: str((path.parent / v).resolve()) if v and not Path(v).is_absolute() else v
+            for k, v in (("master", sc.fmus.master), ("module", sc.fmus.module))}
+    sc = sc.model_copy(update={"fmus": sc.fmus.model_copy(update=fmus)})
+    robot = resolve_robot(sc, path, lines)
+    check_against_robot(sc, robot, str(path), lines)
+    return sc, robot
+
+
+def resolved(sc: Scenario, robot: Robot) -> dict:
+    """The scenario with the robot inline and every default filled in: what a log stores."""
+    out = sc.model_dump(mode="json", by_alias=True)
+    out["robot"] = robot.model_dump(mode="json")
+    return out
+
+
+# -- what the scenario implies ----------------------------------------------------------------
+def per_joint(value, n: int) -> np.ndarray:
+    return np.full(n, float(value)) if not isinstance(value, list) else np.array(value, dtype=float)
+
+
+def desired(sc: Scenario, n: int):
+    """t → (q_d, q̇_d, q̈_d) for the scenario's trajectory."""
+    tj = sc.trajectory
+    if isinstance(tj, Quintic):
+        q0, q1 = per_joint(tj.start, n), per_joint(tj.end, n)
+        return lambda t: traj.quintic_blend(t, q0, q1, tj.duration)
+    if isinstance(tj, Sinusoid):
+        args = [per_joint(getattr(tj, f), n) for f in ("offset", "amplitude", "frequency", "phase")]
+        return lambda t: traj.sinusoid(t, *args)
+    start = per_joint(tj.start, n)
+    ways = [per_joint(s.to, n) for s in tj.segments]
+    durs = [s.duration for s in tj.segments]
+    return lambda t: traj.segments(t, start, ways, durs)
