@@ -1,5 +1,5 @@
 # Two entry points, each doing all the set-up it needs on a fresh machine (Python 3.11 + a C compiler):
-#   make run    the paper's experiment (until the closed loop exists: the most complete run available)
+#   make run    the paper's experiment: runs/paper_3module.mcap and its figures
 #   make test   the whole test suite
 PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
@@ -9,7 +9,8 @@ STAMP := $(VENV)/.installed-$(shell cat pyproject.toml | sha1sum | cut -c1-12)
 .PHONY: run test codegen clean
 
 run: $(STAMP)
-	$(BIN)/vdcsim robot scenarios/robots/paper_3module.yaml
+	$(BIN)/vdcsim run scenarios/paper_3module.yaml -o runs/paper_3module.mcap
+	$(BIN)/vdcsim plot runs/paper_3module.mcap
 
 test: $(STAMP)
 	$(BIN)/python -m pytest

@@ -99,6 +99,11 @@ class _BadKey(Exception):
         self.line, self.path, self.reason = node.start_mark.line + 1, path, reason
 
 
+def parse_value(text: str) -> Any:
+    """One YAML value as given on a command line (YAML 1.2 floats such as 2e-4 included)."""
+    return yaml.load(text, Loader=_Loader)
+
+
 def read_yaml(path: str | Path) -> tuple[Any, dict[Path_, int]]:
     """Parse one YAML document; returns the data and the line of every key path."""
     path = Path(path)

@@ -144,12 +144,14 @@ class CoSimulation:
             msg.values = A[msg.k]
             self._push(min(msg.t_arrival, deadline), PRIO_A, self._on_A, msg)
 
-    def _skip(self, kind: str, t: float) -> bool:
-        """Under 'skip', a cycle with a lost or late message does not go on."""
+    def _skip(self, kinds: str, t: float) -> bool:
+        """Under 'skip', a cycle with a lost or late message does not go on: its remaining messages
+        (kinds) are not sent."""
         c = self.cycle
         if self.sc.network.policy == "skip" and not c.complete:
-            for k in range(self.n):
-                self._note(self.net.not_sent(kind, k, c.period, t))
+            for kind in kinds:
+                for k in range(self.n):
+                    self._note(self.net.not_sent(kind, k, c.period, t))
             return True
         return False
 
@@ -158,7 +160,7 @@ class CoSimulation:
         if msg.fate == DELIVERED:
             self.master.set(self.vr_m["A"][msg.k], msg.values)
         c.pending -= 1
-        if c.pending or self._skip("B", t):
+        if c.pending or self._skip("BCD", t):
             return
         qd, qd_dot, qd_ddot = self.desired(c.t0)
         self.master.set(self.vr_m_cycle, [c.period + 1, c.t0, *qd, *qd_dot, *qd_ddot])  # step 2

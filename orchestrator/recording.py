@@ -65,7 +65,8 @@ def _cylinder(p0, p1, diameter, rgba) -> CylinderPrimitive:
 
 
 class Recorder:
-    """Registers the topics and writes one record per period, per message and per display frame."""
+    """Registers the topics and writes one record per period, per message and per display frame.
+    Field names follow ROS 2's rule (lower case) so that any ros2msg reader decodes them."""
 
     def __init__(self, log: RunLog, sim):
         self.log, self.sim = log, sim
@@ -74,10 +75,10 @@ class Recorder:
                                             ("q_measured", n), ("qdot_measured", n), ("error", n)],
                                 "vdcsim/msg/Joints")
         self.torques = log.topic("/torques", [("t", 1), ("tau", n), ("tau_star", n), ("tau_a", n)], "vdcsim/msg/Torques")
-        self.adaptation = [log.topic(f"/module{k + 1}/estimates", [("t", 1), ("theta_hat_A", 13), ("theta_hat_C", 13),
-                                                                    ("I_m_hat", 1), ("d_hat", 1)],
+        self.adaptation = [log.topic(f"/module{k + 1}/estimates", [("t", 1), ("theta_hat_a", 13), ("theta_hat_c", 13),
+                                                                    ("i_m_hat", 1), ("d_hat", 1)],
                                      "vdcsim/msg/Estimates") for k in range(n)]
-        self.stability = log.topic("/stability", [("t", 1), ("nu_A", n), ("nu_C", n), ("nu_joint", n), ("nu_m", n),
+        self.stability = log.topic("/stability", [("t", 1), ("nu_a", n), ("nu_c", n), ("nu_joint", n), ("nu_m", n),
                                                   ("nu", 1)], "vdcsim/msg/Stability")
         self.plant = log.topic("/plant", [("t", 1), ("kinetic", 1), ("potential", 1), ("total", 1), ("theta", n),
                                           ("deflection", n), ("spring_torque", n)], "vdcsim/msg/Plant")

@@ -14,7 +14,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from controllers import trajectory as traj
 from controllers.robot import Robot, load_robot
-from controllers.yamlio import InputError, Problem, line_of, read_yaml, validate
+from controllers.yamlio import InputError, Problem, line_of, parse_value, read_yaml, validate
 from plant_exudyn.settings import PlantSettings
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
@@ -215,7 +215,7 @@ def apply_overrides(data: dict, overrides: list[str], file: str) -> dict:
             problems.append(Problem("--set", None, item, "expected key.path=value"))
             continue
         try:
-            value = yaml.safe_load(raw)
+            value = parse_value(raw)
         except yaml.YAMLError as exc:
             problems.append(Problem("--set", None, key, f"value is not YAML: {exc}"))
             continue

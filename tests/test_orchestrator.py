@@ -1,0 +1,263 @@
+"""The orchestrator: the timeline of one period, the ideal loop against an all-Python run, the
+network's randomness, bad scenarios, and the MCAP log."""
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from scenario_factory import scenario, write
+
+from controllers import reference as ref
+from controllers import kinematics as kin
+from orchestrator import cli
+from orchestrator.cosim import CoSimulation
+from orchestrator.network import DELIVERED, KINDS
+from orchestrator.run import execute
+from orchestrator.runlog import read_topics
+from orchestrator.scenario import desired, load_scenario
+from orchestrator.setup import module_settings
+from plant_exudyn.plant import Plant
+
+
+@pytest.fixture(scope="module")
+def fmu_cache(tmp_path_factory):
+    return tmp_path_factory.mktemp("fmu-cache")
+
+
+def load(tmp_path, **changes):
+    return load_scenario(write(tmp_path, scenario(**changes)))
+
+
+def test_timeline_messages_reach_the_fmus_at_their_arrival_and_tau_changes_at_D(tmp_path, fmu_cache):
+    L, cm, cs = 40e-6, 30e-6, 20e-6
+    sc, robot = load(tmp_path, duration=0.005, network={"latency": {"type": "fixed", "value": L},
+                                                        "compute_master": {"type": "fixed", "value": cm},
+                                                        "compute_slave": {"type": "fixed", "value": cs}})
+    sim = CoSimulation(sc, robot, fmu_dir=fmu_cache)
+    seen = []  # (who, message, FMU time) at every set of a message's variables
+    for who, fmu in [("master", sim.master), *[(k, m) for k, m in enumerate(sim.modules)]]:
+        def spy(vrs, values, fmu=fmu, who=who, original=fmu.set):
+            for kind in KINDS:
+                table = sim.vr_m[kind] if who == "master" else [sim.vr_s[kind]]
+                if list(vrs) in table:
+                    seen.append((who, kind, fmu.time if who != "master" else None))
+            original(vrs, values)
+        fmu.set = spy
+    torques = []
+    original_set_torque = sim.plant.set_torque
+    sim.plant.set_torque = lambda tau: (torques.append((sim.plant.t, np.array(tau))), original_set_torque(tau))
+    sim.run()
+    T = sc.T
+    for p in range(5):
+        t0 = p * T
+        t_B = t0 + L + cm + L
+        t_D = t_B + cs + L + cm + L
+        for k in range(3):  # each slave got its B and D at exactly those times
+            assert (k, "B", pytest.approx(t_B, abs=1e-15)) in seen
+            assert (k, "D", pytest.approx(t_D, abs=1e-15)) in seen
+        changes = [t for t, _ in torques if abs(t - t_D) < 1e-15]
+        assert changes, f"no torque update at D's arrival {t_D}"
+        # τ at D differs from τ just before (τ_a changed), and nothing else changes τ between ticks
+        before = [tau for t, tau in torques if t < t_D - 1e-15][-1]
+        at_D = [tau for t, tau in torques if abs(t - t_D) < 1e-15][-1]
+        assert np.all(at_D != before)
+    ticks = {round(t / sim.h, 9) for t, _ in torques}
+    for t, _ in torques:
+        on_tick = abs(t / sim.h - round(t / sim.h)) < 1e-9
+        on_D = any(abs(t - (p * T + 2 * L + cm + cs + 2 * L + cm)) < 1e-15 for p in range(6))
+        assert on_tick or on_D, f"torque changed at {t}, neither a tick nor a D arrival"
+    assert len(ticks) > 0
+    sim.close()
+
+
+def python_closed_loop(sc, robot):
+    """An all-Python run of the reference core on the same plant, written without the orchestrator:
+    per period sensors → A → (1)–(7) → step 4 → (20)–(22) → τ, and the local loop at the slave rate."""
+    n, T = robot.n, sc.T
+    ticks = int(round(sc.rates.slave / sc.rates.master))
+    h = T / ticks
+    des = desired(sc, n)
+    qd0, qd_dot0, _ = des(0.0)
+    plant = Plant(robot, sc.plant, q0=qd0, qdot0=qd_dot0)
+    chain = kin.Chain.from_robot(robot)
+    nodes = [ref.ModuleNode(s) for s in module_settings(sc, robot)]
+    q_log = []
+    for p in range(int(round(sc.duration / T))):
+        t0 = p * T
+        for j in range(ticks):
+            t = t0 + j * h
+            plant.advance(t)
+            for node in nodes:
+                node.step(t - node.time) if t > node.time else None
+            q, qdot = plant.read()
+            for k, node in enumerate(nodes):
+                node.q, node.qdot = q[k], qdot[k]
+            if j == 0:
+                q_log.append(plant.outputs().q)
+                A = np.array([[nd.evaluate()["A.q"], nd.out["A.qdot"]] for nd in nodes])
+                qd, qd_dot, qd_ddot = des(t0)
+                B = ref.communication_B(chain, sc.controller.lambda_, A[:, 0], A[:, 1], qd, qd_dot, qd_ddot,
+                                        p + 1, t0)
+                for node, b in zip(nodes, B):
+                    node.B = b
+                C = [nd.evaluate() for nd in nodes]
+                tau_a = ref.communication_D(chain, A[:, 0], [c["C.A_Fstar_r"] for c in C],
+                                            [c["C.C_Fstar_r"] for c in C])
+                for node, ta in zip(nodes, tau_a):
+                    node.tau_a = ta
+            plant.set_torque([nd.evaluate()["tau"] for nd in nodes])
+    return np.array(q_log)
+
+
+@pytest.mark.parametrize("slave_rate", [1000, 10000])
+def test_ideal_network_matches_an_all_python_run(tmp_path, fmu_cache, slave_rate):
+    sc, robot = load(tmp_path, duration=0.3, rates={"master": 1000, "slave": slave_rate})
+    out = tmp_path / "run.mcap"
+    execute(sc, robot, out, fmu_dir=fmu_cache)
+    q_cosim = read_topics(out)["/joints"]["q"]
+    q_python = python_closed_loop(sc, robot)
+    assert q_cosim.shape == q_python.shape
+    diff = np.abs(q_cosim - q_python).max()
+    print(f"\nslave rate {slave_rate} Hz: max |q_cosim − q_python| = {diff:.2e} rad over {sc.duration} s")
+    assert diff <= 1e-9
+
+
+def test_same_seed_same_log_and_another_seed_other_latencies(tmp_path, fmu_cache):
+    net = {"latency": {"type": "normal", "mean": 50e-6, "std": 20e-6}, "loss": 0.02}
+    runs = {}
+    for name, seed in (("a", 5), ("b", 5), ("c", 6)):
+        sc, robot = load(tmp_path, seed=seed, network=net, duration=0.03)
+        execute(sc, robot, tmp_path / f"{name}.mcap", fmu_dir=fmu_cache)
+        runs[name] = read_topics(tmp_path / f"{name}.mcap")
+    for topic in runs["a"]:
+        for field in runs["a"][topic]:
+            assert np.array_equal(runs["a"][topic][field], runs["b"][topic][field]), (topic, field)
+    lat = {k: v["/network"]["t_arrival"] - v["/network"]["t_send"] for k, v in runs.items()}
+    assert not np.array_equal(lat["a"], lat["c"])
+    assert np.all(lat["a"] >= 0)
+
+
+def test_loss_policies_hold_and_skip(tmp_path, fmu_cache):
+    results = {}
+    for policy in ("hold", "skip"):
+        sc, robot = load(tmp_path, duration=0.1, network={"loss": 0.05, "policy": policy})
+        results[policy] = execute(sc, robot, tmp_path / f"{policy}.mcap", fmu_dir=fmu_cache).messages
+    hold, skip = results["hold"], results["skip"]
+    assert sum(hold[k]["lost"] for k in KINDS) > 0
+    assert all(hold[k]["not sent"] == 0 for k in KINDS)  # hold: every message of every cycle goes out
+    assert skip["B"]["not sent"] > 0 and skip["D"]["not sent"] > 0  # skip: broken cycles stop
+    for res in results.values():  # every message of every period is accounted for once
+        for kind in KINDS:
+            assert sum(res[kind].values()) == 100 * 3
+
+
+def test_bus_model_far_modules_receive_later_and_late_messages_are_counted(tmp_path, fmu_cache):
+    sc, robot = load(tmp_path, duration=0.02, network={"latency": {"type": "bus", "bit_rate": 2e6, "hop_delay": 5e-6}})
+    out = tmp_path / "bus.mcap"
+    execute(sc, robot, out, fmu_dir=fmu_cache)
+    net = read_topics(out)["/network"]
+    B = net["kind"] == 1
+    first = net["period"] == 0
+    t_B = [net["t_arrival"][B & first & (net["module"] == k)][0] for k in (1, 2, 3)]
+    assert t_B[0] < t_B[1] < t_B[2]
+    assert t_B[1] - t_B[0] == pytest.approx(5e-6)
+    # payload-sized frames: A carries 2 numbers + header; B one frame with 3 × 27 numbers
+    assert net["bits"][(net["kind"] == 0)][0] == 64 + 2 * 64
+    assert net["bits"][B][0] == 64 + 3 * 27 * 64
+    slow, robot = load(tmp_path, duration=0.01, network={"latency": {"type": "bus", "bit_rate": 1e6}})
+    summary = execute(slow, robot, tmp_path / "slow.mcap", fmu_dir=fmu_cache)
+    assert summary.messages["D"]["late"] > 0  # 1 Mbit/s cannot carry a cycle in 1 ms
+
+
+MALFORMED = [
+    ({"duraton": 1.0}, "duraton: unknown key"),
+    ({"duration": "two"}, "duration: Input should be a valid number"),
+    ({"rates": {"master": -1000, "slave": 10000}}, "rates.master: Input should be greater than 0"),
+    ({"fmus": {"module": "no/such.fmu"}}, "fmus.module: FMU file"),
+    ({"plant": {"variant": "rigid", "step": 3e-5}}, "plant.step: the slave period 0.0001 s is not a whole multiple"),
+    ({"rates": {"master": 1000, "slave": 2500}}, "rates: slave rate 2500 Hz must be a whole multiple"),
+    ({"trajectory": {"type": "quintic", "end": [0.1, 0.2], "duration": 1.0}}, "trajectory.end: 2 values given"),
+    ({"network": {"loss": 1.5}}, "network.loss: Input should be less than 1"),
+    ({"network": {"latency": {"type": "gaussian", "mean": 1e-4}}}, "network.latency"),
+    ({"robot": "missing_robot.yaml"}, "robot: robot file 'missing_robot.yaml' not found"),
+    ({"controller": {"adaptation": {"initial_error": 2.0}}}, "controller.adaptation: initial_error"),
+]
+
+
+@pytest.mark.parametrize("change, message", MALFORMED)
+def test_malformed_scenarios_exit_2_with_a_clear_message(tmp_path, capsys, change, message):
+    data = scenario()
+    data.update(change)
+    path = write(tmp_path, data)
+    assert cli.main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert message in err and str(path) in err, err
+    assert "Traceback" not in err
+
+
+def test_bad_scenario_from_the_shell_has_no_traceback(tmp_path):
+    path = write(tmp_path, {**scenario(), "duraton": 1.0})
+    res = subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(path)], capture_output=True, text=True)
+    assert res.returncode == 2 and "Traceback" not in res.stderr and "duraton: unknown key" in res.stderr
+
+
+def test_set_overrides_and_every_error_at_once(tmp_path, capsys):
+    path = write(tmp_path, {**scenario(), "duraton": 1.0, "seed": -1})
+    assert cli.main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert "duraton: unknown key" in err and "seed: Input should be greater than or equal to 0" in err
+    good = write(tmp_path, scenario(), "good.yaml")
+    sc, _ = load_scenario(good, ["network.latency.type=fixed", "network.latency.value=2e-4", "seed=9"])
+    assert sc.network.latency.value == 2e-4 and sc.seed == 9
+
+
+def test_schema_command_prints_the_json_schema(capsys):
+    import json
+
+    assert cli.main(["schema"]) == 0
+    schema = json.loads(capsys.readouterr().out)
+    assert "network" in schema["properties"] and schema["additionalProperties"] is False
+
+
+def test_run_writes_an_mcap_that_reads_back_completely_with_the_declared_schemas(tmp_path, fmu_cache):
+    from mcap.reader import make_reader
+    from mcap_protobuf.decoder import DecoderFactory as ProtobufDecoder
+    from mcap_ros2.decoder import DecoderFactory as Ros2Decoder
+
+    sc, robot = load(tmp_path, duration=0.05)
+    out = tmp_path / "run.mcap"
+    execute(sc, robot, out, fmu_dir=fmu_cache)
+    expected = {"/joints": "vdcsim/msg/Joints", "/torques": "vdcsim/msg/Torques", "/stability": "vdcsim/msg/Stability",
+                "/plant": "vdcsim/msg/Plant", "/network": "vdcsim/msg/Message", "/module1/estimates":
+                "vdcsim/msg/Estimates", "/tf": "foxglove.FrameTransforms", "/robot": "foxglove.SceneUpdate"}
+    counts = {}
+    with open(out, "rb") as f:
+        reader = make_reader(f, decoder_factories=[Ros2Decoder(), ProtobufDecoder()])
+        summary = reader.get_summary()
+        for schema, channel, message, decoded in reader.iter_decoded_messages():
+            counts[channel.topic] = counts.get(channel.topic, 0) + 1
+            if channel.topic in expected:
+                assert schema.name == expected[channel.topic]
+            if channel.topic == "/joints":
+                assert len(decoded.q) == 3 and np.isfinite(decoded.t)
+            if channel.topic == "/tf":
+                assert {tf.child_frame_id for tf in decoded.transforms} >= {"A1", "C3"}
+        assert summary.statistics.message_count == sum(counts.values())
+        meta = {m.name for m in reader.iter_metadata()}
+        attachments = [a.name for a in reader.iter_attachments()]
+    assert counts["/joints"] == 50 and counts["/network"] == 50 * 4 * 3
+    assert {"scenario", "versions", "summary"} <= meta and attachments == ["scenario.yaml"]
+
+
+def test_cli_run_inspect_and_plot(tmp_path, fmu_cache, monkeypatch, capsys):
+    monkeypatch.setattr("orchestrator.fmu_cache.DEFAULT_OUT", fmu_cache)
+    path = write(tmp_path, scenario(duration=0.02))
+    out = tmp_path / "cli.mcap"
+    assert cli.main(["run", str(path), "-o", str(out), "-q"]) == 0
+    text = capsys.readouterr().out
+    assert "max |e| µrad" in text and "messages: 0 late, 0 lost" in text
+    assert cli.main(["inspect", str(out)]) == 0
+    assert "/joints" in capsys.readouterr().out
+    assert cli.main(["plot", str(out), "-o", str(tmp_path / "fig")]) == 0
+    pngs = sorted(p.name for p in (tmp_path / "fig").iterdir())
+    assert pngs == ["cli_errors.png", "cli_latency.png", "cli_positions.png", "cli_torques.png"]
