@@ -140,12 +140,20 @@ def read_yaml(path: str | Path) -> tuple[Any, dict[Path_, int]]:
     return data, lines
 
 
-def line_of(lines: dict[Path_, int], loc: Path_) -> int | None:
-    """The line of the deepest prefix of loc that the document has (a missing key: its parent)."""
+def line_of(lines: dict, loc: Path_):
+    """The line of the deepest prefix of loc that the document has (a missing key: its parent).
+    An entry is a line number, or (file, line) for keys that came from another file."""
     for n in range(len(loc), -1, -1):
         if tuple(loc[:n]) in lines:
             return lines[tuple(loc[:n])]
     return None
+
+
+def problem_at(file: str, lines: dict, loc: Path_, reason: str, key: str | None = None) -> Problem:
+    entry = line_of(lines, loc)
+    if isinstance(entry, tuple):
+        file, entry = entry
+    return Problem(file, entry, key_path(loc) if key is None else key, reason)
 
 
 def problems_from_validation(exc: pydantic.ValidationError, file: str, lines: dict[Path_, int],
@@ -161,7 +169,7 @@ def problems_from_validation(exc: pydantic.ValidationError, file: str, lines: di
             msg = "required key is missing"
         elif err["type"] == "value_error":
             msg = str(err["ctx"]["error"])  # our own validators' text, without pydantic's prefix
-        out.append(Problem(file, line_of(lines, loc), key_path(loc), msg))
+        out.append(problem_at(file, lines, loc, msg))
     return out
 
 

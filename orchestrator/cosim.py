@@ -105,6 +105,10 @@ class CoSimulation:
         self.cycle: Cycle | None = None
         self.errors: list[np.ndarray] = []
         self.peak = np.zeros(n)
+        joints = [m.joint for m in robot.modules]
+        self.q_lo = np.array([j.position_limits[0] for j in joints])
+        self.q_hi = np.array([j.position_limits[1] for j in joints])
+        self.qdot_max = np.array([j.velocity_limit for j in joints])
         if log is not None:
             from .recording import Recorder
 
@@ -224,13 +228,24 @@ class CoSimulation:
         out = self.plant.outputs()
         qd, qd_dot, _ = self.desired(t0)
         e = qd - out.q
-        if not np.all(np.isfinite(out.q)):
-            raise RunFailed(f"the plant state is not finite at t = {t0:.6g} s")
         self.errors.append(e)
         self.peak = np.maximum(self.peak, np.abs(self.tau))
         if self.recorder:
             diag = np.array([mod.get(self.vr_diag) for mod in self.modules])
             self.recorder.period(t0, out, qd, qd_dot, np.array(A), self.tau, diag)
+        self._check_divergence(t0, out.q, out.qdot, e)
+
+    def _check_divergence(self, t: float, q, qdot, e) -> None:
+        """Stop at the first declared bound a joint crosses, naming it (the log keeps the way there)."""
+        checks = [(~np.isfinite(q) | ~np.isfinite(qdot), "has a non-finite state"),
+                  ((q < self.q_lo) | (q > self.q_hi), "left its position limits"),
+                  (np.abs(qdot) > self.qdot_max, "exceeded its velocity limit"),
+                  (np.abs(e) > self.sc.divergence.max_error, "exceeded divergence.max_error")]
+        for bad, what in checks:
+            if np.any(bad):
+                k = int(np.argmax(bad))
+                raise RunFailed(f"diverged: joint {k + 1} {what} at t = {t:.6g} s "
+                                f"(q = {q[k]:.6g} rad, q̇ = {qdot[k]:.6g} rad/s, error = {e[k]:.6g} rad)")
 
     # -- the run ---------------------------------------------------------------------------------
     def run(self, progress=None) -> Summary:

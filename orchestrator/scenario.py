@@ -14,7 +14,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 from controllers import trajectory as traj
 from controllers.robot import Robot, load_robot
-from controllers.yamlio import InputError, Problem, line_of, parse_value, read_yaml, validate
+from controllers.yamlio import InputError, Problem, parse_value, problem_at, read_yaml, validate
 from plant_exudyn.settings import PlantSettings
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
@@ -181,7 +181,16 @@ class Logging(Strict):
     flush_interval: Positive = Field(0.1, description="simulated s between flushes of the MCAP file")
 
 
+class Divergence(Strict):
+    """When a run is declared diverged and stopped: beyond the robot's position limits or velocity
+    limit, a non-finite state, or a tracking error above max_error."""
+
+    max_error: Positive = Field(0.5, description="rad")
+
+
 class Scenario(Strict):
+    """``extends: base.yaml`` (a key of the file, not of this model) starts from another scenario."""
+
     name: str
     description: str = ""
     seed: Annotated[int, Field(ge=0)] = 0
@@ -194,6 +203,7 @@ class Scenario(Strict):
     trajectory: Trajectory
     fmus: FMUs = FMUs()
     logging: Logging = Logging()
+    divergence: Divergence = Divergence()
 
     @property
     def T(self) -> float:
@@ -241,8 +251,8 @@ def resolve_robot(sc: Scenario, scenario_path: Path, lines) -> Robot:
     if not path.is_absolute():
         path = scenario_path.parent / path
     if not path.exists():
-        raise InputError([Problem(str(scenario_path), line_of(lines, ("robot",)), "robot",
-                                  f"robot file '{sc.robot}' not found (looked for {path})")])
+        raise InputError([problem_at(str(scenario_path), lines, ("robot",),
+                                     f"robot file '{sc.robot}' not found (looked for {path})")])
     return load_robot(path)
 
 
@@ -252,8 +262,7 @@ def check_against_robot(sc: Scenario, robot: Robot, file: str, lines) -> None:
 
     def per_joint(loc, value):
         if isinstance(value, list) and len(value) != n:
-            problems.append(Problem(file, line_of(lines, loc), ".".join(map(str, loc)),
-                                    f"{len(value)} values given; the robot has {n} joints"))
+            problems.append(problem_at(file, lines, loc, f"{len(value)} values given; the robot has {n} joints"))
 
     c = sc.controller
     if c.k is not None:
@@ -267,27 +276,69 @@ def check_against_robot(sc: Scenario, robot: Robot, file: str, lines) -> None:
             per_joint(("trajectory", "segments", i, "to"), seg.to)
     ratio = sc.slave_period / sc.plant.step
     if abs(ratio - round(ratio)) > 1e-6 * ratio or round(ratio) < 1:
-        problems.append(Problem(file, line_of(lines, ("plant", "step")), "plant.step",
-                                f"the slave period {sc.slave_period:g} s is not a whole multiple of the plant step "
-                                f"{sc.plant.step:g} s"))
+        problems.append(problem_at(file, lines, ("plant", "step"),
+                                   f"the slave period {sc.slave_period:g} s is not a whole multiple of the plant "
+                                   f"step {sc.plant.step:g} s"))
     if sc.plant.variant == "compliant":
         for k, m in enumerate(robot.modules):
             if m.harmonic_drive is None:
-                problems.append(Problem(file, line_of(lines, ("plant", "variant")), "plant.variant",
-                                        f"'compliant' needs harmonic_drive data; module '{m.name}' has none"))
+                problems.append(problem_at(file, lines, ("plant", "variant"),
+                                           f"'compliant' needs harmonic_drive data; module '{m.name}' has none"))
     for key in ("master", "module"):
         path = getattr(sc.fmus, key)
         if path is not None and not Path(path).exists():
-            problems.append(Problem(file, line_of(lines, ("fmus", key)), f"fmus.{key}", f"FMU file '{path}' not found"))
+            problems.append(problem_at(file, lines, ("fmus", key), f"FMU file '{path}' not found"))
     if problems:
         raise InputError(problems)
 
 
-def load_scenario(path: str | Path, overrides: list[str] = ()) -> tuple[Scenario, Robot]:
-    path = Path(path)
+def _merge(base, child):
+    """child over base; a mapping whose 'type' changes (a union member) is replaced, not merged."""
+    if not (isinstance(base, dict) and isinstance(child, dict)) or base.get("type", child.get("type")) != child.get(
+            "type", base.get("type")):
+        return copy.deepcopy(child)
+    out = copy.deepcopy(base)
+    for key, value in child.items():
+        out[key] = _merge(base[key], value) if key in base else copy.deepcopy(value)
+    return out
+
+
+def _absolute_paths(data: dict, folder: Path) -> dict:
+    """Paths in a scenario are relative to its own file: fix them before another file extends it."""
+    data = copy.deepcopy(data)
+    if isinstance(data.get("robot"), str):
+        data["robot"] = str((folder / data["robot"]).resolve())
+    for key in ("master", "module"):
+        fm = data.get("fmus")
+        if isinstance(fm, dict) and isinstance(fm.get(key), str):
+            fm[key] = str((folder / fm[key]).resolve())
+    return data
+
+
+def read_scenario(path: Path, chain: tuple = ()) -> tuple[dict, dict]:
+    """A scenario's data and key lines; ``extends: other.yaml`` starts from another scenario."""
     data, lines = read_yaml(path)
     if not isinstance(data, dict):
         raise InputError([Problem(str(path), 1, "", "expected a mapping of scenario keys")])
+    if "extends" not in data:
+        return data, lines
+    base_name = data.pop("extends")
+    if not isinstance(base_name, str):
+        raise InputError([problem_at(str(path), lines, ("extends",), "expected the path of a scenario file")])
+    base = (path.parent / base_name).resolve()
+    if base in chain or base == path.resolve():
+        raise InputError([problem_at(str(path), lines, ("extends",), f"'{base_name}' extends itself")])
+    if not base.exists():
+        raise InputError([problem_at(str(path), lines, ("extends",), f"scenario '{base_name}' not found ({base})")])
+    base_data, base_lines = read_scenario(base, chain + (path.resolve(),))
+    merged_lines = {k: v if isinstance(v, tuple) else (str(base), v) for k, v in base_lines.items()}
+    merged_lines.update(lines)
+    return _merge(_absolute_paths(base_data, base.parent), data), merged_lines
+
+
+def load_scenario(path: str | Path, overrides: list[str] = ()) -> tuple[Scenario, Robot]:
+    path = Path(path)
+    data, lines = read_scenario(path)
     if overrides:
         data = apply_overrides(data, list(overrides), str(path))
     sc = validate(Scenario, data, str(path), lines)

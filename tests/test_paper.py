@@ -1,0 +1,136 @@
+"""The paper's experiment (section 4) and the studies around it: rigid against compliant, motor-
+against link-side sensing, stiffness, adaptation, the Lyapunov-like ν, the slave's loop rate."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from orchestrator.cosim import RunFailed
+from orchestrator.run import execute
+from orchestrator.runlog import read_topics
+from orchestrator.scenario import load_scenario
+from orchestrator.setup import module_settings
+
+SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
+_cache = {}
+
+
+@pytest.fixture(scope="module")
+def run(tmp_path_factory):
+    """Run a scenario file with overrides once per test module; returns (summary, topics, scenario, robot)."""
+    folder = tmp_path_factory.mktemp("paper")
+    fmus = tmp_path_factory.mktemp("fmus")
+
+    def _run(name, *overrides, robot=None):
+        key = (name, overrides, robot.model_dump_json() if robot else None)
+        if key not in _cache:
+            sc, default_robot = load_scenario(SCENARIOS / f"{name}.yaml", list(overrides))
+            robot = robot or default_robot
+            sc = sc.model_copy(update={"robot": robot})
+            out = folder / f"run{len(_cache)}.mcap"
+            summary = execute(sc, robot, out, fmu_dir=fmus)
+            _cache[key] = (summary, read_topics(out), sc, robot)
+        return _cache[key]
+
+    return _run
+
+
+def test_rigid_ideal_network_tracks_within_the_papers_1e_4_rad(run):
+    summary, d, sc, _ = run("paper_3module")
+    print("\nrigid, ideal network: max |e| per joint (µrad):", summary.max_error * 1e6)
+    assert sc.duration == 2.0 and sc.rates.master == 1000
+    assert np.all(summary.max_error <= 1e-4)
+    assert d["/joints"]["t"][-1] == pytest.approx(2.0 - 1e-3)
+
+
+def settled(d, after=1.5):
+    j = d["/joints"]
+    sel = j["t"] >= after
+    return j, sel
+
+
+def test_rigid_and_compliant_both_stable_and_settled_and_the_link_error_is_the_flexspline_deflection(run):
+    _, rigid, _, robot = run("paper_3module")
+    _, comp, _, _ = run("paper_3module_compliant")
+    for d in (rigid, comp):
+        j, sel = settled(d)
+        assert np.abs(j["qdot"][sel]).max() < 1e-3  # at rest after the motion
+        assert np.ptp(j["error"][sel], axis=0).max() < 2e-5  # and the error no longer moves
+    jr, sel = settled(rigid)
+    jc, _ = settled(comp)
+    pc = comp["/plant"]
+    e_link, e_motor, phi = jc["error"][sel], jc["qd"][sel] - jc["q_measured"][sel], pc["deflection"][sel]
+    # the motor-side loop holds θ_m/N on the target; the link sits one wind-up further: e = e_θ + φ
+    assert np.abs(e_motor).max() < 2e-5
+    assert np.allclose(e_link, e_motor + phi, atol=1e-12)
+    # and the wind-up is what the catalog stiffness law gives for the static joint torque
+    tau_static = pc["spring_torque"][sel][-1]
+    law = np.array([m.harmonic_drive.deflection(t) for m, t in zip(robot.modules, tau_static)])
+    assert np.allclose(phi[-1], law, rtol=1e-3)
+    assert np.abs(e_link).max() > 5 * np.abs(jr["error"][sel]).max()  # larger than rigid, by the deflection
+
+
+def test_compliant_approaches_rigid_as_the_stiffness_rises(run):
+    _, rigid, _, robot = run("paper_3module")
+    diffs = []
+    for scale in (1, 10, 100):
+        stiff = robot.model_copy(update={"modules": [
+            m.model_copy(update={"harmonic_drive": m.harmonic_drive.model_copy(update={
+                "K1": m.harmonic_drive.K1 * scale, "K2": m.harmonic_drive.K2 * scale,
+                "K3": m.harmonic_drive.K3 * scale})}) for m in robot.modules]})
+        _, d, _, _ = run("paper_3module_compliant", robot=stiff)
+        diffs.append(np.abs(d["/joints"]["q"] - rigid["/joints"]["q"]).max())
+    print("\nmax |q_compliant − q_rigid| for stiffness ×1, ×10, ×100 (rad):", diffs)
+    assert diffs[0] > diffs[1] > diffs[2]
+    assert diffs[2] < 0.02 * diffs[0]
+
+
+def test_link_side_sensing_at_the_papers_gains_diverges_and_is_stopped_by_a_declared_bound(run, tmp_path):
+    sc, robot = load_scenario(SCENARIOS / "paper_3module_compliant.yaml", ["plant.encoder.side=link"])
+    with pytest.raises(RunFailed, match=r"diverged: joint \d exceeded its velocity limit") as info:
+        execute(sc, robot, tmp_path / "link.mcap")
+    assert info.value.summary.duration < 0.2
+    assert "/joints" in read_topics(tmp_path / "link.mcap")  # the log up to the stop is readable
+    # the stable link-side variant (low gains) holds, but far from the paper's precision
+    summary, _, _, _ = run("paper_3module_compliant_link")
+    motor, _, _, _ = run("paper_3module_compliant")
+    assert summary.stopped is None and np.all(summary.max_error > 10 * motor.max_error)
+
+
+def test_adaptation_keeps_its_bounds_and_shrinks_the_error(run):
+    adaptive, d, sc, robot = run("paper_3module")
+    fixed, _, _, _ = run("paper_3module", "controller.adaptation.enabled=false")
+    settings = module_settings(sc, robot)
+    for k, s in enumerate(settings):
+        est = d[f"/module{k + 1}/estimates"]
+        ad = s.adaptation
+        assert np.all((est["theta_hat_a"] >= ad.theta_A_lo) & (est["theta_hat_a"] <= ad.theta_A_hi))
+        assert np.all((est["theta_hat_c"] >= ad.theta_C_lo) & (est["theta_hat_c"] <= ad.theta_C_hi))
+        assert np.all((est["i_m_hat"] >= ad.I_m_lo) & (est["i_m_hat"] <= ad.I_m_hi))
+        assert np.all((est["d_hat"] >= ad.d_lo) & (est["d_hat"] <= ad.d_hi))
+    print("\nRMS error (µrad) adaptive:", adaptive.rms_error * 1e6, " fixed estimates:", fixed.rms_error * 1e6)
+    assert np.all(adaptive.rms_error < fixed.rms_error)
+    assert adaptive.max_error.max() < fixed.max_error.max()
+
+
+def test_nu_is_logged_and_does_not_increase_beyond_discretisation_error(run):
+    """(46): ν̇ ≤ 0 on the ideal network. Sampled once per period, ν may rise by what the sampled-data
+    loop (torques held over a slave period, Euler steps of the P function) adds: we allow 1e-6 ν.
+    The first period is excluded: ν's kinetic terms use ΔV of the last B, and before the first B
+    there is none (ΔV = 0), so ν jumps once when it arrives."""
+    _, d, _, _ = run("paper_3module")
+    nu = d["/stability"]["nu"]
+    assert np.all(nu > 0)
+    rises = np.diff(nu[1:])
+    print(f"\nν: {nu[1]:.6g} → {nu[-1]:.6g}; largest rise per period {rises.max():.3g} ({rises.max() / nu[1]:.2g} ν)")
+    assert rises.max() <= 1e-6 * nu[1]
+    assert nu[-1] < nu[1]
+
+
+def test_results_converge_as_the_slave_loop_rate_rises(run):
+    q = {r: run("paper_3module", f"rates.slave={r}")[1]["/joints"]["q"] for r in (2000, 5000)}
+    q[10000] = run("paper_3module")[1]["/joints"]["q"]
+    d1 = np.abs(q[2000] - q[10000]).max()
+    d2 = np.abs(q[5000] - q[10000]).max()
+    print(f"\nmax |q(f) − q(10 kHz)|: 2 kHz {d1:.3g} rad, 5 kHz {d2:.3g} rad")
+    assert d2 < d1
