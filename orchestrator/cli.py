@@ -147,6 +147,26 @@ def cmd_plot(args) -> int:
     return EXIT_OK
 
 
+def cmd_sweep(args) -> int:
+    from orchestrator.sweep import execute_sweep, load_sweep, plot_sweep
+
+    sw = load_sweep(args.sweep)
+    console = Console()
+    with Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total} runs"),
+                  TimeElapsedColumn(), console=console, transient=not console.is_terminal) as bar:
+        task = bar.add_task(sw.name, total=None)
+        table, rows = execute_sweep(args.sweep, args.workers, args.scheduler,
+                                    progress=lambda done, total: bar.update(task, completed=done, total=total))
+    failed = [r for r in rows if r.get("status") == "failed"]
+    console.print(f"{len(rows)} runs in {table}: {sum(r.get('status') == 'ok' for r in rows)} ok, "
+                  f"{sum(r.get('status') == 'diverged' for r in rows)} diverged, {len(failed)} failed")
+    for r in failed[:5]:
+        err.print(f"run {r['run_id']} failed: {r.get('error', '')}", markup=False)
+    if sw.plot:
+        console.print(f"figure: {plot_sweep(rows, sw.plot, table.with_name('results.png'))}")
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="vdcsim", description="Networked VDC co-simulation workbench")
     sub = ap.add_subparsers(dest="command", required=True)
@@ -169,6 +189,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("run")
     p.add_argument("-o", "--output", help="folder (default: beside the log)")
     p.set_defaults(func=cmd_plot)
+    p = sub.add_parser("sweep", help="run a parameter sweep or Monte Carlo study on Dask")
+    p.add_argument("sweep", help="sweep YAML: base scenario, axes, output")
+    p.add_argument("--workers", type=int, default=None, help="local Dask workers (default: all cores)")
+    p.add_argument("--scheduler", help="address of an existing Dask scheduler (a cluster) instead")
+    p.set_defaults(func=cmd_sweep)
     p = sub.add_parser("robot", help="validate a robot YAML and show its data and the paper's torques")
     p.add_argument("robot", help="robot description YAML (top-level key 'robot')")
     p.add_argument("--duration", type=float, default=2.0, help="seconds of the paper's trajectory (default 2)")

@@ -4,6 +4,7 @@ from __future__ import annotations
 import hashlib
 import json
 import signal
+import threading
 from importlib import metadata as importlib_metadata
 from pathlib import Path
 
@@ -41,7 +42,8 @@ def execute(sc: Scenario, robot: Robot, out: str | Path, progress=None, fmu_dir=
     """Run the scenario, writing out; the log is finished on success, failure and interruption.
     Raises RunFailed (with the summary so far in .summary) when the run cannot go on."""
     log = RunLog(out, sc.logging.flush_interval)
-    previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    main_thread = threading.current_thread() is threading.main_thread()  # not in a Dask worker's thread
+    previous = signal.signal(signal.SIGTERM, _on_sigterm) if main_thread else None
     sim = None
     try:
         scenario_yaml = yaml.safe_dump(resolved(sc, robot), sort_keys=False, allow_unicode=True)
@@ -70,4 +72,5 @@ def execute(sc: Scenario, robot: Robot, out: str | Path, progress=None, fmu_dir=
         if sim is not None:
             sim.close()
         log.close()
-        signal.signal(signal.SIGTERM, previous)
+        if main_thread:
+            signal.signal(signal.SIGTERM, previous)

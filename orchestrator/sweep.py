@@ -1,0 +1,256 @@
+"""Parameter sweeps and Monte Carlo studies on Dask: a base scenario, axes over any scenario key,
+one row of metrics per run in a CSV table, resumable, failures recorded and the sweep going on.
+
+    vdcsim sweep SWEEP.yaml [--workers N] [--scheduler ADDRESS]
+"""
+from __future__ import annotations
+
+import csv
+import hashlib
+import itertools
+import json
+import tempfile
+from pathlib import Path
+from typing import Annotated, Any, Literal, Optional
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+from controllers.yamlio import InputError, Problem, load
+
+METRICS = ("max_error", "rms_error", "peak_torque", "messages_lost", "messages_late", "stable", "precise")
+
+
+class Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True, allow_inf_nan=False)
+
+
+class Range(Strict):
+    start: float
+    stop: float
+    num: Annotated[int, Field(ge=2)]
+
+
+class Random(Strict):
+    low: float
+    high: float
+    count: Annotated[int, Field(ge=1)]
+
+
+class Axis(Strict):
+    """One axis: explicit values, a linear range, or random draws (from the sweep's seed)."""
+
+    key: str = Field(description="a scenario key path, e.g. network.latency.mean")
+    values: Optional[Annotated[list[Any], Field(min_length=1)]] = None
+    range: Optional[Range] = None
+    random: Optional[Random] = None
+
+    @model_validator(mode="after")
+    def _one(self):
+        given = [k for k in ("values", "range", "random") if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError(f"give exactly one of values, range, random (got {', '.join(given) or 'none'})")
+        return self
+
+    def points(self, rng: np.random.Generator) -> list:
+        if self.values is not None:
+            return list(self.values)
+        if self.range is not None:
+            return np.linspace(self.range.start, self.range.stop, self.range.num).tolist()
+        return rng.uniform(self.random.low, self.random.high, self.random.count).tolist()
+
+
+class PlotSpec(Strict):
+    x: str
+    y: Optional[str] = None
+    metric: Literal["max_error", "rms_error", "peak_torque", "messages_lost", "stable"] = "max_error"
+
+
+class Sweep(Strict):
+    name: str
+    base: str = Field(description="the base scenario, relative to the sweep file")
+    set: dict[str, Any] = Field(default_factory=dict, description="overrides applied to every run")
+    axes: Annotated[list[Axis], Field(min_length=1)]
+    seed: Annotated[int, Field(ge=0)] = 0
+    save_logs: bool = False
+    output: Optional[str] = Field(None, description="folder of results.csv (and logs/); default runs/<name>")
+    plot: Optional[PlotSpec] = None
+
+
+def _text(value) -> str:
+    return json.dumps(value) if not isinstance(value, str) else value
+
+
+def plan(sw: Sweep) -> list[dict[str, Any]]:
+    """Every run's overrides: the grid of all axes (random axes drawn once from the sweep's seed)."""
+    rng = np.random.default_rng(sw.seed)
+    points = [[(axis.key, v) for v in axis.points(rng)] for axis in sw.axes]
+    return [dict(sw.set, **dict(combo)) for combo in itertools.product(*points)]
+
+
+def run_id(overrides: dict) -> str:
+    return hashlib.sha256(json.dumps(overrides, sort_keys=True, default=str).encode()).hexdigest()[:12]
+
+
+def run_one(base: str, overrides: dict, log_path: str | None) -> dict:
+    """One run, in a worker: its metrics, or the error that stopped it (never raises)."""
+    from orchestrator.cosim import RunFailed
+    from orchestrator.run import execute
+    from orchestrator.scenario import load_scenario
+
+    row = {"run_id": run_id(overrides), **{k: _text(v) for k, v in overrides.items()}}
+    try:
+        sc, robot = load_scenario(base, [f"{k}={_text(v)}" for k, v in overrides.items()])
+        with tempfile.TemporaryDirectory() as tmp:
+            out = log_path or str(Path(tmp) / "run.mcap")
+            try:
+                summary, status, error = execute(sc, robot, out), "ok", ""
+            except RunFailed as exc:
+                summary, status, error = getattr(exc, "summary", None), "diverged" if "diverged" in str(exc) else \
+                    "failed", str(exc)
+    except InputError as exc:
+        return {**row, "status": "failed", "error": str(exc)}
+    except Exception as exc:  # recorded, the sweep goes on
+        return {**row, "status": "failed", "error": f"{type(exc).__name__}: {exc}"}
+    row.update(status=status, error=error)
+    if summary is not None:
+        for j, v in enumerate(summary.max_error):
+            row[f"max_error_{j + 1}"] = float(v)
+        for j, v in enumerate(summary.rms_error):
+            row[f"rms_error_{j + 1}"] = float(v)
+        for j, v in enumerate(summary.peak_torque):
+            row[f"peak_torque_{j + 1}"] = float(v)
+        row["max_error"] = float(summary.max_error.max())
+        row["rms_error"] = float(summary.rms_error.max())
+        row["peak_torque"] = float(summary.peak_torque.max())
+        row["messages_lost"] = sum(m["lost"] for m in summary.messages.values())
+        row["messages_late"] = sum(m["late"] for m in summary.messages.values())
+        row["simulated"] = summary.duration
+    row["stable"] = int(status == "ok")
+    row["precise"] = int(status == "ok" and row.get("max_error", np.inf) <= 1e-4)
+    return row
+
+
+def read_results(path: Path) -> list[dict]:
+    if not path.exists():
+        return []
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def write_results(path: Path, rows: list[dict]) -> None:
+    keys: list[str] = []
+    for r in rows:
+        keys += [k for k in r if k not in keys]
+    tmp = path.with_suffix(".tmp")
+    with open(tmp, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        w.writerows(rows)
+    tmp.replace(path)  # a crash never leaves a half-written table
+
+
+def load_sweep(path: str | Path) -> Sweep:
+    sw = load(Sweep, path)
+    base = Path(path).parent / sw.base
+    if not base.exists():
+        raise InputError([Problem(str(path), None, "base", f"base scenario '{sw.base}' not found ({base})")])
+    return sw
+
+
+def execute_sweep(path: str | Path, workers: int | None = None, scheduler: str | None = None,
+                  progress=None) -> tuple[Path, list[dict]]:
+    """Run every planned run not yet in results.csv; returns the table's path and all its rows."""
+    from dask.distributed import Client, LocalCluster, as_completed
+
+    path = Path(path)
+    sw = load_sweep(path)
+    base = str((path.parent / sw.base).resolve())
+    out_dir = Path(sw.output) if sw.output else Path("runs") / sw.name
+    if not out_dir.is_absolute() and sw.output:
+        out_dir = path.parent / out_dir
+    out_dir.mkdir(parents=True, exist_ok=True)
+    table = out_dir / "results.csv"
+    rows = read_results(table)
+    done = {r["run_id"] for r in rows}
+    todo = [o for o in plan(sw) if run_id(o) not in done]
+    if progress:
+        progress(len(rows), len(rows) + len(todo))
+    if todo:
+        logs = out_dir / "logs"
+        if sw.save_logs:
+            logs.mkdir(exist_ok=True)
+        cluster = None
+        if scheduler:
+            client = Client(scheduler)
+        else:
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0")
+            client = Client(cluster)
+        try:
+            futures = [client.submit(run_one, base, o, str(logs / f"{run_id(o)}.mcap") if sw.save_logs else None,
+                                     key=f"run-{run_id(o)}", pure=False) for o in todo]
+            for fut in as_completed(futures):
+                rows.append(fut.result())
+                write_results(table, rows)  # resumable: finished runs survive an interrupted sweep
+                if progress:
+                    progress(len(rows), len(rows) + len(todo) - len(futures) + sum(not f.done() for f in futures))
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    return table, rows
+
+
+def plot_sweep(rows: list[dict], spec: PlotSpec, out: Path) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    def num(v):
+        try:
+            return float(v)
+        except (TypeError, ValueError):
+            return np.nan
+
+    x = np.array([num(r.get(spec.x)) for r in rows])
+    m = np.array([num(r.get(spec.metric)) for r in rows])
+    fig, ax = plt.subplots(figsize=(6.5, 4))
+    if spec.y is None:
+        xs = np.unique(x[~np.isnan(x)])
+        for xv in xs:
+            sel = x == xv
+            ax.plot(np.full(sel.sum(), xv), m[sel], "o", color="C0", alpha=0.5)
+        ax.plot(xs, [np.nanmean(m[x == xv]) for xv in xs], "-", color="C1", label="mean")
+        ax.set_xlabel(spec.x)
+        ax.set_ylabel(spec.metric)
+        if spec.metric in ("max_error", "rms_error"):
+            ax.set_yscale("log")
+            ax.axhline(1e-4, ls="--", color="k", lw=0.8, label="paper: 1e-4 rad")
+        ax.legend()
+    else:
+        y = np.array([num(r.get(spec.y)) for r in rows])
+        xs, ys = np.unique(x[~np.isnan(x)]), np.unique(y[~np.isnan(y)])
+        grid = np.full((len(ys), len(xs)), np.nan)
+        for i, yv in enumerate(ys):
+            for j, xv in enumerate(xs):
+                sel = (x == xv) & (y == yv)
+                if sel.any():
+                    grid[i, j] = np.nanmean(m[sel])
+        if spec.metric in ("max_error", "rms_error"):
+            grid = np.log10(grid)
+        im = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis")
+        ax.set_xticks(range(len(xs)), [f"{v:.3g}" for v in xs], rotation=45)
+        ax.set_yticks(range(len(ys)), [f"{v:.3g}" for v in ys])
+        for i, yv in enumerate(ys):  # mark cells with a diverged run
+            for j, xv in enumerate(xs):
+                if any(r.get("status") == "diverged" for r, a, b in zip(rows, x, y) if a == xv and b == yv):
+                    ax.text(j, i, "×", ha="center", va="center", color="w", fontsize=14)
+        fig.colorbar(im, ax=ax, label=("log10 " if spec.metric in ("max_error", "rms_error") else "") + spec.metric)
+        ax.set_xlabel(spec.x)
+        ax.set_ylabel(spec.y)
+        ax.set_title("mean over the runs of each cell; × : a run diverged")
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out
