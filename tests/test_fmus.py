@@ -329,3 +329,32 @@ def test_wrong_instantiation_token_is_refused(fmus, fmi, tmp_path):
     else:
         with pytest.raises(Exception, match="instantiate"):
             fmu.instantiate()
+
+
+@pytest.mark.parametrize("fmi", FMIS)
+def test_fmu_state_get_set_and_serialize_restore_the_run(fmus, fmi):
+    rng = np.random.default_rng(8)
+    settings = random_settings(rng)
+    fmu = FMUInstance(fmus[("vdc_module", fmi)], "state")
+    fmu.initialize(module_parameters(settings))
+    run_module(fmu, np.random.default_rng(1), settings, periods=5)
+    raw = fmu.fmu
+    get, set_, ser, des = (("getFMUState", "setFMUState", "serializeFMUState", "deserializeFMUState") if fmi == 3
+                           else ("getFMUstate", "setFMUstate", "serializeFMUstate", "deSerializeFMUstate"))
+    state = getattr(raw, get)()
+    blob = getattr(raw, ser)(state)
+    t = fmu.time
+
+    def continue_run():
+        fmu.set(["q", "qdot", "D.tau_a"], [0.1, -0.2, 0.3])
+        fmu.do_step(t, 1e-3)
+        return fmu.get(MODULE_OUT)
+
+    first = continue_run()
+    getattr(raw, set_)(state)
+    fmu.time = t
+    assert np.array_equal(continue_run(), first)
+    getattr(raw, set_)(getattr(raw, des)(blob))
+    fmu.time = t
+    assert np.array_equal(continue_run(), first)
+    fmu.close()

@@ -116,24 +116,17 @@ NO_VARIABLES_OF_TYPE(fmi2SetString, fmi2String, const)
 
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
     CHECK("fmi2GetFMUstate", ANY_STATE);
-    if (*FMUstate) free(*FMUstate);
-    *FMUstate = instance_get_state(INST);
-    return *FMUstate ? fmi2OK : fmi2Error;
+    return (fmi2Status)instance_get_state(INST, FMUstate);
 }
 
 fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate FMUstate) {
     CHECK("fmi2SetFMUstate", ANY_STATE);
-    if (!FMUstate) return fmi2Error;
-    instance_set_state(INST, FMUstate);
-    return fmi2OK;
+    return (fmi2Status)instance_set_state(INST, FMUstate);
 }
 
 fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *FMUstate) {
     if (!c) return fmi2Error;
-    if (FMUstate && *FMUstate) {
-        free(*FMUstate);
-        *FMUstate = NULL;
-    }
+    instance_free_state(FMUstate);
     return fmi2OK;
 }
 
@@ -146,22 +139,12 @@ fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate FMUstate, si
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate FMUstate, fmi2Byte serializedState[], size_t size) {
     CHECK("fmi2SerializeFMUstate", ANY_STATE);
-    if (!FMUstate || size != instance_state_size()) return fmi2Error;
-    memcpy(serializedState, FMUstate, size);
-    return fmi2OK;
+    return (fmi2Status)instance_serialize(INST, "fmi2SerializeFMUstate", FMUstate, (unsigned char *)serializedState, size);
 }
 
-fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[], size_t size,
-                                   fmi2FMUstate *FMUstate) {
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte serializedState[], size_t size, fmi2FMUstate *FMUstate) {
     CHECK("fmi2DeSerializeFMUstate", ANY_STATE);
-    if (size != instance_state_size()) {
-        instance_log(INST, StatusError, "fmi2DeSerializeFMUstate: %zu bytes, expected %zu", size, instance_state_size());
-        return fmi2Error;
-    }
-    if (!*FMUstate) *FMUstate = malloc(size);
-    if (!*FMUstate) return fmi2Error;
-    memcpy(*FMUstate, serializedState, size);
-    return fmi2OK;
+    return (fmi2Status)instance_deserialize(INST, "fmi2DeSerializeFMUstate", (const unsigned char *)serializedState, size, FMUstate);
 }
 
 fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference vUnknown_ref[], size_t nUnknown,

@@ -232,24 +232,17 @@ fmi3Status fmi3GetVariableDependencies(fmi3Instance instance, fmi3ValueReference
 
 fmi3Status fmi3GetFMUState(fmi3Instance instance, fmi3FMUState *FMUState) {
     CHECK("fmi3GetFMUState", ANY_STATE);
-    if (*FMUState) free(*FMUState);
-    *FMUState = instance_get_state(INST);
-    return *FMUState ? fmi3OK : fmi3Error;
+    return (fmi3Status)instance_get_state(INST, FMUState);
 }
 
 fmi3Status fmi3SetFMUState(fmi3Instance instance, fmi3FMUState FMUState) {
     CHECK("fmi3SetFMUState", ANY_STATE);
-    if (!FMUState) return fmi3Error;
-    instance_set_state(INST, FMUState);
-    return fmi3OK;
+    return (fmi3Status)instance_set_state(INST, FMUState);
 }
 
 fmi3Status fmi3FreeFMUState(fmi3Instance instance, fmi3FMUState *FMUState) {
     if (!instance) return fmi3Error;
-    if (FMUState && *FMUState) {
-        free(*FMUState);
-        *FMUState = NULL;
-    }
+    instance_free_state(FMUState);
     return fmi3OK;
 }
 
@@ -260,25 +253,14 @@ fmi3Status fmi3SerializedFMUStateSize(fmi3Instance instance, fmi3FMUState FMUSta
     return fmi3OK;
 }
 
-fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState, fmi3Byte serializedState[],
-                                 size_t size) {
+fmi3Status fmi3SerializeFMUState(fmi3Instance instance, fmi3FMUState FMUState, fmi3Byte serializedState[], size_t size) {
     CHECK("fmi3SerializeFMUState", ANY_STATE);
-    if (!FMUState || size != instance_state_size()) return fmi3Error;
-    memcpy(serializedState, FMUState, size);
-    return fmi3OK;
+    return (fmi3Status)instance_serialize(INST, "fmi3SerializeFMUState", FMUState, (unsigned char *)serializedState, size);
 }
 
-fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[], size_t size,
-                                   fmi3FMUState *FMUState) {
+fmi3Status fmi3DeserializeFMUState(fmi3Instance instance, const fmi3Byte serializedState[], size_t size, fmi3FMUState *FMUState) {
     CHECK("fmi3DeserializeFMUState", ANY_STATE);
-    if (size != instance_state_size()) {
-        instance_log(INST, StatusError, "fmi3DeserializeFMUState: %zu bytes, expected %zu", size, instance_state_size());
-        return fmi3Error;
-    }
-    if (!*FMUState) *FMUState = malloc(size);
-    if (!*FMUState) return fmi3Error;
-    memcpy(*FMUState, serializedState, size);
-    return fmi3OK;
+    return (fmi3Status)instance_deserialize(INST, "fmi3DeserializeFMUState", (const unsigned char *)serializedState, size, FMUState);
 }
 
 fmi3Status fmi3GetDirectionalDerivative(fmi3Instance instance, const fmi3ValueReference unknowns[], size_t nUnknowns,

@@ -185,20 +185,50 @@ typedef struct {
     int dirty;
 } Snapshot;
 
-void *instance_get_state(Instance *inst) {
-    Snapshot *s = (Snapshot *)malloc(sizeof(Snapshot));
-    if (!s) return NULL;
+Status instance_get_state(Instance *inst, void **state) {
+    Snapshot *s = (Snapshot *)(*state ? *state : malloc(sizeof(Snapshot)));
+    if (!s) return StatusError;
     s->data = inst->data;
     s->state = inst->state;
     s->dirty = inst->dirty;
-    return s;
+    *state = s;
+    return StatusOK;
 }
 
-void instance_set_state(Instance *inst, const void *snapshot) {
-    const Snapshot *s = (const Snapshot *)snapshot;
+Status instance_set_state(Instance *inst, const void *state) {
+    const Snapshot *s = (const Snapshot *)state;
+    if (!s) return StatusError;
     inst->data = s->data;
     inst->state = s->state;
     inst->dirty = s->dirty;
+    return StatusOK;
+}
+
+void instance_free_state(void **state) {
+    if (state && *state) {
+        free(*state);
+        *state = NULL;
+    }
 }
 
 size_t instance_state_size(void) { return sizeof(Snapshot); }
+
+Status instance_serialize(Instance *inst, const char *fn, const void *state, unsigned char *buf, size_t size) {
+    if (!state || size != sizeof(Snapshot)) {
+        instance_log(inst, StatusError, "%s: %zu bytes, expected %zu", fn, size, sizeof(Snapshot));
+        return StatusError;
+    }
+    memcpy(buf, state, size);
+    return StatusOK;
+}
+
+Status instance_deserialize(Instance *inst, const char *fn, const unsigned char *buf, size_t size, void **state) {
+    if (size != sizeof(Snapshot)) {
+        instance_log(inst, StatusError, "%s: %zu bytes, expected %zu", fn, size, sizeof(Snapshot));
+        return StatusError;
+    }
+    if (!*state) *state = malloc(size);
+    if (!*state) return StatusError;
+    memcpy(*state, buf, size);
+    return StatusOK;
+}

@@ -46,9 +46,12 @@ Status instance_enter_initialization(Instance *inst, double start_time);
 Status instance_exit_initialization(Instance *inst);
 Status instance_do_step(Instance *inst, const char *fn, double t, double h);
 
-/* FMU state: a snapshot of ModelData (plain data, so copying is exact). */
-void *instance_get_state(Instance *inst);
-void instance_set_state(Instance *inst, const void *snapshot);
+/* FMU state: a snapshot of ModelData (plain data, so copying is exact). get replaces *state. */
+Status instance_get_state(Instance *inst, void **state);
+Status instance_set_state(Instance *inst, const void *state);
+void instance_free_state(void **state);
 size_t instance_state_size(void);
+Status instance_serialize(Instance *inst, const char *fn, const void *state, unsigned char *buf, size_t size);
+Status instance_deserialize(Instance *inst, const char *fn, const unsigned char *buf, size_t size, void **state);
 
 #endif
