@@ -119,8 +119,9 @@ def read_yaml(path: str | Path) -> tuple[Any, dict[Path_, int]]:
     if "\x00" in text:
         raise InputError([Problem(name, None, "", "not a text file (contains NUL bytes)")])
     lines: dict[Path_, int] = {}
-    loader = _Loader(text)
+    loader = None
     try:
+        loader = _Loader(text)  # the reader already refuses control characters
         node = loader.get_single_node()
         if node is None:
             raise InputError([Problem(name, None, "", "the file is empty; expected a YAML mapping")])
@@ -129,6 +130,9 @@ def read_yaml(path: str | Path) -> tuple[Any, dict[Path_, int]]:
         mark = exc.problem_mark or exc.context_mark
         line = mark.line + 1 if mark else None
         raise InputError([Problem(name, line, "", f"YAML syntax error: {exc.problem or exc.context}")]) from None
+    except yaml.reader.ReaderError as exc:
+        raise InputError([Problem(name, None, "", f"not a YAML text: character #x{exc.character:04x} at byte "
+                                                  f"{exc.position} is not allowed")]) from None
     except yaml.YAMLError as exc:
         raise InputError([Problem(name, None, "", f"YAML error: {exc}")]) from None
     except _BadKey as exc:
@@ -136,7 +140,8 @@ def read_yaml(path: str | Path) -> tuple[Any, dict[Path_, int]]:
     except _TooLarge as exc:
         raise InputError([Problem(name, None, "", f"document too large: {exc}")]) from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
     return data, lines
 
 

@@ -34,11 +34,12 @@ CFLAGS = ["-std=c99", "-O2", "-fPIC", "-shared", "-fvisibility=hidden", "-Wall",
           "-DCASADI_SYMBOL_EXPORT="]  # the regressor stays internal to the binary
 
 
-def sources(table: Table, fmi: int) -> list[Path]:
-    """The hand-written sources of one FMU (config.h is generated beside them)."""
+def sources(table: Table, fmi: int, model_c: Path | None = None) -> list[Path]:
+    """The hand-written sources of one FMU (config.h is generated beside them); model_c replaces
+    the FMU's model.c (a variant built from the same wrapper and tables)."""
     own = HERE / ("master" if table.model_identifier == "vdc_master" else "module")
     files = [COMMON / f"fmi{fmi}Functions.c", COMMON / "instance.c", COMMON / "instance.h", COMMON / "model.h",
-             COMMON / "fmu_types.h", COMMON / "spatial.c", COMMON / "spatial.h", own / "model.c"]
+             COMMON / "fmu_types.h", COMMON / "spatial.c", COMMON / "spatial.h", model_c or own / "model.c"]
     if table.state_header:
         files.append(own / table.state_header)
     if table.model_identifier == "vdc_module":
@@ -46,10 +47,10 @@ def sources(table: Table, fmi: int) -> list[Path]:
     return files
 
 
-def token(table: Table) -> str:
+def token(table: Table, model_c: Path | None = None) -> str:
     """The instantiation token (GUID): a hash of the variable table and the sources."""
     h = hashlib.sha256(config_h(table, "").encode())
-    for f in sources(table, 2) + sources(table, 3):
+    for f in sources(table, 2, model_c) + sources(table, 3, model_c):
         h.update(f.read_bytes())
     return "{" + str(uuid.UUID(bytes=h.digest()[:16], version=5)) + "}"
 
@@ -145,18 +146,18 @@ def build_description(table: Table, files: list[str]) -> str:
     return "\n".join(lines)
 
 
-def build_fmu(table: Table, fmi: int, out_dir: Path, cc: str | None = None) -> Path:
+def build_fmu(table: Table, fmi: int, out_dir: Path, cc: str | None = None, model_c: Path | None = None) -> Path:
     """Generate, compile and pack one FMU; returns the .fmu path."""
     cc = cc or shutil.which("cc") or shutil.which("gcc")
     if not cc:
         raise RuntimeError("no C compiler found (cc or gcc)")
-    guid = token(table)
+    guid = token(table, model_c)
     out_dir.mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory() as tmp:
         root = Path(tmp)
         src = root / "sources"
         src.mkdir()
-        for f in sources(table, fmi):
+        for f in sources(table, fmi, model_c):
             shutil.copy(f, src / f.name)
         (src / "config.h").write_text(config_h(table, guid))
         names = sorted(p.name for p in src.iterdir())
@@ -176,8 +177,11 @@ def build_fmu(table: Table, fmi: int, out_dir: Path, cc: str | None = None) -> P
         partial = root / "partial.fmu"
         with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as z:
             for p in sorted(root.rglob("*")):
-                if p.is_file() and p != partial:
-                    z.write(p, p.relative_to(root).as_posix())
+                if p.is_file() and p != partial:  # fixed dates: the same sources give the same archive
+                    info = zipfile.ZipInfo(p.relative_to(root).as_posix(), date_time=(1980, 1, 1, 0, 0, 0))
+                    info.compress_type = zipfile.ZIP_DEFLATED
+                    info.external_attr = 0o644 << 16
+                    z.writestr(info, p.read_bytes())
         staged = out_dir / f".{fmu.name}.{uuid.uuid4().hex}"
         shutil.move(partial, staged)
         staged.replace(fmu)  # atomic: a run in parallel never sees half a file

@@ -167,6 +167,15 @@ def cmd_sweep(args) -> int:
     return EXIT_OK
 
 
+def cmd_recover(args) -> int:
+    from orchestrator.runlog import recover
+
+    out = Path(args.output) if args.output else Path(args.run).with_suffix(".recovered.mcap")
+    count = recover(args.run, out)
+    Console().print(f"{count} messages recovered from {args.run} into {out}")
+    return EXIT_OK if count else EXIT_FAILED
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="vdcsim", description="Networked VDC co-simulation workbench")
     sub = ap.add_subparsers(dest="command", required=True)
@@ -189,6 +198,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("run")
     p.add_argument("-o", "--output", help="folder (default: beside the log)")
     p.set_defaults(func=cmd_plot)
+    p = sub.add_parser("recover", help="rebuild a complete, indexed MCAP from a killed run's file")
+    p.add_argument("run")
+    p.add_argument("-o", "--output", help="default: RUN.recovered.mcap")
+    p.set_defaults(func=cmd_recover)
     p = sub.add_parser("sweep", help="run a parameter sweep or Monte Carlo study on Dask")
     p.add_argument("sweep", help="sweep YAML: base scenario, axes, output")
     p.add_argument("--workers", type=int, default=None, help="local Dask workers (default: all cores)")

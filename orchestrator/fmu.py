@@ -43,15 +43,23 @@ class FMUInstance:
     def __init__(self, path: str | Path, instance_name: str, unzipdir: str | None = None):
         self.path = Path(path)
         self.name = instance_name
-        self.md = read_model_description(str(self.path))
-        self.variables = {v.name: v for v in self.md.modelVariables}
-        self.unzipdir = unzipdir or extract(str(self.path))
-        self.fmi3 = self.md.fmiVersion.startswith("3")
-        cls = FMU3Slave if self.fmi3 else FMU2Slave
         self.messages: list[str] = []
         self.time = 0.0
-        self.fmu = cls(guid=self.md.guid, unzipDirectory=self.unzipdir,
-                       modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=instance_name)
+        try:
+            self.md = read_model_description(str(self.path))
+        except Exception as exc:
+            raise FMUError(f"FMU '{instance_name}' ({self.path}): cannot read its modelDescription.xml: {exc}") from None
+        self.variables = {v.name: v for v in self.md.modelVariables}
+        self.fmi3 = self.md.fmiVersion.startswith("3")
+        if self.md.coSimulation is None:
+            raise FMUError(f"FMU '{instance_name}' ({self.path.name}) is not a co-simulation FMU")
+        cls = FMU3Slave if self.fmi3 else FMU2Slave
+        try:
+            self.unzipdir = unzipdir or extract(str(self.path))
+            self.fmu = cls(guid=self.md.guid, unzipDirectory=self.unzipdir,
+                           modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=instance_name)
+        except Exception as exc:  # no binary for this platform, a library that does not load, missing symbols
+            raise FMUError(f"FMU '{instance_name}' ({self.path.name}): cannot load its binary: {exc}") from None
         if self.fmi3:
             self._call("instantiate", lambda: self.fmu.instantiate(logMessage=self._log3))
         else:

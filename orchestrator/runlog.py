@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from mcap.reader import NonSeekingReader, make_reader
+from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
 from mcap_protobuf.schema import build_file_descriptor_set
 
@@ -101,18 +101,48 @@ class RunLog:
 
 
 # -- reading ------------------------------------------------------------------------------------
+def salvage(path: str | Path):
+    """The records of an MCAP file in order, up to the first damage: what a killed writer left up
+    to its last complete chunk. Yields (schemas, channels, record) with the maps built so far."""
+    from mcap.exceptions import McapError
+    from mcap.records import Channel, Schema
+    from mcap.stream_reader import StreamReader
+
+    schemas, channels = {}, {}
+    with open(path, "rb") as f:
+        try:
+            for rec in StreamReader(f).records:
+                if isinstance(rec, Schema):
+                    schemas[rec.id] = rec
+                elif isinstance(rec, Channel):
+                    channels[rec.id] = rec
+                yield schemas, channels, rec
+        except (McapError, EOFError, ValueError):
+            return  # the end of what was flushed
+
+
 def read_topics(path: str | Path, recover: bool = False) -> dict[str, dict[str, np.ndarray]]:
-    """Every numeric topic as {field: array (records, size)}; with recover, a linear scan that reads
-    what a killed writer left (up to its last complete chunk)."""
+    """Every numeric topic as {field: array (records, size)}; with recover, from a file without its
+    summary (a killed run), up to its last complete chunk."""
     raw: dict[str, list[bytes]] = {}
     layout: dict[str, list[tuple[str, int]]] = {}
-    with open(path, "rb") as f:
-        reader = NonSeekingReader(f) if recover else make_reader(f)
-        for schema, channel, message in reader.iter_messages():
-            if channel.message_encoding != "cdr":
-                continue
+
+    def add(schema, channel, data):
+        if channel.message_encoding == "cdr":
             layout.setdefault(channel.topic, parse_schema(schema.data.decode()))
-            raw.setdefault(channel.topic, []).append(message.data[4:])
+            raw.setdefault(channel.topic, []).append(data[4:])
+
+    if recover:
+        from mcap.records import Message
+
+        for schemas, channels, rec in salvage(path):
+            if isinstance(rec, Message):
+                ch = channels[rec.channel_id]
+                add(schemas[ch.schema_id], ch, rec.data)
+    else:
+        with open(path, "rb") as f:
+            for schema, channel, message in make_reader(f).iter_messages():
+                add(schema, channel, message.data)
     out = {}
     for topic, chunks in raw.items():
         fields = layout[topic]
@@ -123,6 +153,33 @@ def read_topics(path: str | Path, recover: bool = False) -> dict[str, dict[str, 
             i += n
         out[topic] = cols
     return out
+
+
+def recover(src: str | Path, dst: str | Path) -> int:
+    """Rewrite what a killed run left into a complete, indexed MCAP file; returns the messages kept."""
+    from mcap.records import Attachment, Message, Metadata
+
+    with open(dst, "wb") as out:
+        w = Writer(out, compression=CompressionType.ZSTD)
+        w.start(profile="ros2", library="vdcsim recover")
+        schema_ids, channel_ids, count = {}, {}, 0
+        for schemas, channels, rec in salvage(src):
+            if isinstance(rec, Message):
+                ch = channels[rec.channel_id]
+                if ch.schema_id not in schema_ids:
+                    sc = schemas[ch.schema_id]
+                    schema_ids[ch.schema_id] = w.register_schema(sc.name, sc.encoding, sc.data)
+                if ch.id not in channel_ids:
+                    channel_ids[ch.id] = w.register_channel(ch.topic, ch.message_encoding, schema_ids[ch.schema_id],
+                                                            dict(ch.metadata))
+                w.add_message(channel_ids[ch.id], rec.log_time, rec.data, rec.publish_time, rec.sequence)
+                count += 1
+            elif isinstance(rec, Metadata):
+                w.add_metadata(rec.name, dict(rec.metadata))
+            elif isinstance(rec, Attachment):
+                w.add_attachment(rec.create_time, rec.log_time, rec.name, rec.media_type, rec.data)
+        w.finish()
+    return count
 
 
 def read_metadata(path: str | Path) -> dict[str, dict[str, str]]:

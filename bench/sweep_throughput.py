@@ -1,0 +1,43 @@
+"""Sweep throughput on this machine: runs per minute with 1 and 2 Dask workers, side by side.
+
+    .venv/bin/python bench/sweep_throughput.py [--runs 8] [--duration 0.5]
+"""
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+import yaml
+
+from orchestrator.sweep import execute_sweep
+
+SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--runs", type=int, default=8)
+    ap.add_argument("--duration", type=float, default=0.5, help="simulated s per run")
+    args = ap.parse_args()
+    rates = {}
+    for workers in (1, 2):
+        with tempfile.TemporaryDirectory() as tmp:
+            sweep = {"name": "bench", "base": str(SCENARIOS / "paper_3module.yaml"), "output": tmp,
+                     "set": {"duration": args.duration},
+                     "axes": [{"key": "seed", "values": list(range(args.runs))}]}
+            path = Path(tmp) / "sweep.yaml"
+            path.write_text(yaml.safe_dump(sweep))
+            start = time.perf_counter()
+            _, rows = execute_sweep(path, workers=workers)
+            wall = time.perf_counter() - start
+            assert all(r["status"] == "ok" for r in rows)
+            rates[workers] = len(rows) / wall * 60
+            print(f"{workers} worker(s): {len(rows)} runs of {args.duration:g} s in {wall:.1f} s = "
+                  f"{rates[workers]:.1f} runs/min (cluster start included)")
+    print(f"speed-up 2 / 1 workers: {rates[2] / rates[1]:.2f}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,105 @@
+"""Property: any mutation of a valid scenario either validates or exits with code 2 and messages
+that name the file (and the line and key where there is one) — never a Python traceback."""
+import contextlib
+import copy
+import io
+import math
+import tempfile
+from collections import Counter
+from pathlib import Path
+
+import yaml
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from scenario_factory import scenario
+
+from orchestrator import cli
+
+BASE = scenario(network={"latency": {"type": "normal", "mean": 1e-5, "std": 1e-6}, "loss": 0.01},
+                controller={"lambda": 40.0, "K_A": [200, 200, 200, 2, 2, 2], "adaptation": {"rho_link": 100.0}})
+TRIED = Counter()
+
+
+def paths(node, prefix=()):
+    out = [prefix] if prefix else []
+    if isinstance(node, dict):
+        for k, v in node.items():
+            out += paths(v, prefix + (k,))
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            out += paths(v, prefix + (i,))
+    return out
+
+
+KEY_PATHS = paths(BASE)
+WEIRD = st.one_of(st.none(), st.booleans(), st.integers(-10**12, 10**12), st.text(max_size=12),
+                  st.lists(st.integers(), max_size=3), st.dictionaries(st.text(max_size=4), st.integers(), max_size=2),
+                  st.sampled_from(["3 ms", "0.5 kg", "90 deg", "1e4 N.m/rad", "fast"]))
+NUMBERS = st.sampled_from([-1.0, 0.0, -1e-300, 1e300, 1e-300, -1e6, 2.5, 10**20])
+NONFINITE = st.sampled_from([math.nan, math.inf, -math.inf])
+
+
+def at(data, path):
+    for p in path[:-1]:
+        data = data[p]
+    return data, path[-1]
+
+
+@st.composite
+def mutants(draw):
+    kind = draw(st.sampled_from(["delete", "rename", "retype", "number", "nonfinite", "unit", "empty", "binary",
+                                 "anchors", "huge", "text"]))
+    TRIED[kind] += 1
+    data = copy.deepcopy(BASE)
+    if kind in ("delete", "rename", "retype", "number", "nonfinite", "unit"):
+        parent, key = at(data, draw(st.sampled_from(KEY_PATHS)))
+        if kind == "delete":
+            del parent[key]
+        elif kind == "rename" and isinstance(parent, dict):
+            parent[str(key) + draw(st.sampled_from(["_", "s", "X"]))] = parent.pop(key)
+        elif kind == "retype":
+            parent[key] = draw(WEIRD)
+        elif kind == "number":
+            parent[key] = draw(NUMBERS)
+        elif kind == "nonfinite":
+            parent[key] = draw(NONFINITE)
+        else:
+            parent[key] = f"{draw(st.floats(0, 10, allow_nan=False)):g} {draw(st.sampled_from(['ms', 'kg', 'deg', 'Hz']))}"
+        return yaml.safe_dump(data).encode()
+    if kind == "empty":
+        return draw(st.sampled_from([b"", b"\n", b"# nothing\n", b"---\n"]))
+    if kind == "binary":
+        return draw(st.binary(min_size=1, max_size=200))
+    if kind == "anchors":
+        text = yaml.safe_dump(data)
+        return ("defaults: &d {master: 1000, slave: 10000}\n" + text.replace("rates:\n  master: 1000\n  slave: 10000",
+                                                                           "rates: *d")).encode()
+    if kind == "huge":
+        n = draw(st.sampled_from([10, 30]))
+        lines = ["a0: &a0 [x, x, x, x, x, x, x, x, x, x]"] + [
+            f"a{i}: &a{i} [{', '.join([f'*a{i - 1}'] * 10)}]" for i in range(1, 9)]
+        return ("\n".join(lines) + f"\nname: huge\nduration: *a{min(8, n)}\n").encode()
+    return draw(st.text(max_size=300)).encode()
+
+
+@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(mutants())
+def test_every_mutant_validates_or_exits_2_without_traceback(content):
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "mutant.yaml"
+        path.write_bytes(content)
+        err = io.StringIO()
+        with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+            code = cli.main(["validate", str(path)])
+        text = err.getvalue()
+        assert code in (0, 2), text
+        assert "Traceback" not in text
+        if code == 2:
+            lines = [ln for ln in text.splitlines() if ln.startswith("error:")]
+            assert lines and all(str(path) in ln for ln in lines), text
+
+
+def test_report_how_many_mutants_were_tried():
+    total = sum(TRIED.values())
+    print(f"\n{total} scenario mutants tried: " + ", ".join(f"{k} {v}" for k, v in sorted(TRIED.items())))
+    assert total >= 400

@@ -1,0 +1,150 @@
+"""Reliability: faulty FMUs, interrupted and killed runs, reproducible builds and runs."""
+import os
+import signal
+import subprocess
+import sys
+import time
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from mcap.reader import make_reader
+from scenario_factory import scenario, write
+
+from fmus import variables
+from fmus.build import HERE, build_all, build_fmu
+from orchestrator.cosim import RunFailed
+from orchestrator.run import execute
+from orchestrator.runlog import read_metadata, read_topics, recover, summary_of
+from orchestrator.scenario import load_scenario
+
+MODEL_C = HERE / "module" / "model.c"
+
+
+def faulty_module(tmp_path, name, anchor, injected) -> Path:
+    """vdcsim's module FMU with a fault injected after `anchor` in its model.c."""
+    source = MODEL_C.read_text()
+    assert anchor in source
+    model_c = tmp_path / name / "model.c"
+    model_c.parent.mkdir(parents=True)
+    model_c.write_text(source.replace(anchor, anchor + "\n    " + injected, 1))
+    return build_fmu(variables.module(), 2, tmp_path / name, model_c=model_c)
+
+
+def rewrite_fmu(src: Path, dst: Path, edit) -> Path:
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(dst, "w") as zout:
+        for item in zin.infolist():
+            name, data = edit(item.filename, zin.read(item.filename))
+            if name:
+                zout.writestr(name, data)
+    return dst
+
+
+def run_with_module(tmp_path, fmu, duration=0.05):
+    sc, robot = load_scenario(write(tmp_path, scenario(duration=duration, fmus={"module": str(fmu)})))
+    out = tmp_path / "run.mcap"
+    with pytest.raises(RunFailed) as info:
+        execute(sc, robot, out)
+    with open(out, "rb") as f:  # finished: indexed and complete up to the failure
+        assert make_reader(f).get_summary() is not None
+    return str(info.value), out
+
+
+def test_fmu_returning_an_error_stops_the_run_naming_fmu_function_and_time(tmp_path):
+    fmu = faulty_module(tmp_path, "error", "int model_step(ModelData *m, double h, char *msg, size_t len) {",
+                        'if (m->time >= 0.02) { snprintf(msg, len, "injected failure"); return 1; }')
+    msg, out = run_with_module(tmp_path, fmu)
+    assert "FMU 'module1' (vdc_module.fmu): doStep failed at t = 0.02 s: fmi2DoStep at t = 0.02: " in msg and "injected failure" in msg
+    assert read_topics(out)["/joints"]["t"][-1] == pytest.approx(0.02)
+    assert "injected failure" in summary_of(out)["stopped"]
+
+
+def test_fmu_producing_nan_is_stopped_naming_the_variable(tmp_path):
+    fmu = faulty_module(tmp_path, "nan", "    m->nu_m = m->nu_A + m->nu_C + m->nu_joint; /* (36) */",
+                        "if (m->time >= 0.03) m->tau = NAN;")
+    msg, _ = run_with_module(tmp_path, fmu)
+    assert "getReal failed at t = 0.03" in msg and "'tau' is not finite" in msg
+
+
+@pytest.mark.parametrize("fault, expected", [
+    ("missing binary", "cannot load its binary"),
+    ("wrong platform", "cannot load its binary"),
+    ("wrong token", "wrong instantiation token"),
+])
+def test_fmu_that_fails_to_load_is_reported(tmp_path, fault, expected):
+    good = build_fmu(variables.module(), 2, tmp_path / "good")
+
+    def edit(name, data):
+        if fault == "missing binary" and name.startswith("binaries/"):
+            return None, None
+        if fault == "wrong platform" and name.startswith("binaries/linux64"):
+            return name.replace("linux64", "darwin64").replace(".so", ".dylib"), data
+        if fault == "wrong token" and name == "modelDescription.xml":
+            text = data.decode()
+            guid = text.split('guid="')[1].split('"')[0]
+            return name, text.replace(guid, "{00000000-1111-2222-3333-444444444444}").encode()
+        return name, data
+
+    bad = rewrite_fmu(good, tmp_path / "bad.fmu", edit)
+    msg, _ = run_with_module(tmp_path, bad)
+    assert "FMU 'module1'" in msg and expected in msg, msg
+
+
+def _start(tmp_path, duration):
+    path = write(tmp_path, scenario(duration=duration, logging={"flush_interval": 0.05}))
+    out = tmp_path / "sig.mcap"
+    proc = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "run", str(path), "-o", str(out), "-q"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while time.time() < deadline and (not out.exists() or out.stat().st_size < 200_000):
+        time.sleep(0.1)  # until the run has flushed a few chunks
+    assert proc.poll() is None, proc.communicate()
+    return proc, out
+
+
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_sigterm_and_ctrl_c_finish_the_log_and_exit_1(tmp_path, sig):
+    proc, out = _start(tmp_path, duration=20.0)
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 1 and "interrupted" in err and "Traceback" not in err
+    summary = summary_of(out)
+    assert summary["stopped"] == "interrupted" and 0 < summary["duration"] < 20
+    assert len(read_topics(out)["/joints"]["t"]) == round(summary["duration"] * 1000)
+
+
+def test_after_sigkill_the_log_is_readable_up_to_the_last_flush_and_recover_indexes_it(tmp_path):
+    proc, out = _start(tmp_path, duration=20.0)
+    proc.send_signal(signal.SIGKILL)
+    proc.communicate(timeout=60)
+    with pytest.raises(Exception):
+        with open(out, "rb") as f:
+            make_reader(f).get_summary()  # no summary: an indexed reader refuses the file
+    partial = read_topics(out, recover=True)["/joints"]["t"]
+    assert len(partial) >= 50 and np.all(np.diff(partial) > 0)
+    fixed = tmp_path / "fixed.mcap"
+    assert recover(out, fixed) > 0
+    with open(fixed, "rb") as f:
+        assert make_reader(f).get_summary().statistics.message_count > 0
+    assert np.array_equal(read_topics(fixed)["/joints"]["t"], partial)
+    assert "scenario" in read_metadata(fixed)
+
+
+def test_builds_are_bit_identical_and_runs_reproduce_after_a_rebuild(tmp_path):
+    a, b = build_all(tmp_path / "a"), build_all(tmp_path / "b")
+    for key in a:
+        assert a[key].read_bytes() == b[key].read_bytes(), key
+    results = []
+    for cache in ("a", "b"):
+        sc, robot = load_scenario(write(tmp_path, scenario(duration=0.05, seed=4,
+                                                           network={"latency": {"type": "uniform", "low": 0.0,
+                                                                                "high": 1e-4}})))
+        out = tmp_path / f"{cache}.mcap"
+        execute(sc, robot, out, fmu_dir=tmp_path / f"cache-{cache}")
+        results.append(read_topics(out))
+        versions = read_metadata(out)["versions"]
+        assert {"vdcsim", "fmpy", "exudyn", "casadi", "fmu.master", "fmu.module"} <= set(versions)
+    for topic in results[0]:
+        for field in results[0][topic]:
+            assert np.array_equal(results[0][topic][field], results[1][topic][field])
