@@ -19,7 +19,11 @@ from controllers.yamlio import InputError
 from fmus import build as fmu_build
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
-err = Console(stderr=True)
+
+
+def eprint(message: str) -> None:
+    """Errors go to stderr as plain lines, never wrapped: users and scripts grep them."""
+    print(message, file=sys.stderr)
 
 
 def cmd_robot(args) -> int:
@@ -102,13 +106,13 @@ def cmd_run(args) -> int:
         try:
             summary = execute(sc, robot, out, progress)
         except RunFailed as exc:
-            err.print(f"[red]run failed:[/red] {exc}")
+            eprint(f"run failed: {exc}")
             if getattr(exc, "summary", None) is not None:
                 console.print(summary_table(exc.summary, robot.n))
-            err.print(f"the log up to the failure: {out}")
+            eprint(f"the log up to the failure: {out}")
             return EXIT_FAILED
         except KeyboardInterrupt:
-            err.print(f"interrupted; the log so far is finished: {out}")
+            eprint(f"interrupted; the log so far is finished: {out}")
             return EXIT_FAILED
     console.print(summary_table(summary, robot.n))
     console.print(f"log: {out}")
@@ -161,9 +165,19 @@ def cmd_sweep(args) -> int:
     console.print(f"{len(rows)} runs in {table}: {sum(r.get('status') == 'ok' for r in rows)} ok, "
                   f"{sum(r.get('status') == 'diverged' for r in rows)} diverged, {len(failed)} failed")
     for r in failed[:5]:
-        err.print(f"run {r['run_id']} failed: {r.get('error', '')}", markup=False)
+        eprint(f"run {r['run_id']} failed: {r.get('error', '')}")
     if sw.plot:
         console.print(f"figure: {plot_sweep(rows, sw.plot, table.with_name('results.png'))}")
+    return EXIT_OK
+
+
+def cmd_export_ssp(args) -> int:
+    from orchestrator.scenario import load_scenario
+    from orchestrator.ssp import export_ssp
+
+    sc, robot = load_scenario(args.scenario, args.set)
+    out = Path(args.output or Path("runs") / f"{sc.name}.ssp")
+    Console().print(f"SSP 1.0 package of the controller network: {export_ssp(sc, robot, out)}")
     return EXIT_OK
 
 
@@ -198,6 +212,11 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("run")
     p.add_argument("-o", "--output", help="folder (default: beside the log)")
     p.set_defaults(func=cmd_plot)
+    p = sub.add_parser("export-ssp", help="write the controller network (FMUs, parameters, A–D) as SSP 1.0")
+    p.add_argument("scenario")
+    p.add_argument("-o", "--output", help="the .ssp file (default runs/<name>.ssp)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE")
+    p.set_defaults(func=cmd_export_ssp)
     p = sub.add_parser("recover", help="rebuild a complete, indexed MCAP from a killed run's file")
     p.add_argument("run")
     p.add_argument("-o", "--output", help="default: RUN.recovered.mcap")
@@ -225,10 +244,10 @@ def main(argv=None) -> int:
         return args.func(args)
     except InputError as exc:
         for problem in exc.problems:
-            err.print(f"error: {problem}", markup=False, highlight=False)
+            eprint(f"error: {problem}")
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        err.print("interrupted")
+        eprint("interrupted")
         return EXIT_FAILED
 
 

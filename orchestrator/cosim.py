@@ -25,6 +25,7 @@ from . import ports
 from .fmu import FMUInstance
 from .fmu_cache import fmu_paths
 from .network import DELIVERED, FATES, KINDS, Message, NetworkModel
+from .portmap import port_table, resolve
 from .scenario import Scenario, desired
 from .setup import module_settings
 
@@ -33,6 +34,36 @@ PRIO_TICK, PRIO_A, PRIO_B, PRIO_C, PRIO_D = range(5)
 
 class RunFailed(RuntimeError):
     """The run stopped: an FMU error, a diverging state, an interruption."""
+
+
+class NodePorts:
+    """A module controller's ports as value references; a port its FMU lacks is left out (set:
+    skipped, get: the default)."""
+
+    def __init__(self, fmu: FMUInstance, resolved: dict):
+        self.fmu = fmu
+
+        def group(names):
+            present = [(i, resolved[nm]) for i, nm in enumerate(names) if resolved.get(nm)]
+            return np.array([i for i, _ in present], dtype=int), fmu.vrs([v for _, v in present])
+
+        self.sensors, self.tau = group(ports.SENSORS), group([ports.TORQUE])
+        self.A, self.B, self.C, self.D = (group(ports.module_names(kind)) for kind in KINDS)
+        self.diag = group(ports.DIAGNOSTICS)
+
+    def set(self, grp, values) -> None:
+        idx, vrs = grp
+        if vrs:
+            self.fmu.set(vrs, np.asarray(values, dtype=float)[idx])
+
+    def get(self, grp, size: int, default=0.0) -> np.ndarray:
+        idx, vrs = grp
+        if len(vrs) == size:
+            return self.fmu.get(vrs)
+        out = np.array(np.broadcast_to(default, size), dtype=float)
+        if vrs:
+            out[idx] = self.fmu.get(vrs)
+        return out
 
 
 @dataclass
@@ -83,28 +114,34 @@ class CoSimulation:
         self.master = FMUInstance(paths["master"], "master")
         self.master.initialize(master_parameters(robot, sc.controller.lambda_))
         self.settings = module_settings(sc, robot)
-        self.modules = []
+        self.modules, self.ports = [], []
+        own = {port: port for port in port_table("module", n)}
         for k, s in enumerate(self.settings):
-            fmu = FMUInstance(paths["module"], f"module{k + 1}")
-            fmu.initialize(module_parameters(s))
+            spec = sc.fmus.modules.get(k + 1)
+            fmu = FMUInstance(spec.path if spec else paths["module"], f"module{k + 1}")
+            if spec:  # a foreign controller: its own parameters, our ports through its mapping
+                resolved = resolve(spec.path, "module", n, spec.mapping)[0]
+                fmu.initialize(dict(spec.parameters))
+            else:
+                resolved = own
+                fmu.initialize(module_parameters(s))
             self.modules.append(fmu)
-        m, s0 = self.master, self.modules[0]
+            self.ports.append(NodePorts(fmu, resolved))
+        m = self.master
         self.vr_m = {kind: [m.vrs(ports.master_names(kind, k + 1)) for k in range(n)] for kind in KINDS}
         self.vr_m_B_all = sum(self.vr_m["B"], [])
         self.vr_m_D_all = sum(self.vr_m["D"], [])
         self.vr_m_cycle = m.vrs(["seq", "t0"] + [f"traj[{k}].{x}" for x in ("qd", "qd_dot", "qd_ddot")
                                                   for k in range(1, n + 1)])
-        self.vr_s = {kind: s0.vrs(ports.module_names(kind)) for kind in KINDS}
-        self.vr_sensors, self.vr_tau = s0.vrs(ports.SENSORS), s0.vrs([ports.TORQUE])
-        self.vr_diag = s0.vrs(ports.DIAGNOSTICS)
+        self.sensors = np.zeros((n, 2))
         self.net = NetworkModel(sc.network, n, np.random.default_rng(sc.seed))
         self.module_time = np.zeros(n)
         self.tau = np.zeros(n)
         self.events: list = []
         self._counter = 0
         self.cycle: Cycle | None = None
-        self.errors: list[np.ndarray] = []
-        self.peak = np.zeros(n)
+        # running statistics: memory stays flat however long the run
+        self.periods_done, self.max_error, self.sq_error, self.peak = 0, np.zeros(n), np.zeros(n), np.zeros(n)
         joints = [m.joint for m in robot.modules]
         self.q_lo = np.array([j.position_limits[0] for j in joints])
         self.q_hi = np.array([j.position_limits[1] for j in joints])
@@ -131,10 +168,11 @@ class CoSimulation:
     def _tick(self, t: float, period_start: bool, p: int) -> None:
         self.plant.advance(t)
         q, qdot = self.plant.read()
-        for k, mod in enumerate(self.modules):
+        self.sensors[:, 0], self.sensors[:, 1] = q, qdot
+        for k, node in enumerate(self.ports):
             self._advance_module(k, t)
-            mod.set(self.vr_sensors, (q[k], qdot[k]))
-            self.tau[k] = mod.get(self.vr_tau)[0]
+            node.set(node.sensors, self.sensors[k])
+            self.tau[k] = node.get(node.tau, 1)[0]
         self.plant.set_torque(self.tau)
         if period_start:
             self._start_cycle(p, t)
@@ -142,7 +180,8 @@ class CoSimulation:
     def _start_cycle(self, p: int, t0: float) -> None:
         deadline = t0 + self.sc.network.deadline * self.T
         self.cycle = Cycle(p, t0, deadline, pending=self.n)
-        A = [mod.get(self.vr_s["A"]) for mod in self.modules]
+        # a controller without A outputs sends what its encoder read at the period start
+        A = [p.get(p.A, 2, default=self.sensors[k]) for k, p in enumerate(self.ports)]
         self._record_period(t0, A)
         for msg in self.net.uplink("A", p, [t0] * self.n, deadline):
             msg.values = A[msg.k]
@@ -177,12 +216,12 @@ class CoSimulation:
 
     def _on_B(self, t: float, msg: Message) -> None:
         c = self._receive(msg)
-        k, mod = msg.k, self.modules[msg.k]
+        k, p = msg.k, self.ports[msg.k]
         if msg.fate == DELIVERED or self.sc.network.policy == "hold":
             self._advance_module(k, t)
             if msg.fate == DELIVERED:
-                mod.set(self.vr_s["B"], msg.values)  # step 4 runs on the new B
-            c.C_ready[k], c.C_values[k] = t + self.net.compute_slave(), mod.get(self.vr_s["C"])
+                p.set(p.B, msg.values)  # step 4 runs on the new B
+            c.C_ready[k], c.C_values[k] = t + self.net.compute_slave(), p.get(p.C, ports.words("C"))
         c.pending -= 1
         if c.pending:
             return
@@ -210,8 +249,9 @@ class CoSimulation:
         k = msg.k
         self.plant.advance(t)
         self._advance_module(k, t)
-        self.modules[k].set(self.vr_s["D"], msg.values)
-        self.tau[k] = self.modules[k].get(self.vr_tau)[0]
+        p = self.ports[k]
+        p.set(p.D, msg.values)
+        self.tau[k] = p.get(p.tau, 1)[0]
         self.plant.set_torque(self.tau)
 
     def _receive(self, msg: Message) -> Cycle:
@@ -228,10 +268,12 @@ class CoSimulation:
         out = self.plant.outputs()
         qd, qd_dot, _ = self.desired(t0)
         e = qd - out.q
-        self.errors.append(e)
+        self.periods_done += 1
+        self.max_error = np.maximum(self.max_error, np.abs(e))
+        self.sq_error += e * e
         self.peak = np.maximum(self.peak, np.abs(self.tau))
         if self.recorder:
-            diag = np.array([mod.get(self.vr_diag) for mod in self.modules])
+            diag = np.array([p.get(p.diag, len(ports.DIAGNOSTICS), default=np.nan) for p in self.ports])
             self.recorder.period(t0, out, qd, qd_dot, np.array(A), self.tau, diag)
         self._check_divergence(t0, out.q, out.qdot, e)
 
@@ -276,10 +318,9 @@ class CoSimulation:
         return self.summary
 
     def _summary(self, wall: float, stopped) -> Summary:
-        e = np.array(self.errors) if self.errors else np.zeros((1, self.n))
         msgs = {kind: {FATES[f]: int(c) for f, c in enumerate(self.net.counts[kind])} for kind in KINDS}
-        return Summary(len(self.errors) * self.T, wall, np.abs(e).max(axis=0), np.sqrt((e ** 2).mean(axis=0)),
-                       self.peak.copy(), msgs, stopped)
+        rms = np.sqrt(self.sq_error / max(self.periods_done, 1))
+        return Summary(self.periods_done * self.T, wall, self.max_error.copy(), rms, self.peak.copy(), msgs, stopped)
 
     def close(self) -> None:
         for fmu in [self.master, *self.modules]:

@@ -170,10 +170,22 @@ class Segments(Strict):
 Trajectory = Annotated[Union[Quintic, Sinusoid, Segments], Field(discriminator="type")]
 
 
+class ForeignFMU(Strict):
+    """An FMU from another toolchain in the place of a node: its file, which of its variables carries
+    each of our ports (ports it lacks are left out), and its own parameters."""
+
+    path: str = Field(description="the .fmu file, relative to the scenario")
+    mapping: dict[str, str] = Field(default_factory=dict,
+                                    description="our port (e.g. q, tau, B.qd, A[1].q) → the FMU's variable name")
+    parameters: dict[str, Finite] = Field(default_factory=dict, description="FMU variable name → start value")
+
+
 class FMUs(Strict):
     fmi_version: Literal[2, 3] = 2
     master: Optional[str] = Field(None, description="path of a master FMU; default: vdcsim's, built for n modules")
     module: Optional[str] = Field(None, description="path of a module-controller FMU; default: vdcsim's")
+    modules: dict[Annotated[int, Field(ge=1)], ForeignFMU] = Field(
+        default_factory=dict, description="module number (1 = base) → a foreign controller in its place")
 
 
 class Logging(Strict):
@@ -288,6 +300,17 @@ def check_against_robot(sc: Scenario, robot: Robot, file: str, lines) -> None:
         path = getattr(sc.fmus, key)
         if path is not None and not Path(path).exists():
             problems.append(problem_at(file, lines, ("fmus", key), f"FMU file '{path}' not found"))
+    for k, spec in sc.fmus.modules.items():
+        if k > n:
+            problems.append(problem_at(file, lines, ("fmus", "modules", k), f"module {k} does not exist ({n} modules)"))
+        elif not Path(spec.path).exists():
+            problems.append(problem_at(file, lines, ("fmus", "modules", k, "path"), f"FMU file '{spec.path}' not found"))
+        else:
+            from .portmap import resolve
+
+            for text in resolve(spec.path, "module", n, spec.mapping)[1]:
+                problems.append(problem_at(file, lines, ("fmus", "modules", k, "mapping"),
+                                           f"{Path(spec.path).name}: {text}"))
     if problems:
         raise InputError(problems)
 
@@ -308,10 +331,14 @@ def _absolute_paths(data: dict, folder: Path) -> dict:
     data = copy.deepcopy(data)
     if isinstance(data.get("robot"), str):
         data["robot"] = str((folder / data["robot"]).resolve())
-    for key in ("master", "module"):
-        fm = data.get("fmus")
-        if isinstance(fm, dict) and isinstance(fm.get(key), str):
-            fm[key] = str((folder / fm[key]).resolve())
+    fm = data.get("fmus")
+    if isinstance(fm, dict):
+        for key in ("master", "module"):
+            if isinstance(fm.get(key), str):
+                fm[key] = str((folder / fm[key]).resolve())
+        for spec in (fm.get("modules") or {}).values():
+            if isinstance(spec, dict) and isinstance(spec.get("path"), str):
+                spec["path"] = str((folder / spec["path"]).resolve())
     return data
 
 
@@ -343,8 +370,11 @@ def load_scenario(path: str | Path, overrides: list[str] = ()) -> tuple[Scenario
         data = apply_overrides(data, list(overrides), str(path))
     sc = validate(Scenario, data, str(path), lines)
     # relative FMU paths are relative to the scenario file
-    fmus = {k: str((path.parent / v).resolve()) if v and not Path(v).is_absolute() else v
-            for k, v in (("master", sc.fmus.master), ("module", sc.fmus.module))}
+    def here(v):
+        return str((path.parent / v).resolve()) if v and not Path(v).is_absolute() else v
+
+    fmus = {k: here(v) for k, v in (("master", sc.fmus.master), ("module", sc.fmus.module))}
+    fmus["modules"] = {k: spec.model_copy(update={"path": here(spec.path)}) for k, spec in sc.fmus.modules.items()}
     sc = sc.model_copy(update={"fmus": sc.fmus.model_copy(update=fmus)})
     robot = resolve_robot(sc, path, lines)
     check_against_robot(sc, robot, str(path), lines)

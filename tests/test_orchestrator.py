@@ -38,7 +38,7 @@ def test_timeline_messages_reach_the_fmus_at_their_arrival_and_tau_changes_at_D(
     for who, fmu in [("master", sim.master), *[(k, m) for k, m in enumerate(sim.modules)]]:
         def spy(vrs, values, fmu=fmu, who=who, original=fmu.set):
             for kind in KINDS:
-                table = sim.vr_m[kind] if who == "master" else [sim.vr_s[kind]]
+                table = sim.vr_m[kind] if who == "master" else [getattr(sim.ports[who], kind)[1]]
                 if list(vrs) in table:
                     seen.append((who, kind, fmu.time if who != "master" else None))
             original(vrs, values)

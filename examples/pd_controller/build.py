@@ -1,0 +1,33 @@
+"""Build pd_controller.fmu beside this file: the C source compiled against the FMI 2.0 headers
+(as fmpy ships them), packed with its modelDescription.xml and sources.
+
+    .venv/bin/python examples/pd_controller/build.py
+"""
+import shutil
+import subprocess
+import sys
+import tempfile
+import zipfile
+from pathlib import Path
+
+import fmpy
+
+HERE = Path(__file__).resolve().parent
+
+
+def build(out: Path = HERE / "pd_controller.fmu") -> Path:
+    cc = shutil.which("cc") or shutil.which("gcc")
+    with tempfile.TemporaryDirectory() as tmp:
+        lib = Path(tmp) / "pd_controller.so"
+        subprocess.run([cc, "-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra", "-Werror",
+                        f"-I{Path(fmpy.__file__).parent / 'c-code'}", "-o", str(lib), str(HERE / "pd_controller.c")],
+                       check=True)
+        with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as z:
+            z.write(HERE / "modelDescription.xml", "modelDescription.xml")
+            z.write(lib, f"binaries/{fmpy.platform}/pd_controller.so")
+            z.write(HERE / "pd_controller.c", "sources/pd_controller.c")
+    return out
+
+
+if __name__ == "__main__":
+    print(build(Path(sys.argv[1]) if len(sys.argv) > 1 else HERE / "pd_controller.fmu"))

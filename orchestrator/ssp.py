@@ -1,0 +1,120 @@
+"""Export the controller network of a scenario as an SSP 1.0 package (.ssp).
+
+The package holds the master FMU, the module-controller FMU(s), one parameter set (.ssv) per
+component with the values the scenario implies, and SystemStructure.ssd with the connections
+A–D between them. The plant's side (each module's sensors q, q̇ and torque τ) and the master's
+trajectory inputs stay unconnected component connectors for the importing tool to drive: libcosim
+reads only connections between components.
+"""
+from __future__ import annotations
+
+import shutil
+import tempfile
+import xml.etree.ElementTree as ET
+import zipfile
+from pathlib import Path
+
+from controllers.robot import Robot
+from fmus.parameters import master_parameters, module_parameters
+
+from . import ports
+from .fmu_cache import fmu_paths
+from .network import KINDS
+from .portmap import resolve
+from .scenario import Scenario
+from .setup import module_settings
+
+SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
+SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
+SSV = "http://ssp-standard.org/SSP1/SystemStructureParameterValues"
+ET.register_namespace("ssd", SSD)
+ET.register_namespace("ssc", SSC)
+ET.register_namespace("ssv", SSV)
+
+
+def _q(ns, tag):
+    return f"{{{ns}}}{tag}"
+
+
+def _parameter_set(name: str, values: dict[str, float]) -> bytes:
+    root = ET.Element(_q(SSV, "ParameterSet"), {"version": "1.0", "name": name})
+    params = ET.SubElement(root, _q(SSV, "Parameters"))
+    for key, value in values.items():
+        p = ET.SubElement(params, _q(SSV, "Parameter"), {"name": key})
+        ET.SubElement(p, _q(SSV, "Real"), {"value": repr(float(value))})
+    return ET.tostring(root, xml_declaration=True, encoding="UTF-8")
+
+
+def _component(parent, name: str, source: str, connectors: list[tuple[str, str]], ssv: str):
+    comp = ET.SubElement(parent, _q(SSD, "Component"), {"name": name, "type": "application/x-fmu-sharedlibrary",
+                                                        "source": source})
+    cons = ET.SubElement(comp, _q(SSD, "Connectors"))
+    for cname, kind in connectors:
+        c = ET.SubElement(cons, _q(SSD, "Connector"), {"name": cname, "kind": kind})
+        ET.SubElement(c, _q(SSC, "Real"))
+    binds = ET.SubElement(comp, _q(SSD, "ParameterBindings"))
+    ET.SubElement(binds, _q(SSD, "ParameterBinding"), {"source": ssv})
+    return comp
+
+
+def _connect(parent, start, start_connector, end, end_connector):
+    ET.SubElement(parent, _q(SSD, "Connection"), {"startElement": start, "startConnector": start_connector,
+                                                  "endElement": end, "endConnector": end_connector})
+
+
+def export_ssp(sc: Scenario, robot: Robot, out: str | Path, fmu_dir=None) -> Path:
+    n = robot.n
+    paths = fmu_paths(sc, n, fmu_dir)
+    settings = module_settings(sc, robot)
+    out = Path(out)
+    root = ET.Element(_q(SSD, "SystemStructureDescription"), {"version": "1.0", "name": sc.name,
+                                                              "description": sc.description or sc.name})
+    system = ET.SubElement(root, _q(SSD, "System"), {"name": "controller_network"})
+    elements = ET.SubElement(system, _q(SSD, "Elements"))
+    connections = ET.SubElement(system, _q(SSD, "Connections"))
+    files: dict[str, bytes | Path] = {"resources/vdc_master.fmu": paths["master"]}
+
+    cycle = ["seq", "t0"] + [f"traj[{k}].{x}" for k in range(1, n + 1) for x in ("qd", "qd_dot", "qd_ddot")]
+    master_cons = [(c, "input") for c in cycle]
+    for k in range(1, n + 1):
+        master_cons += [(v, "input") for kind in "AC" for v in ports.master_names(kind, k)]
+        master_cons += [(v, "output") for kind in "BD" for v in ports.master_names(kind, k)]
+    files["resources/master.ssv"] = _parameter_set("master", master_parameters(robot, sc.controller.lambda_))
+    _component(elements, "master", "resources/vdc_master.fmu", master_cons, "resources/master.ssv")
+    for k, s in enumerate(settings, start=1):
+        spec = sc.fmus.modules.get(k)
+        name = f"module{k}"
+        if spec:
+            source = f"resources/{Path(spec.path).name}"
+            files[source] = Path(spec.path)
+            resolved = resolve(spec.path, "module", n, spec.mapping)[0]
+            values = dict(spec.parameters)
+        else:
+            source = "resources/vdc_module.fmu"
+            files[source] = paths["module"]
+            resolved = {p: p for p in ports.SENSORS + [ports.TORQUE] + sum((ports.module_names(x) for x in KINDS), [])}
+            values = module_parameters(s)
+        files[f"resources/{name}.ssv"] = _parameter_set(name, values)
+        own = {"input": ports.SENSORS + ports.module_names("B") + ports.module_names("D"),
+               "output": [ports.TORQUE] + ports.module_names("A") + ports.module_names("C")}
+        cons = [(resolved[p], kind) for kind, names in own.items() for p in names if resolved.get(p)]
+        _component(elements, name, source, cons, f"resources/{name}.ssv")
+        for kind in KINDS:  # A and C up to the master, B and D down to the module
+            for ours, theirs in zip(ports.module_names(kind), ports.master_names(kind, k)):
+                if not resolved.get(ours):
+                    continue
+                if kind in "AC":
+                    _connect(connections, name, resolved[ours], "master", theirs)
+                else:
+                    _connect(connections, "master", theirs, name, resolved[ours])
+    ET.SubElement(root, _q(SSD, "DefaultExperiment"), {"startTime": "0", "stopTime": repr(sc.duration)})
+    ET.indent(root)
+    files["SystemStructure.ssd"] = ET.tostring(root, xml_declaration=True, encoding="UTF-8")
+    with tempfile.TemporaryDirectory() as tmp:
+        partial = Path(tmp) / "partial.ssp"
+        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as z:
+            for name, content in files.items():
+                z.writestr(name, content if isinstance(content, bytes) else Path(content).read_bytes())
+        out.parent.mkdir(parents=True, exist_ok=True)
+        shutil.move(partial, out)
+    return out

@@ -1,0 +1,143 @@
+"""Foreign FMUs in the place of a module controller: the mixed-toolchain example, and mappings
+that are wrong rejected before the run with the variable named."""
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from orchestrator import cli
+from orchestrator.runlog import read_topics
+
+ROOT = Path(__file__).resolve().parent.parent
+PD_BUILD = ROOT / "examples" / "pd_controller" / "build.py"
+
+
+@pytest.fixture(scope="module")
+def pd_fmu(tmp_path_factory):
+    spec = importlib.util.spec_from_file_location("pd_build", PD_BUILD)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod.build(tmp_path_factory.mktemp("pd") / "pd_controller.fmu")
+
+
+def mixed(tmp_path, pd_fmu, **fmu_changes):
+    data = yaml.safe_load((ROOT / "scenarios" / "mixed_toolchain.yaml").read_text())
+    data["extends"] = str(ROOT / "scenarios" / "paper_3module.yaml")
+    data["duration"] = 0.2
+    spec = data["fmus"]["modules"][3]
+    spec["path"] = str(pd_fmu)
+    for key, value in fmu_changes.items():
+        spec[key] = value
+    path = tmp_path / "mixed.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path, spec
+
+
+def test_mixed_toolchain_example_runs_and_logs_the_foreign_torques(tmp_path, pd_fmu, capsys):
+    path, spec = mixed(tmp_path, pd_fmu)
+    out = tmp_path / "mixed.mcap"
+    assert cli.main(["run", str(path), "-o", str(out), "-q"]) == 0
+    d = read_topics(out)
+    j, tq = d["/joints"], d["/torques"]
+    p = spec["parameters"]
+    # at each period start module 3 holds the PD law on its fresh reading and the last B it got
+    qd_prev, qd_dot_prev = np.roll(j["qd"][:, 2], 1), np.roll(j["qd_dot"][:, 2], 1)
+    pd = p["tau_ff"] + p["kp"] * (qd_prev - j["q_measured"][:, 2]) + p["kd"] * (qd_dot_prev - j["qdot_measured"][:, 2])
+    assert np.allclose(tq["tau"][1:, 2], pd[1:], rtol=0, atol=1e-12)
+    assert np.all(np.isnan(tq["tau_star"][:, 2])) and np.all(np.isfinite(tq["tau_star"][:, :2]))
+    assert np.abs(j["error"][:, 2]).max() < 0.01  # the PD holds its joint, coarsely
+
+
+@pytest.mark.parametrize("mapping, message", [
+    ({"q": "angle", "qdot": "rate", "tau": "torq"}, "port 'tau': the FMU has no variable 'torq'"),
+    ({"q": "angle", "qdot": "rate", "tau": "q_ref"}, "port 'tau': variable 'q_ref' has causality 'input', expected 'output'"),
+    ({"q": "angle", "qdot": "q_ref", "tau": "torque", "B.qd_dot": "qdot_ref"}, None),
+    ({"q": "rate", "tau": "torque"}, "port 'q': variable 'rate' has unit 'rad/s', expected 'rad'"),
+    ({"q": "angle", "tau": "torque", "Q": "angle"}, "'Q' is not a port of a module node"),
+    ({"qdot": "rate", "tau": "torque"}, "port 'q' is required"),
+])
+def test_wrong_mappings_are_rejected_before_the_run(tmp_path, pd_fmu, capsys, mapping, message):
+    path, _ = mixed(tmp_path, pd_fmu, mapping=mapping)
+    code = cli.main(["validate", str(path)])
+    err = capsys.readouterr().err
+    if message is None:  # q̇ carried by an angle-valued input: the units say rad/s vs rad
+        assert code == 2 and "port 'qdot': variable 'q_ref' has unit 'rad', expected 'rad/s'" in err
+    else:
+        assert code == 2 and message in err and "fmus.modules[3].mapping" in err and "pd_controller.fmu" in err, err
+
+
+def test_exported_ssp_validates_and_libcosim_runs_it_like_our_fmus(tmp_path):
+    """The SSP validates against the SSP 1.0 schema (fmpy's reader), libcosim loads it, and driving it
+    with recorded plant inputs gives the outputs of the same FMUs wired by our port table, stepped by
+    libcosim's algorithm (connections carry the outputs of the previous step)."""
+    from fmpy.ssp.ssd import read_ssd
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimManipulator import CosimManipulator
+    from libcosimpy.CosimObserver import CosimObserver
+
+    from fmus.parameters import master_parameters, module_parameters
+    from orchestrator import ports
+    from orchestrator.fmu import FMUInstance
+    from orchestrator.fmu_cache import fmu_paths
+    from orchestrator.run import execute
+    from orchestrator.scenario import load_scenario
+    from orchestrator.setup import module_settings
+    from orchestrator.ssp import export_ssp
+
+    sc, robot = load_scenario(ROOT / "scenarios" / "paper_3module.yaml", ["duration=0.05"])
+    run = tmp_path / "run.mcap"
+    execute(sc, robot, run, fmu_dir=tmp_path / "fmus")
+    rec = read_topics(run)["/joints"]  # the plant's side, recorded once per period
+    ssp = export_ssp(sc, robot, tmp_path / "net.ssp", fmu_dir=tmp_path / "fmus")
+    ssd = read_ssd(str(ssp), validate=True)
+    assert [e.name for e in ssd.system.elements] == ["master", "module1", "module2", "module3"]
+    assert len(ssd.system.connections) == 3 * sum(len(ports.FIELDS[k]) for k in "ABCD")
+
+    log_output_level(CosimLogLevel.ERROR)
+    ex = CosimExecution.from_ssp_file(str(ssp), step_size=int(round(sc.T * 1e9)))
+    idx = {s.name.decode(): s.index for s in ex.slave_infos()}
+    man, obs = CosimManipulator.create_override(), CosimObserver.create_last_value()
+    ex.add_manipulator(man)
+    ex.add_observer(obs)
+    paths = fmu_paths(sc, 3, tmp_path / "fmus")
+    fm = {"master": FMUInstance(paths["master"], "master")}
+    fm["master"].initialize(master_parameters(robot, sc.controller.lambda_))
+    for k, s in enumerate(module_settings(sc, robot), start=1):
+        fm[f"module{k}"] = FMUInstance(paths["module"], f"module{k}")
+        fm[f"module{k}"].initialize(module_parameters(s))
+    wires = [(f"module{k}", f, "master", m) for k in (1, 2, 3) for kind in "AC"
+             for f, m in zip(ports.module_names(kind), ports.master_names(kind, k))]
+    wires += [("master", m, f"module{k}", f) for k in (1, 2, 3) for kind in "BD"
+              for f, m in zip(ports.module_names(kind), ports.master_names(kind, k))]
+    latest = {(src, out): fm[src].get([out])[0] for src, out, _, _ in wires}
+    watch = {"master": [f"D[{k}].tau_a" for k in (1, 2, 3)] + [f"B[{k}].qdot_r" for k in (1, 2, 3)],
+             **{f"module{k}": ["tau", "C.A_Fstar_r[3]", "theta_hat_A[1]"] for k in (1, 2, 3)}}
+    worst = 0.0
+    for i, t0 in enumerate(rec["t"]):
+        forced = {"master": {"seq": i + 1, "t0": t0,
+                             **{f"traj[{k}].{x}": rec[f][i, k - 1] for k in (1, 2, 3)
+                                for x, f in (("qd", "qd"), ("qd_dot", "qd_dot"))},
+                             **{f"traj[{k}].qd_ddot": 0.0 for k in (1, 2, 3)}},
+                  **{f"module{k}": {"q": rec["q_measured"][i, k - 1], "qdot": rec["qdot_measured"][i, k - 1]}
+                     for k in (1, 2, 3)}}
+        for name, values in forced.items():
+            vrs = fm[name].vrs(list(values))
+            man.slave_real_values(idx[name], vrs, list(map(float, values.values())))
+            fm[name].set(vrs, list(values.values()))
+        for src, out, dst, inp in wires:
+            fm[dst].set([inp], [latest[(src, out)]])
+        assert ex.step()
+        for f in fm.values():
+            f.do_step(i * sc.T, sc.T)
+        latest = {(src, out): fm[src].get([out])[0] for src, out, _, _ in wires}
+        for name, names in watch.items():
+            a = np.array(obs.last_real_values(idx[name], fm[name].vrs(names)))
+            b = fm[name].get(names)
+            worst = max(worst, np.abs(a - b).max())
+            assert np.allclose(a, b, rtol=1e-12, atol=1e-12), (name, i, a, b)
+    print(f"\nlibcosim on the exported SSP vs the same FMUs wired by our port table: worst |Δ| = {worst:.1e}")
+    for f in fm.values():
+        f.close()
