@@ -18,3 +18,25 @@ def nu_joint(I_m, qdot_r, qdot, I_m_hat, rho_m, d, d_hat, rho_d) -> float:
 def virtual_power(Vr, V, Fr, F):
     """p = (Vr − V)ᵀ (Fr − F) at an interface, (41) and (42); rows are modules."""
     return np.einsum("...i,...i->...", Vr - V, Fr - F)
+
+
+def virtual_power_flows(chain, robot, lam, q_A, qd, qd_dot, A_Fstar_r, C_Fstar_r, q, qdot, qddot):
+    """p_B and p_T of every module, (41), (42): required velocities from A's samples by (1)–(7),
+    required forces from C by (20)–(22), against the true motion (q, q̇, q̈) and its interface forces
+    (23)–(25) from the links' true dynamics (14), (15)."""
+    from . import kinematics as kin
+    from .rigid_body import link_dynamics
+    from .spatial import Rz
+
+    qdot_r = kin.required_joint_velocity(qd, qd_dot, q_A, lam)
+    Vr, V = kin.velocities(chain, q_A, qdot_r), kin.velocities(chain, q, qdot)
+    Fr = kin.forces(chain, q_A, A_Fstar_r, C_Fstar_r)
+    dC, dA = kin.required_accelerations(chain, q, qdot, qddot, V.C)  # with q̈, the true accelerations
+    C_g = kin.gravity_in_C(chain, q)
+    F_A, F_C = [], []
+    for k, m in enumerate(robot.modules):
+        a, b = m.link_a, m.link_b
+        F_A.append(link_dynamics(a.mass, np.array(a.com), a.inertia.matrix, dA[k], V.A[k], V.A[k][3:], Rz(q[k]).T @ C_g[k]))
+        F_C.append(link_dynamics(b.mass, np.array(b.com), b.inertia.matrix, dC[k], V.C[k], V.C[k][3:], C_g[k]))
+    F = kin.forces(chain, q, np.array(F_A), np.array(F_C))
+    return virtual_power(Vr.B, V.B, Fr.B, F.B), virtual_power(Vr.T, V.T, Fr.T, F.T)

@@ -17,7 +17,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from controllers import kinematics as kin
 from controllers.robot import Robot
+from controllers.stability import virtual_power_flows
 from fmus.parameters import master_parameters, module_parameters
 from plant_exudyn.plant import Plant
 
@@ -77,6 +79,7 @@ class Cycle:
     complete: bool = True  # no message of this cycle lost or late so far
     C_ready: list = field(default_factory=list)
     C_values: list = field(default_factory=list)
+    A_values: list = field(default_factory=list)
 
 
 @dataclass
@@ -107,6 +110,7 @@ class CoSimulation:
         self.ticks = int(round(sc.rates.slave / sc.rates.master))
         self.h = self.T / self.ticks
         self.desired = desired(sc, n)
+        self.chain = kin.Chain.from_robot(robot)
         qd0, qd_dot0, _ = self.desired(0.0)
         self.plant = Plant(robot, sc.plant, q0=qd0, qdot0=qd_dot0)
         paths = fmu_paths(sc, n, fmu_dir)
@@ -182,6 +186,7 @@ class CoSimulation:
         self.cycle = Cycle(p, t0, deadline, pending=self.n)
         # a controller without A outputs sends what its encoder read at the period start
         A = [p.get(p.A, 2, default=self.sensors[k]) for k, p in enumerate(self.ports)]
+        self.cycle.A_values = A
         self._record_period(t0, A)
         for msg in self.net.uplink("A", p, [t0] * self.n, deadline):
             msg.values = A[msg.k]
@@ -238,6 +243,8 @@ class CoSimulation:
         if c.pending or self._skip("D", t):
             return
         D = self.master.get(self.vr_m_D_all)  # step 6 from the tip
+        if self.recorder and self.recorder.power_due(c.t0):
+            self._record_power(t, c)
         for out in self.net.downlink("D", c.period, t + self.net.compute_master(), c.deadline):
             out.values = D[out.k:out.k + 1]
             self._push(min(out.t_arrival, c.deadline), PRIO_D, self._on_D, out)
@@ -276,6 +283,18 @@ class CoSimulation:
             diag = np.array([p.get(p.diag, len(ports.DIAGNOSTICS), default=np.nan) for p in self.ports])
             self.recorder.period(t0, out, qd, qd_dot, np.array(A), self.tau, diag)
         self._check_divergence(t0, out.q, out.qdot, e)
+
+    def _record_power(self, t: float, c: Cycle) -> None:
+        """The virtual power flows (41), (42) at step 6: the required velocities and forces of this
+        cycle (from its A and C) against the plant's true velocities and interface forces now."""
+        out = self.plant.outputs()
+        qddot = self.plant.accelerations(out.q, out.qdot, self.tau, out.theta, out.theta_dot)[: self.n]
+        qd, qd_dot, _ = self.desired(c.t0)
+        A = np.array(c.A_values)
+        C = np.array([v if v is not None else np.zeros(ports.words("C")) for v in c.C_values])
+        p_B, p_T = virtual_power_flows(self.chain, self.robot, self.sc.controller.lambda_, A[:, 0], qd, qd_dot,
+                                       C[:, :6], C[:, 6:], out.q, out.qdot, qddot)
+        self.recorder.power_flows(t, p_B, p_T)
 
     def _check_divergence(self, t: float, q, qdot, e) -> None:
         """Stop at the first declared bound a joint crosses, naming it (the log keeps the way there)."""

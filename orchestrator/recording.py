@@ -82,10 +82,12 @@ class Recorder:
                                                   ("nu", 1)], "vdcsim/msg/Stability")
         self.plant = log.topic("/plant", [("t", 1), ("kinetic", 1), ("potential", 1), ("total", 1), ("theta", n),
                                           ("deflection", n), ("spring_torque", n)], "vdcsim/msg/Plant")
+        self.power = log.topic("/power", [("t", 1), ("p_b", n), ("p_t", n)], "vdcsim/msg/PowerFlows")
         self.network = log.topic("/network", [("t", 1), ("period", 1), ("kind", 1), ("module", 1), ("t_send", 1),
                                               ("t_arrival", 1), ("fate", 1), ("bits", 1)], "vdcsim/msg/Message")
         self.display_dt = 1.0 / sim.sc.logging.display_rate
         self.next_display = 0.0
+        self.next_power = 0.0
         self._scene()
 
     def _scene(self) -> None:
@@ -129,6 +131,16 @@ class Recorder:
                                           translation=Vector3(x=p[0], y=p[1], z=p[2]),
                                           rotation=Quaternion(x=x, y=y, z=z, w=w)))
         self.log.write_proto("/tf", t, FrameTransforms(transforms=tfs))
+
+    def power_due(self, t0: float) -> bool:
+        rate = self.sim.sc.logging.power_flow_rate
+        if rate <= 0 or t0 < self.next_power - 1e-12:
+            return False
+        self.next_power = t0 + 1.0 / rate
+        return True
+
+    def power_flows(self, t: float, p_B: np.ndarray, p_T: np.ndarray) -> None:
+        self.log.write(self.power, t, np.concatenate([[t], p_B, p_T]))
 
     def message(self, msg: Message) -> None:
         t = msg.t_arrival

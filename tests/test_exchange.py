@@ -14,12 +14,16 @@ ROOT = Path(__file__).resolve().parent.parent
 PD_BUILD = ROOT / "examples" / "pd_controller" / "build.py"
 
 
-@pytest.fixture(scope="module")
-def pd_fmu(tmp_path_factory):
+def pd_builder():
     spec = importlib.util.spec_from_file_location("pd_build", PD_BUILD)
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
-    return mod.build(tmp_path_factory.mktemp("pd") / "pd_controller.fmu")
+    return mod.build
+
+
+@pytest.fixture(scope="module")
+def pd_fmu(tmp_path_factory):
+    return pd_builder()(tmp_path_factory.mktemp("pd") / "pd_controller.fmu")
 
 
 def mixed(tmp_path, pd_fmu, **fmu_changes):
@@ -141,3 +145,25 @@ def test_exported_ssp_validates_and_libcosim_runs_it_like_our_fmus(tmp_path):
     print(f"\nlibcosim on the exported SSP vs the same FMUs wired by our port table: worst |Δ| = {worst:.1e}")
     for f in fm.values():
         f.close()
+
+
+def test_foreign_fmu_returning_discard_stops_the_run_with_its_name_function_and_time(tmp_path):
+    from mcap.reader import make_reader
+
+    from orchestrator.cosim import RunFailed
+    from orchestrator.run import execute
+    from orchestrator.scenario import load_scenario
+
+    source = (ROOT / "examples" / "pd_controller" / "pd_controller.c").read_text()
+    step = "fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean ns) {"
+    assert step in source
+    patched = tmp_path / "pd_controller.c"
+    patched.write_text(source.replace(step, step + " if (t >= 0.03) return fmi2Discard;"))
+    fmu = pd_builder()(tmp_path / "discard.fmu", patched)
+    path, _ = mixed(tmp_path, fmu)
+    sc, robot = load_scenario(path)
+    out = tmp_path / "discard.mcap"
+    with pytest.raises(RunFailed, match=r"FMU 'module3' \(discard.fmu\): doStep failed at t = 0.03 s"):
+        execute(sc, robot, out)
+    with open(out, "rb") as f:
+        assert make_reader(f).get_summary() is not None

@@ -261,3 +261,16 @@ def test_cli_run_inspect_and_plot(tmp_path, fmu_cache, monkeypatch, capsys):
     assert cli.main(["plot", str(out), "-o", str(tmp_path / "fig")]) == 0
     pngs = sorted(p.name for p in (tmp_path / "fig").iterdir())
     assert pngs == ["cli_errors.png", "cli_latency.png", "cli_positions.png", "cli_torques.png"]
+
+
+def test_virtual_power_flows_are_logged_and_cancel_between_modules(tmp_path, fmu_cache):
+    """(43), (44) in the log: p_T,k = p_B,k+1 and Σ (p_B − p_T) = 0, with p_B,1 = 0 and p_T,n = 0."""
+    sc, robot = load(tmp_path, duration=0.1, logging={"power_flow_rate": 1000.0})
+    out = tmp_path / "power.mcap"
+    execute(sc, robot, out, fmu_dir=fmu_cache)
+    p = read_topics(out)["/power"]
+    assert len(p["t"]) == 100
+    scale = np.abs(p["p_b"]).max()
+    assert scale > 0 and np.all(p["p_b"][:, 0] == 0) and np.all(p["p_t"][:, -1] == 0)
+    assert np.abs(p["p_t"][:, :-1] - p["p_b"][:, 1:]).max() <= 1e-12 * scale
+    assert np.abs((p["p_b"] - p["p_t"]).sum(axis=1)).max() <= 1e-12 * scale

@@ -15,17 +15,17 @@ import fmpy
 HERE = Path(__file__).resolve().parent
 
 
-def build(out: Path = HERE / "pd_controller.fmu") -> Path:
+def build(out: Path = HERE / "pd_controller.fmu", source: Path = HERE / "pd_controller.c") -> Path:
     cc = shutil.which("cc") or shutil.which("gcc")
     with tempfile.TemporaryDirectory() as tmp:
         lib = Path(tmp) / "pd_controller.so"
         subprocess.run([cc, "-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra", "-Werror",
-                        f"-I{Path(fmpy.__file__).parent / 'c-code'}", "-o", str(lib), str(HERE / "pd_controller.c")],
+                        f"-I{Path(fmpy.__file__).parent / 'c-code'}", "-o", str(lib), str(source)],
                        check=True)
         with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as z:
             z.write(HERE / "modelDescription.xml", "modelDescription.xml")
             z.write(lib, f"binaries/{fmpy.platform}/pd_controller.so")
-            z.write(HERE / "pd_controller.c", "sources/pd_controller.c")
+            z.write(source, "sources/pd_controller.c")
     return out
 
 
