@@ -24,47 +24,70 @@ from fmus.parameters import master_parameters, module_parameters
 from plant_exudyn.plant import Plant
 
 from . import ports
-from .fmu import FMUInstance
+from .fmu import FMUInstance, Port
 from .fmu_cache import fmu_paths
 from .network import DELIVERED, FATES, KINDS, Message, NetworkModel
 from .portmap import port_table, resolve
 from .scenario import Scenario, desired
 from .setup import module_settings
 
-PRIO_TICK, PRIO_A, PRIO_B, PRIO_C, PRIO_D = range(5)
+PRIO_A, PRIO_B, PRIO_C, PRIO_D = range(1, 5)  # ticks run before messages of the same instant
 
 
 class RunFailed(RuntimeError):
     """The run stopped: an FMU error, a diverging state, an interruption."""
 
 
-class NodePorts:
-    """A module controller's ports as value references; a port its FMU lacks is left out (set:
-    skipped, get: the default)."""
+class Calls:
+    """How an FMU is called: the fast path (raw C functions, preallocated arrays) or fmpy's own
+    wrappers (the straightforward path, kept to check the fast one against)."""
 
-    def __init__(self, fmu: FMUInstance, resolved: dict):
-        self.fmu = fmu
+    def __init__(self, fmu: FMUInstance, fast: bool):
+        self.fmu, self.fast = fmu, fast
+
+    def set(self, port: Port, values) -> None:
+        if self.fast:
+            self.fmu.write(port, values)
+        else:
+            self.fmu.set(port.vrs, values)
+
+    def get(self, port: Port) -> np.ndarray:
+        return self.fmu.read(port) if self.fast else self.fmu.get(port.vrs)
+
+    def step(self, t: float, h: float) -> None:
+        if self.fast:
+            self.fmu.step(t, h)
+        else:
+            self.fmu.do_step(t, h)
+
+
+class NodePorts(Calls):
+    """A module controller's ports; a port its FMU lacks is left out (set: skipped, get: default)."""
+
+    def __init__(self, fmu: FMUInstance, resolved: dict, fast: bool):
+        super().__init__(fmu, fast)
 
         def group(names):
             present = [(i, resolved[nm]) for i, nm in enumerate(names) if resolved.get(nm)]
-            return np.array([i for i, _ in present], dtype=int), fmu.vrs([v for _, v in present])
+            port = fmu.port([v for _, v in present]) if present else None
+            return np.array([i for i, _ in present], dtype=int), port, len(present) == len(names)
 
         self.sensors, self.tau = group(ports.SENSORS), group([ports.TORQUE])
         self.A, self.B, self.C, self.D = (group(ports.module_names(kind)) for kind in KINDS)
         self.diag = group(ports.DIAGNOSTICS)
 
-    def set(self, grp, values) -> None:
-        idx, vrs = grp
-        if vrs:
-            self.fmu.set(vrs, np.asarray(values, dtype=float)[idx])
+    def put(self, grp, values) -> None:
+        idx, port, full = grp
+        if port is not None:
+            self.set(port, values if full else np.asarray(values, dtype=float)[idx])
 
-    def get(self, grp, size: int, default=0.0) -> np.ndarray:
-        idx, vrs = grp
-        if len(vrs) == size:
-            return self.fmu.get(vrs)
+    def take(self, grp, size: int, default=0.0) -> np.ndarray:
+        idx, port, full = grp
+        if full:
+            return self.get(port)
         out = np.array(np.broadcast_to(default, size), dtype=float)
-        if vrs:
-            out[idx] = self.fmu.get(vrs)
+        if port is not None:
+            out[idx] = self.get(port)
         return out
 
 
@@ -103,7 +126,7 @@ class Summary:
 
 
 class CoSimulation:
-    def __init__(self, sc: Scenario, robot: Robot, log=None, fmu_dir=None):
+    def __init__(self, sc: Scenario, robot: Robot, log=None, fmu_dir=None, fast: bool = True):
         self.sc, self.robot, self.log = sc, robot, log
         n = self.n = robot.n
         self.T = sc.T
@@ -130,13 +153,15 @@ class CoSimulation:
                 resolved = own
                 fmu.initialize(module_parameters(s))
             self.modules.append(fmu)
-            self.ports.append(NodePorts(fmu, resolved))
+            self.ports.append(NodePorts(fmu, resolved, fast))
         m = self.master
+        self.calls_m = Calls(m, fast)
         self.vr_m = {kind: [m.vrs(ports.master_names(kind, k + 1)) for k in range(n)] for kind in KINDS}
-        self.vr_m_B_all = sum(self.vr_m["B"], [])
-        self.vr_m_D_all = sum(self.vr_m["D"], [])
-        self.vr_m_cycle = m.vrs(["seq", "t0"] + [f"traj[{k}].{x}" for x in ("qd", "qd_dot", "qd_ddot")
-                                                  for k in range(1, n + 1)])
+        self.port_m = {kind: [m.port(vrs) for vrs in self.vr_m[kind]] for kind in "AC"}
+        self.port_m_B_all = m.port(sum(self.vr_m["B"], []))
+        self.port_m_D_all = m.port(sum(self.vr_m["D"], []))
+        self.port_m_cycle = m.port(["seq", "t0"] + [f"traj[{k}].{x}" for x in ("qd", "qd_dot", "qd_ddot")
+                                                     for k in range(1, n + 1)])
         self.sensors = np.zeros((n, 2))
         self.net = NetworkModel(sc.network, n, np.random.default_rng(sc.seed))
         self.module_time = np.zeros(n)
@@ -165,7 +190,7 @@ class CoSimulation:
     def _advance_module(self, k: int, t: float) -> None:
         h = t - self.module_time[k]
         if h > 1e-13:
-            self.modules[k].do_step(self.module_time[k], h)
+            self.ports[k].step(self.module_time[k], h)
             self.module_time[k] = t
 
     # -- handlers --------------------------------------------------------------------------------
@@ -175,8 +200,8 @@ class CoSimulation:
         self.sensors[:, 0], self.sensors[:, 1] = q, qdot
         for k, node in enumerate(self.ports):
             self._advance_module(k, t)
-            node.set(node.sensors, self.sensors[k])
-            self.tau[k] = node.get(node.tau, 1)[0]
+            node.put(node.sensors, self.sensors[k])
+            self.tau[k] = node.take(node.tau, 1)[0]
         self.plant.set_torque(self.tau)
         if period_start:
             self._start_cycle(p, t)
@@ -185,7 +210,7 @@ class CoSimulation:
         deadline = t0 + self.sc.network.deadline * self.T
         self.cycle = Cycle(p, t0, deadline, pending=self.n)
         # a controller without A outputs sends what its encoder read at the period start
-        A = [p.get(p.A, 2, default=self.sensors[k]) for k, p in enumerate(self.ports)]
+        A = [p.take(p.A, 2, default=self.sensors[k]) for k, p in enumerate(self.ports)]
         self.cycle.A_values = A
         self._record_period(t0, A)
         for msg in self.net.uplink("A", p, [t0] * self.n, deadline):
@@ -206,13 +231,13 @@ class CoSimulation:
     def _on_A(self, t: float, msg: Message) -> None:
         c = self._receive(msg)
         if msg.fate == DELIVERED:
-            self.master.set(self.vr_m["A"][msg.k], msg.values)
+            self.calls_m.set(self.port_m["A"][msg.k], msg.values)
         c.pending -= 1
         if c.pending or self._skip("BCD", t):
             return
         qd, qd_dot, qd_ddot = self.desired(c.t0)
-        self.master.set(self.vr_m_cycle, [c.period + 1, c.t0, *qd, *qd_dot, *qd_ddot])  # step 2
-        B = self.master.get(self.vr_m_B_all).reshape(self.n, -1)
+        self.calls_m.set(self.port_m_cycle, [c.period + 1, c.t0, *qd, *qd_dot, *qd_ddot])  # step 2
+        B = self.calls_m.get(self.port_m_B_all).reshape(self.n, -1)
         c.pending = self.n
         c.C_ready, c.C_values = [None] * self.n, [None] * self.n
         for out in self.net.downlink("B", c.period, t + self.net.compute_master(), c.deadline):
@@ -225,8 +250,8 @@ class CoSimulation:
         if msg.fate == DELIVERED or self.sc.network.policy == "hold":
             self._advance_module(k, t)
             if msg.fate == DELIVERED:
-                p.set(p.B, msg.values)  # step 4 runs on the new B
-            c.C_ready[k], c.C_values[k] = t + self.net.compute_slave(), p.get(p.C, ports.words("C"))
+                p.put(p.B, msg.values)  # step 4 runs on the new B
+            c.C_ready[k], c.C_values[k] = t + self.net.compute_slave(), p.take(p.C, ports.words("C"))
         c.pending -= 1
         if c.pending:
             return
@@ -238,11 +263,11 @@ class CoSimulation:
     def _on_C(self, t: float, msg: Message) -> None:
         c = self._receive(msg)
         if msg.fate == DELIVERED:
-            self.master.set(self.vr_m["C"][msg.k], msg.values)
+            self.calls_m.set(self.port_m["C"][msg.k], msg.values)
         c.pending -= 1
         if c.pending or self._skip("D", t):
             return
-        D = self.master.get(self.vr_m_D_all)  # step 6 from the tip
+        D = self.calls_m.get(self.port_m_D_all)  # step 6 from the tip
         if self.recorder and self.recorder.power_due(c.t0):
             self._record_power(t, c)
         for out in self.net.downlink("D", c.period, t + self.net.compute_master(), c.deadline):
@@ -257,8 +282,8 @@ class CoSimulation:
         self.plant.advance(t)
         self._advance_module(k, t)
         p = self.ports[k]
-        p.set(p.D, msg.values)
-        self.tau[k] = p.get(p.tau, 1)[0]
+        p.put(p.D, msg.values)
+        self.tau[k] = p.take(p.tau, 1)[0]
         self.plant.set_torque(self.tau)
 
     def _receive(self, msg: Message) -> Cycle:
@@ -272,17 +297,17 @@ class CoSimulation:
             self.recorder.message(msg)
 
     def _record_period(self, t0: float, A) -> None:
-        out = self.plant.outputs()
+        q, qdot, _, _ = self.plant.state()
         qd, qd_dot, _ = self.desired(t0)
-        e = qd - out.q
+        e = qd - q
         self.periods_done += 1
         self.max_error = np.maximum(self.max_error, np.abs(e))
         self.sq_error += e * e
         self.peak = np.maximum(self.peak, np.abs(self.tau))
         if self.recorder:
-            diag = np.array([p.get(p.diag, len(ports.DIAGNOSTICS), default=np.nan) for p in self.ports])
-            self.recorder.period(t0, out, qd, qd_dot, np.array(A), self.tau, diag)
-        self._check_divergence(t0, out.q, out.qdot, e)
+            diag = np.array([p.take(p.diag, len(ports.DIAGNOSTICS), default=np.nan) for p in self.ports])
+            self.recorder.period(t0, q, qdot, qd, qd_dot, np.array(A), self.tau, diag, self.plant)
+        self._check_divergence(t0, q, qdot, e)
 
     def _record_power(self, t: float, c: Cycle) -> None:
         """The virtual power flows (41), (42) at step 6: the required velocities and forces of this
@@ -314,15 +339,20 @@ class CoSimulation:
         start = wallclock.perf_counter()
         stopped = None
         try:
+            events = self.events
             for p in range(periods):
                 t0 = p * self.T
                 for j in range(self.ticks):
-                    self._push(t0 + j * self.h, PRIO_TICK, self._tick, j == 0, p)
+                    t = t0 + j * self.h
+                    while events and events[0][0] < t:  # at equal times the tick goes first
+                        te, _, _, fn, args = heapq.heappop(events)
+                        fn(te, *args)
+                    self._tick(t, j == 0, p)
                 end = t0 + self.T
-                # this period's ticks and messages; one arriving exactly at its deadline t0 + T counts too
-                while self.events and self.events[0][0] <= end + 1e-12:
-                    t, _, _, fn, args = heapq.heappop(self.events)
-                    fn(t, *args)
+                # this period's messages; one arriving exactly at its deadline t0 + T counts too
+                while events and events[0][0] <= end + 1e-12:
+                    te, _, _, fn, args = heapq.heappop(events)
+                    fn(te, *args)
                 if self.recorder:
                     self.recorder.flush(end)
                 if progress:

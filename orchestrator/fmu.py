@@ -39,6 +39,19 @@ class FMUError(RuntimeError):
     pass
 
 
+class Port:
+    """A fixed list of value references with preallocated C arrays: the fast path of a co-simulation
+    step reads and writes these without building ctypes objects per call."""
+
+    __slots__ = ("vrs", "n", "vr", "buf", "view")
+
+    def __init__(self, vrs: list[int]):
+        self.vrs, self.n = list(vrs), len(vrs)
+        self.vr = (ctypes.c_uint32 * max(self.n, 1))(*self.vrs)
+        self.buf = (ctypes.c_double * max(self.n, 1))()
+        self.view = np.ctypeslib.as_array(self.buf)[: self.n]
+
+
 class FMUInstance:
     def __init__(self, path: str | Path, instance_name: str, unzipdir: str | None = None):
         self.path = Path(path)
@@ -64,6 +77,15 @@ class FMUInstance:
             self._call("instantiate", lambda: self.fmu.instantiate(logMessage=self._log3))
         else:
             self._call("instantiate", lambda: self.fmu.instantiate(callbacks=self._callbacks2()))
+        # the raw C functions (fmpy set their argument types) for the fast path
+        prefix = "fmi3" if self.fmi3 else "fmi2"
+        dll = self.fmu.dll
+        self._raw_set = getattr(dll, f"{prefix}SetFloat64" if self.fmi3 else "fmi2SetReal")
+        self._raw_get = getattr(dll, f"{prefix}GetFloat64" if self.fmi3 else "fmi2GetReal")
+        self._raw_step = getattr(dll, f"{prefix}DoStep")
+        if self.fmi3:
+            self._step_out = [ctypes.c_bool(), ctypes.c_bool(), ctypes.c_bool(), ctypes.c_double()]
+            self._step_refs = [ctypes.byref(x) for x in self._step_out]
 
     def _log3(self, env, status, category, message):
         self.messages.append(_text(message))
@@ -119,6 +141,38 @@ class FMUInstance:
 
     def do_step(self, t: float, h: float) -> None:
         self._call("doStep", lambda: self.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h))
+        self.time = t + h
+
+    # -- the fast path: the same C calls through preallocated arrays ------------------------------
+    def port(self, names_or_vrs) -> Port:
+        vrs = self.vrs(names_or_vrs) if names_or_vrs and isinstance(names_or_vrs[0], str) else list(names_or_vrs)
+        return Port(vrs)
+
+    def _failed(self, what: str):
+        detail = self.messages[-1] if self.messages else "the FMU returned an error"
+        raise FMUError(f"FMU '{self.name}' ({self.path.name}): {what} failed at t = {self.time:.9g} s: {detail}")
+
+    def write(self, port: Port, values) -> None:
+        port.view[:] = values
+        c = self.fmu.component
+        status = (self._raw_set(c, port.vr, port.n, port.buf, port.n) if self.fmi3
+                  else self._raw_set(c, port.vr, port.n, port.buf))
+        if status > 1:
+            self._failed("setFloat64" if self.fmi3 else "setReal")
+
+    def read(self, port: Port) -> np.ndarray:
+        c = self.fmu.component
+        status = (self._raw_get(c, port.vr, port.n, port.buf, port.n) if self.fmi3
+                  else self._raw_get(c, port.vr, port.n, port.buf))
+        if status > 1:
+            self._failed("getFloat64" if self.fmi3 else "getReal")
+        return port.view.copy()
+
+    def step(self, t: float, h: float) -> None:
+        status = (self._raw_step(self.fmu.component, t, h, True, *self._step_refs) if self.fmi3
+                  else self._raw_step(self.fmu.component, t, h, True))
+        if status > 1:
+            self._failed("doStep")
         self.time = t + h
 
     def close(self) -> None:

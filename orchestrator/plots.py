@@ -10,7 +10,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from .network import DELIVERED, KINDS  # noqa: E402
-from .runlog import read_topics  # noqa: E402
+from .runlog import messages, read_topics  # noqa: E402
 
 
 def _per_joint(ax_list, t, series, ylabel):
@@ -56,8 +56,8 @@ def plot_run(path: str | Path, out_dir: str | Path | None = None) -> list[Path]:
     axes[0, 0].set_title("Joint control torques")
     save(fig, "torques")
 
-    net = d.get("/network")
-    if net is not None:
+    if "/network" in d:
+        net = messages(d)
         fig, axes = plt.subplots(1, 4, figsize=(12, 3), squeeze=False)
         ok = net["fate"] == DELIVERED
         for i, kind in enumerate(KINDS):

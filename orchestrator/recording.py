@@ -83,10 +83,13 @@ class Recorder:
         self.plant = log.topic("/plant", [("t", 1), ("kinetic", 1), ("potential", 1), ("total", 1), ("theta", n),
                                           ("deflection", n), ("spring_torque", n)], "vdcsim/msg/Plant")
         self.power = log.topic("/power", [("t", 1), ("p_b", n), ("p_t", n)], "vdcsim/msg/PowerFlows")
-        self.network = log.topic("/network", [("t", 1), ("period", 1), ("kind", 1), ("module", 1), ("t_send", 1),
-                                              ("t_arrival", 1), ("fate", 1), ("bits", 1)], "vdcsim/msg/Message")
+        m = 4 * n  # every period accounts for each of its 4n messages once
+        self.network = log.topic("/network", [("t", 1), ("period", 1), ("kind", m), ("module", m), ("t_send", m),
+                                              ("t_arrival", m), ("fate", m), ("bits", m)], "vdcsim/msg/Messages")
+        self.pending: list = []
         self.display_dt = 1.0 / sim.sc.logging.display_rate
-        self.next_display = 0.0
+        self.plant_dt = 1.0 / sim.sc.logging.plant_rate
+        self.next_display = self.next_plant = 0.0
         self.next_power = 0.0
         self._scene()
 
@@ -107,20 +110,26 @@ class Recorder:
                                                              (0.75, 0.78, 0.8, 1.0))]))
         self.log.write_proto("/robot", 0.0, SceneUpdate(entities=entities))
 
-    def period(self, t: float, out, qd, qd_dot, A: np.ndarray, tau: np.ndarray, diag: np.ndarray) -> None:
+    def period(self, t: float, q, qdot, qd, qd_dot, A: np.ndarray, tau: np.ndarray, diag: np.ndarray, plant) -> None:
         lg = self.log
-        lg.write(self.joints, t, np.concatenate([[t], qd, qd_dot, out.q, out.qdot, A[:, 0], A[:, 1], qd - out.q]))
+        lg.write(self.joints, t, np.concatenate([[t], qd, qd_dot, q, qdot, A[:, 0], A[:, 1], qd - q]))
         tau_star = diag[:, 0]
         lg.write(self.torques, t, np.concatenate([[t], tau, tau_star, tau - tau_star]))
         for k, topic in enumerate(self.adaptation):
             lg.write(topic, t, np.concatenate([[t], diag[k, 1:29]]))
         nu = diag[:, 29:33]
         lg.write(self.stability, t, np.concatenate([[t], nu[:, 0], nu[:, 1], nu[:, 2], nu[:, 3], [nu[:, 3].sum()]]))
-        lg.write(self.plant, t, np.concatenate([[t, out.kinetic_energy, out.potential_energy, out.total_energy],
-                                                out.theta, out.deflection, out.spring_torque]))
-        if t >= self.next_display - 1e-12:
-            self.next_display = t + self.display_dt
-            self._poses(t, out.poses)
+        plant_due, display_due = t >= self.next_plant - 1e-12, t >= self.next_display - 1e-12
+        if plant_due or display_due:
+            out = plant.outputs()
+            if plant_due:
+                self.next_plant = t + self.plant_dt
+                lg.write(self.plant, t, np.concatenate([[t, out.kinetic_energy, out.potential_energy,
+                                                         out.total_energy], out.theta, out.deflection,
+                                                        out.spring_torque]))
+            if display_due:
+                self.next_display = t + self.display_dt
+                self._poses(t, out.poses)
 
     def _poses(self, t: float, poses) -> None:
         tfs = []
@@ -143,11 +152,19 @@ class Recorder:
         self.log.write(self.power, t, np.concatenate([[t], p_B, p_T]))
 
     def message(self, msg: Message) -> None:
-        t = msg.t_arrival
-        self.log.write(self.network, t, [t, msg.period, KINDS.index(msg.kind), msg.k + 1, msg.t_send, msg.t_arrival,
-                                         msg.fate, msg.bits])
+        self.pending.append(msg)
 
     def flush(self, t: float) -> None:
+        """At a period's end: its messages as one /network record (stamped with its start), then
+        the periodic flush of the file."""
+        if self.pending:
+            msgs, self.pending = self.pending, []
+            size = 4 * self.sim.n
+            rec = np.full((6, size), np.nan)
+            for i, m in enumerate(msgs[:size]):
+                rec[:, i] = (KINDS.index(m.kind), m.k + 1, m.t_send, m.t_arrival, m.fate, m.bits)
+            t0 = msgs[0].period * self.sim.T
+            self.log.write(self.network, t0, np.concatenate([[t0, msgs[0].period], rec.ravel()]))
         self.log.maybe_flush(t)
 
 

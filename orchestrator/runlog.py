@@ -155,6 +155,16 @@ def read_topics(path: str | Path, recover: bool = False) -> dict[str, dict[str, 
     return out
 
 
+def messages(topics: dict) -> dict[str, np.ndarray]:
+    """The /network topic as one flat table: a row per message (kind 0–3 for A–D, module 1…n)."""
+    net = topics["/network"]
+    per = net["kind"].shape[1]
+    out = {f: net[f].ravel() for f in ("kind", "module", "t_send", "t_arrival", "fate", "bits")}
+    out["period"] = np.repeat(net["period"], per)
+    keep = ~np.isnan(out["kind"])
+    return {k: v[keep] for k, v in out.items()}
+
+
 def recover(src: str | Path, dst: str | Path) -> int:
     """Rewrite what a killed run left into a complete, indexed MCAP file; returns the messages kept."""
     from mcap.records import Attachment, Message, Metadata

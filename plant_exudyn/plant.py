@@ -92,6 +92,10 @@ class Plant:
             return self.encoders.read(self.t, theta, theta_dot)
         return self.encoders.read(self.t, q, qdot)
 
+    def state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """q, q̇, θ_m/N, θ̇_m/N now: the cheap part of outputs()."""
+        return self._state()
+
     def outputs(self) -> Outputs:
         q, qdot, theta, theta_dot = self._state()
         phi = theta - q

@@ -13,7 +13,7 @@ from orchestrator import cli
 from orchestrator.cosim import CoSimulation
 from orchestrator.network import DELIVERED, KINDS
 from orchestrator.run import execute
-from orchestrator.runlog import read_topics
+from orchestrator.runlog import messages, read_topics
 from orchestrator.scenario import desired, load_scenario
 from orchestrator.setup import module_settings
 from plant_exudyn.plant import Plant
@@ -36,13 +36,13 @@ def test_timeline_messages_reach_the_fmus_at_their_arrival_and_tau_changes_at_D(
     sim = CoSimulation(sc, robot, fmu_dir=fmu_cache)
     seen = []  # (who, message, FMU time) at every set of a message's variables
     for who, fmu in [("master", sim.master), *[(k, m) for k, m in enumerate(sim.modules)]]:
-        def spy(vrs, values, fmu=fmu, who=who, original=fmu.set):
+        def spy(port, values, fmu=fmu, who=who, original=fmu.write):
             for kind in KINDS:
-                table = sim.vr_m[kind] if who == "master" else [getattr(sim.ports[who], kind)[1]]
-                if list(vrs) in table:
+                table = sim.vr_m[kind] if who == "master" else [getattr(sim.ports[who], kind)[1].vrs]
+                if port.vrs in table:
                     seen.append((who, kind, fmu.time if who != "master" else None))
-            original(vrs, values)
-        fmu.set = spy
+            original(port, values)
+        fmu.write = spy
     torques = []
     original_set_torque = sim.plant.set_torque
     sim.plant.set_torque = lambda tau: (torques.append((sim.plant.t, np.array(tau))), original_set_torque(tau))
@@ -132,7 +132,7 @@ def test_same_seed_same_log_and_another_seed_other_latencies(tmp_path, fmu_cache
     for topic in runs["a"]:
         for field in runs["a"][topic]:
             assert np.array_equal(runs["a"][topic][field], runs["b"][topic][field]), (topic, field)
-    lat = {k: v["/network"]["t_arrival"] - v["/network"]["t_send"] for k, v in runs.items()}
+    lat = {k: messages(v)["t_arrival"] - messages(v)["t_send"] for k, v in runs.items()}
     assert not np.array_equal(lat["a"], lat["c"])
     assert np.all(lat["a"] >= 0)
 
@@ -155,7 +155,7 @@ def test_bus_model_far_modules_receive_later_and_late_messages_are_counted(tmp_p
     sc, robot = load(tmp_path, duration=0.02, network={"latency": {"type": "bus", "bit_rate": 2e6, "hop_delay": 5e-6}})
     out = tmp_path / "bus.mcap"
     execute(sc, robot, out, fmu_dir=fmu_cache)
-    net = read_topics(out)["/network"]
+    net = messages(read_topics(out))
     B = net["kind"] == 1
     first = net["period"] == 0
     t_B = [net["t_arrival"][B & first & (net["module"] == k)][0] for k in (1, 2, 3)]
@@ -228,7 +228,7 @@ def test_run_writes_an_mcap_that_reads_back_completely_with_the_declared_schemas
     out = tmp_path / "run.mcap"
     execute(sc, robot, out, fmu_dir=fmu_cache)
     expected = {"/joints": "vdcsim/msg/Joints", "/torques": "vdcsim/msg/Torques", "/stability": "vdcsim/msg/Stability",
-                "/plant": "vdcsim/msg/Plant", "/network": "vdcsim/msg/Message", "/module1/estimates":
+                "/plant": "vdcsim/msg/Plant", "/network": "vdcsim/msg/Messages", "/module1/estimates":
                 "vdcsim/msg/Estimates", "/tf": "foxglove.FrameTransforms", "/robot": "foxglove.SceneUpdate"}
     counts = {}
     with open(out, "rb") as f:
@@ -245,7 +245,8 @@ def test_run_writes_an_mcap_that_reads_back_completely_with_the_declared_schemas
         assert summary.statistics.message_count == sum(counts.values())
         meta = {m.name for m in reader.iter_metadata()}
         attachments = [a.name for a in reader.iter_attachments()]
-    assert counts["/joints"] == 50 and counts["/network"] == 50 * 4 * 3
+    assert counts["/joints"] == 50 and counts["/network"] == 50
+    assert len(messages(read_topics(out))["kind"]) == 50 * 4 * 3
     assert {"scenario", "versions", "summary"} <= meta and attachments == ["scenario.yaml"]
 
 

@@ -57,14 +57,17 @@ def test_rigid_and_compliant_both_stable_and_settled_and_the_link_error_is_the_f
         assert np.abs(j["qdot"][sel]).max() < 1e-3  # at rest after the motion
         assert np.ptp(j["error"][sel], axis=0).max() < 2e-5  # and the error no longer moves
     jr, sel = settled(rigid)
-    jc, _ = settled(comp)
-    pc = comp["/plant"]
-    e_link, e_motor, phi = jc["error"][sel], jc["qd"][sel] - jc["q_measured"][sel], pc["deflection"][sel]
+    jc = comp["/joints"]
+    pc = comp["/plant"]  # logged at logging.plant_rate: match its samples to the joints'
+    sel_p = pc["t"] >= 1.5
+    at = np.searchsorted(jc["t"], pc["t"][sel_p])
+    assert np.allclose(jc["t"][at], pc["t"][sel_p])
+    e_link, e_motor, phi = jc["error"][at], jc["qd"][at] - jc["q_measured"][at], pc["deflection"][sel_p]
     # the motor-side loop holds θ_m/N on the target; the link sits one wind-up further: e = e_θ + φ
     assert np.abs(e_motor).max() < 2e-5
     assert np.allclose(e_link, e_motor + phi, atol=1e-12)
     # and the wind-up is what the catalog stiffness law gives for the static joint torque
-    tau_static = pc["spring_torque"][sel][-1]
+    tau_static = pc["spring_torque"][sel_p][-1]
     law = np.array([m.harmonic_drive.deflection(t) for m, t in zip(robot.modules, tau_static)])
     assert np.allclose(phi[-1], law, rtol=1e-3)
     assert np.abs(e_link).max() > 5 * np.abs(jr["error"][sel]).max()  # larger than rigid, by the deflection
