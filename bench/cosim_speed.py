@@ -1,0 +1,183 @@
+"""Co-simulation speed, measured side by side in one run (wall-clock s per simulated s; 2-core
+machine, best of a few repeats where cheap).
+
+    .venv/bin/python bench/cosim_speed.py [--duration 0.5]
+
+1. the paper's scenario, rigid and compliant, at slave rates 1, 5, 10 and 20 kHz;
+2. the rigid arm with n = 3, 6, 12, 24 generated modules at 10 kHz, with the fitted exponent (the
+   paper's gains do not keep the generated compliant arms stable);
+3. the plant alone at the same steps with the torques replayed from a recorded run, and the ratio;
+4. the controller FMUs alone through our orchestrator's calls versus libcosim for the same steps;
+5. a profile of one run, summarised by part: plant, FMU calls, network, logging, the rest.
+"""
+from __future__ import annotations
+
+import argparse
+import cProfile
+import pstats
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from controllers.robot import generated_robot
+from orchestrator.cosim import CoSimulation
+from orchestrator.run import execute
+from orchestrator.runlog import RunLog, read_topics
+from orchestrator.scenario import Scenario, load_scenario
+from plant_exudyn.plant import Plant
+
+SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
+TMP = Path(tempfile.mkdtemp(prefix="vdcsim-bench-"))
+
+
+def scenario(name: str, *sets: str):
+    return load_scenario(SCENARIOS / f"{name}.yaml", list(sets))
+
+
+def timed_run(sc, robot, repeats=2) -> tuple[float, Path]:
+    best, out = np.inf, TMP / f"{sc.name}.mcap"
+    for _ in range(repeats):
+        start = time.perf_counter()
+        execute(sc, robot, out, fmu_dir=TMP / "fmus")
+        best = min(best, time.perf_counter() - start)
+    return best / sc.duration, out
+
+
+def part1(duration):
+    print("1. paper scenario, s per simulated s (×real time)")
+    print(f"   {'variant':<10}" + "".join(f"{r // 1000:>7d} kHz" for r in (1000, 5000, 10000, 20000)))
+    results = {}
+    for variant in ("rigid", "compliant"):
+        row = []
+        for rate in (1000, 5000, 10000, 20000):
+            step = min(1e-4, 1.0 / rate)
+            name = "paper_3module" if variant == "rigid" else "paper_3module_compliant"
+            sc, robot = scenario(name, f"rates.slave={rate}", f"plant.step={step}", f"duration={duration}")
+            w, out = timed_run(sc, robot)
+            results[(variant, rate)] = (w, out, sc, robot)
+            row.append(w)
+        print(f"   {variant:<10}" + "".join(f"{w:7.3f} ×{1 / w:4.1f}" for w in row))
+    return results
+
+
+def part2(duration):
+    print("2. rigid, 10 kHz slaves, generated robots (s per simulated s)")
+    ns, walls = (3, 6, 12, 24), []
+    base, _ = scenario("paper_3module", f"duration={duration}")
+    for n in ns:
+        robot = generated_robot(n, seed=n, twisted=False)
+        sc = Scenario.model_validate({**base.model_dump(by_alias=True), "robot": robot.model_dump(),
+                                      "name": f"n{n}", "trajectory": {"type": "quintic", "start": 0.0,
+                                                                      "end": 0.05, "duration": 1.0}})
+        walls.append(timed_run(sc, robot, repeats=1)[0])
+    exponent = np.polyfit(np.log(ns), np.log(walls), 1)[0]
+    print("   " + "  ".join(f"n={n}: {w:.3f}" for n, w in zip(ns, walls)) + f"   growth n^{exponent:.2f}")
+
+
+def part3(results):
+    print("3. plant alone at the same steps, torques replayed from the run (10 kHz slaves)")
+    for variant in ("rigid", "compliant"):
+        w_cosim, out, sc, robot = results[(variant, 10000)]
+        tau = read_topics(out)["/torques"]["tau"]
+        qd0 = np.array(sc.trajectory.start if isinstance(sc.trajectory.start, list) else [sc.trajectory.start] * 3)
+        best = np.inf
+        for _ in range(2):
+            plant = Plant(robot, sc.plant, q0=qd0)
+            ticks = int(round(sc.rates.slave / sc.rates.master))
+            h = sc.T / ticks
+            start = time.perf_counter()
+            for p, row in enumerate(tau):
+                for j in range(ticks):
+                    t = p * sc.T + j * h
+                    plant.advance(t)
+                    plant.read()
+                    plant.set_torque(row)
+            best = min(best, (time.perf_counter() - start) / sc.duration)
+        print(f"   {variant:<10} plant alone {best:.3f} s/s, co-simulation {w_cosim:.3f} s/s, ratio {w_cosim / best:.2f}")
+
+
+def part4(duration):
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+
+    from orchestrator.ssp import export_ssp
+
+    print("4. controller FMUs alone, 10 kHz steps: our calls vs libcosim (same FMUs, same step count)")
+    sc, robot = scenario("paper_3module", f"duration={duration}")
+    sim = CoSimulation(sc, robot, fmu_dir=TMP / "fmus")
+    steps = int(round(duration * sc.rates.slave))
+    h = 1.0 / sc.rates.slave
+    start = time.perf_counter()
+    for i in range(steps):  # per tick what the orchestrator does with the FMUs; per period A–D
+        t = i * h
+        for k, node in enumerate(sim.ports):
+            sim._advance_module(k, t)
+            node.put(node.sensors, (0.01, 0.0))
+            node.take(node.tau, 1)
+        if i % sim.ticks == 0:
+            sim.calls_m.set(sim.port_m_cycle, np.zeros(sim.port_m_cycle.n))
+            for k, node in enumerate(sim.ports):
+                sim.calls_m.set(sim.port_m["A"][k], node.take(node.A, 2))
+            B = sim.calls_m.get(sim.port_m_B_all).reshape(sim.n, -1)
+            for k, node in enumerate(sim.ports):
+                node.put(node.B, B[k])
+                sim.calls_m.set(sim.port_m["C"][k], node.take(node.C, 12))
+            D = sim.calls_m.get(sim.port_m_D_all)
+            for k, node in enumerate(sim.ports):
+                node.put(node.D, D[k:k + 1])
+    ours = time.perf_counter() - start
+    sim.close()
+    log_output_level(CosimLogLevel.ERROR)
+    ex = CosimExecution.from_ssp_file(str(export_ssp(sc, robot, TMP / "net.ssp", fmu_dir=TMP / "fmus")),
+                                      step_size=int(round(h * 1e9)))
+    start = time.perf_counter()
+    ex.step(steps)
+    cosim = time.perf_counter() - start
+    print(f"   {steps} steps: ours {ours / steps * 1e6:.1f} µs/step, libcosim {cosim / steps * 1e6:.1f} µs/step "
+          f"(it exchanges all 126 connections every step), ratio ours/libcosim {ours / cosim:.2f}")
+
+
+def part5(duration):
+    print("5. profile of one compliant run at 10 kHz, by part (cumulative share of the wall time)")
+    sc, robot = scenario("paper_3module_compliant", f"duration={duration}")
+    prof = cProfile.Profile()
+    out = TMP / "profile.mcap"
+    log = RunLog(out, 0.1)
+    sim = CoSimulation(sc, robot, log=log, fmu_dir=TMP / "fmus")
+    prof.enable()
+    sim.run()
+    prof.disable()
+    sim.close()
+    log.close()
+    stats = pstats.Stats(prof).stats
+    total = sum(v[2] for v in stats.values())  # own time of every function
+    parts = {"plant (Exudyn step, sensors, outputs)": ("plant_exudyn", "exudyn"),
+             "FMU calls": ("orchestrator/fmu.py", "_ctypes", "ctypes"),
+             "network and event queue": ("orchestrator/network.py", "heapq", "_heap"),
+             "logging (MCAP)": ("runlog.py", "recording.py", "mcap", "zstd", "protobuf")}
+    share = dict.fromkeys(parts, 0.0)
+    for (file, _, func), v in stats.items():
+        for part, keys in parts.items():
+            if any(k in file or k in func for k in keys):
+                share[part] += v[2]
+                break
+    share["the rest (Python in the loop)"] = total - sum(share.values())
+    for part, t in share.items():
+        print(f"   {part:<40} {100 * t / total:5.1f} %")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--duration", type=float, default=0.5, help="simulated s per measurement")
+    args = ap.parse_args()
+    results = part1(args.duration)
+    part2(min(args.duration, 0.2))
+    part3(results)
+    part4(args.duration)
+    part5(args.duration)
+
+
+if __name__ == "__main__":
+    main()
