@@ -7,7 +7,6 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
 
 from .network import DELIVERED, KINDS  # noqa: E402
 from .runlog import messages, read_topics  # noqa: E402

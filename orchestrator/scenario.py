@@ -295,7 +295,7 @@ def check_against_robot(sc: Scenario, robot: Robot, file: str, lines) -> None:
                                    f"the slave period {sc.slave_period:g} s is not a whole multiple of the plant "
                                    f"step {sc.plant.step:g} s"))
     if sc.plant.variant == "compliant":
-        for k, m in enumerate(robot.modules):
+        for m in robot.modules:
             if m.harmonic_drive is None:
                 problems.append(problem_at(file, lines, ("plant", "variant"),
                                            f"'compliant' needs harmonic_drive data; module '{m.name}' has none"))

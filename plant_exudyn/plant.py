@@ -38,7 +38,8 @@ class Outputs:
 class Plant:
     """The Exudyn arm of one robot description, stepped from an outer co-simulation loop."""
 
-    def __init__(self, robot: Robot, settings: PlantSettings = PlantSettings(), q0=None, qdot0=None):
+    def __init__(self, robot: Robot, settings: PlantSettings | None = None, q0=None, qdot0=None):
+        settings = settings or PlantSettings()
         self.robot, self.settings = robot, settings
         n = robot.n
         self.rigid = settings.variant == "rigid"

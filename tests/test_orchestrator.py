@@ -11,7 +11,7 @@ from controllers import reference as ref
 from controllers import kinematics as kin
 from orchestrator import cli
 from orchestrator.cosim import CoSimulation
-from orchestrator.network import DELIVERED, KINDS
+from orchestrator.network import KINDS
 from orchestrator.run import execute
 from orchestrator.runlog import messages, read_topics
 from orchestrator.scenario import desired, load_scenario
@@ -234,7 +234,7 @@ def test_run_writes_an_mcap_that_reads_back_completely_with_the_declared_schemas
     with open(out, "rb") as f:
         reader = make_reader(f, decoder_factories=[Ros2Decoder(), ProtobufDecoder()])
         summary = reader.get_summary()
-        for schema, channel, message, decoded in reader.iter_decoded_messages():
+        for schema, channel, _, decoded in reader.iter_decoded_messages():
             counts[channel.topic] = counts.get(channel.topic, 0) + 1
             if channel.topic in expected:
                 assert schema.name == expected[channel.topic]

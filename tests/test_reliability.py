@@ -1,5 +1,4 @@
 """Reliability: faulty FMUs, interrupted and killed runs, reproducible builds and runs."""
-import os
 import signal
 import subprocess
 import sys
@@ -9,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from mcap.exceptions import McapError
 from mcap.reader import make_reader
 from scenario_factory import scenario, write
 
@@ -118,7 +118,7 @@ def test_after_sigkill_the_log_is_readable_up_to_the_last_flush_and_recover_inde
     proc, out = _start(tmp_path, duration=20.0)
     proc.send_signal(signal.SIGKILL)
     proc.communicate(timeout=60)
-    with pytest.raises(Exception):
+    with pytest.raises(McapError):
         with open(out, "rb") as f:
             make_reader(f).get_summary()  # no summary: an indexed reader refuses the file
     partial = read_topics(out, recover=True)["/joints"]["t"]
