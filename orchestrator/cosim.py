@@ -28,6 +28,7 @@ from .fmu import FMUInstance, Port
 from .fmu_cache import fmu_paths
 from .network import DELIVERED, FATES, KINDS, Message, NetworkModel
 from .portmap import port_table, resolve
+from .recording import Recorder
 from .scenario import Scenario, desired
 from .setup import module_settings
 
@@ -138,22 +139,26 @@ class CoSimulation:
         self.plant = Plant(robot, sc.plant, q0=qd0, qdot0=qd_dot0)
         paths = fmu_paths(sc, n, fmu_dir)
         self.fmu_files = paths
-        self.master = FMUInstance(paths["master"], "master")
-        self.master.initialize(master_parameters(robot, sc.controller.lambda_))
         self.settings = module_settings(sc, robot)
-        self.modules, self.ports = [], []
-        own = {port: port for port in port_table("module", n)}
-        for k, s in enumerate(self.settings):
-            spec = sc.fmus.modules.get(k + 1)
-            fmu = FMUInstance(spec.path if spec else paths["module"], f"module{k + 1}")
-            if spec:  # a foreign controller: its own parameters, our ports through its mapping
-                resolved = resolve(spec.path, "module", n, spec.mapping)[0]
-                fmu.initialize(dict(spec.parameters))
-            else:
-                resolved = own
-                fmu.initialize(module_parameters(s))
-            self.modules.append(fmu)
-            self.ports.append(NodePorts(fmu, resolved, fast))
+        self.master, self.modules, self.ports = None, [], []
+        try:
+            self.master = FMUInstance(paths["master"], "master")
+            self.master.initialize(master_parameters(robot, sc.controller.lambda_))
+            own = {port: port for port in port_table("module", n)}
+            for k, s in enumerate(self.settings):
+                spec = sc.fmus.modules.get(k + 1)
+                fmu = FMUInstance(spec.path if spec else paths["module"], f"module{k + 1}")
+                self.modules.append(fmu)
+                if spec:  # a foreign controller: its own parameters, our ports through its mapping
+                    resolved = resolve(spec.path, "module", n, spec.mapping)[0]
+                    fmu.initialize(dict(spec.parameters))
+                else:
+                    resolved = own
+                    fmu.initialize(module_parameters(s))
+                self.ports.append(NodePorts(fmu, resolved, fast))
+        except Exception:
+            self.close()  # free what was instantiated before the failure
+            raise
         m = self.master
         self.calls_m = Calls(m, fast)
         self.vr_m = {kind: [m.vrs(ports.master_names(kind, k + 1)) for k in range(n)] for kind in KINDS}
@@ -175,12 +180,7 @@ class CoSimulation:
         self.q_lo = np.array([j.position_limits[0] for j in joints])
         self.q_hi = np.array([j.position_limits[1] for j in joints])
         self.qdot_max = np.array([j.velocity_limit for j in joints])
-        if log is not None:
-            from .recording import Recorder
-
-            self.recorder = Recorder(log, self)
-        else:
-            self.recorder = None
+        self.recorder = Recorder(log, self) if log is not None else None
 
     # -- event queue -----------------------------------------------------------------------------
     def _push(self, t: float, prio: int, fn, *args) -> None:
@@ -373,4 +373,5 @@ class CoSimulation:
 
     def close(self) -> None:
         for fmu in [self.master, *self.modules]:
-            fmu.close()
+            if fmu is not None:
+                fmu.close()
