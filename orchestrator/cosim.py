@@ -141,9 +141,13 @@ class CoSimulation:
         self.fmu_files = paths
         self.settings = module_settings(sc, robot)
         self.master, self.modules, self.ports = None, [], []
+        spec_m = sc.fmus.master if hasattr(sc.fmus.master, "mapping") else None
+        name_m = (resolve(spec_m.path, "master", n, spec_m.mapping)[0] if spec_m
+                  else {port: port for port in port_table("master", n)})
         try:
             self.master = FMUInstance(paths["master"], "master")
-            self.master.initialize(master_parameters(robot, sc.controller.lambda_))
+            self.master.initialize(dict(spec_m.parameters) if spec_m
+                                   else master_parameters(robot, sc.controller.lambda_))
             own = {port: port for port in port_table("module", n)}
             for k, s in enumerate(self.settings):
                 spec = sc.fmus.modules.get(k + 1)
@@ -161,12 +165,13 @@ class CoSimulation:
             raise
         m = self.master
         self.calls_m = Calls(m, fast)
-        self.vr_m = {kind: [m.vrs(ports.master_names(kind, k + 1)) for k in range(n)] for kind in KINDS}
+        self.vr_m = {kind: [m.vrs([name_m[x] for x in ports.master_names(kind, k + 1)]) for k in range(n)]
+                     for kind in KINDS}
         self.port_m = {kind: [m.port(vrs) for vrs in self.vr_m[kind]] for kind in "AC"}
         self.port_m_B_all = m.port(sum(self.vr_m["B"], []))
         self.port_m_D_all = m.port(sum(self.vr_m["D"], []))
-        self.port_m_cycle = m.port(["seq", "t0"] + [f"traj[{k}].{x}" for x in ("qd", "qd_dot", "qd_ddot")
-                                                     for k in range(1, n + 1)])
+        self.port_m_cycle = m.port([name_m[x] for x in ["seq", "t0"] + [
+            f"traj[{k}].{y}" for y in ("qd", "qd_dot", "qd_ddot") for k in range(1, n + 1)]])
         self.sensors = np.zeros((n, 2))
         self.net = NetworkModel(sc.network, n, np.random.default_rng(sc.seed))
         self.module_time = np.zeros(n)

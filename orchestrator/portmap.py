@@ -23,7 +23,8 @@ def port_table(role: str, n: int) -> dict[str, tuple[str, str | None]]:
     return {s.name: (s.causality, s.unit) for s in table.scalars if s.causality in ("input", "output")}
 
 
-REQUIRED = {"module": {"q", P.TORQUE}, "master": set()}
+# a module controller needs its sensor and torque; a master every port of A–D and the cycle
+REQUIRED = {"module": {"q", P.TORQUE}}
 
 
 def resolve(path: str, role: str, n: int, mapping: dict[str, str]) -> tuple[dict[str, str | None], list[str]]:
@@ -52,7 +53,7 @@ def resolve(path: str, role: str, n: int, mapping: dict[str, str]) -> tuple[dict
             problems.append(f"port '{port}': variable '{name}' has unit '{declared}', expected '{unit}'")
             continue
         resolved[port] = name
-    for port in sorted(REQUIRED[role]):
+    for port in sorted(REQUIRED.get(role, ours)):
         if resolved.get(port) is None and not any(p.startswith(f"port '{port}'") for p in problems):
             problems.append(f"port '{port}' is required but the FMU has no variable for it (map it in 'mapping')")
     return resolved, problems

@@ -182,7 +182,9 @@ class ForeignFMU(Strict):
 
 class FMUs(Strict):
     fmi_version: Literal[2, 3] = 2
-    master: Optional[str] = Field(None, description="path of a master FMU; default: vdcsim's, built for n modules")
+    master: Optional[Union[str, ForeignFMU]] = Field(
+        None, description="a master FMU: a path (vdcsim's variable names) or a foreign FMU with its mapping; "
+                          "default: vdcsim's, built for n modules")
     module: Optional[str] = Field(None, description="path of a module-controller FMU; default: vdcsim's")
     modules: dict[Annotated[int, Field(ge=1)], ForeignFMU] = Field(
         default_factory=dict, description="module number (1 = base) → a foreign controller in its place")
@@ -299,18 +301,22 @@ def check_against_robot(sc: Scenario, robot: Robot, file: str, lines) -> None:
             if m.harmonic_drive is None:
                 problems.append(problem_at(file, lines, ("plant", "variant"),
                                            f"'compliant' needs harmonic_drive data; module '{m.name}' has none"))
+    from .portmap import resolve
+
     for key in ("master", "module"):
-        path = getattr(sc.fmus, key)
+        spec = getattr(sc.fmus, key)
+        path = spec.path if isinstance(spec, ForeignFMU) else spec
         if path is not None and not Path(path).exists():
             problems.append(problem_at(file, lines, ("fmus", key), f"FMU file '{path}' not found"))
+        elif isinstance(spec, ForeignFMU):
+            for text in resolve(spec.path, key, n, spec.mapping)[1]:
+                problems.append(problem_at(file, lines, ("fmus", key, "mapping"), f"{Path(path).name}: {text}"))
     for k, spec in sc.fmus.modules.items():
         if k > n:
             problems.append(problem_at(file, lines, ("fmus", "modules", k), f"module {k} does not exist ({n} modules)"))
         elif not Path(spec.path).exists():
             problems.append(problem_at(file, lines, ("fmus", "modules", k, "path"), f"FMU file '{spec.path}' not found"))
         else:
-            from .portmap import resolve
-
             for text in resolve(spec.path, "module", n, spec.mapping)[1]:
                 problems.append(problem_at(file, lines, ("fmus", "modules", k, "mapping"),
                                            f"{Path(spec.path).name}: {text}"))
@@ -339,7 +345,7 @@ def _absolute_paths(data: dict, folder: Path) -> dict:
         for key in ("master", "module"):
             if isinstance(fm.get(key), str):
                 fm[key] = str((folder / fm[key]).resolve())
-        for spec in (fm.get("modules") or {}).values():
+        for spec in [fm.get("master"), *(fm.get("modules") or {}).values()]:
             if isinstance(spec, dict) and isinstance(spec.get("path"), str):
                 spec["path"] = str((folder / spec["path"]).resolve())
     return data
@@ -376,7 +382,9 @@ def load_scenario(path: str | Path, overrides: list[str] = ()) -> tuple[Scenario
     def here(v):
         return str((path.parent / v).resolve()) if v and not Path(v).is_absolute() else v
 
-    fmus = {k: here(v) for k, v in (("master", sc.fmus.master), ("module", sc.fmus.module))}
+    master = sc.fmus.master
+    fmus = {"master": master.model_copy(update={"path": here(master.path)}) if isinstance(master, ForeignFMU)
+            else here(master), "module": here(sc.fmus.module)}
     fmus["modules"] = {k: spec.model_copy(update={"path": here(spec.path)}) for k, spec in sc.fmus.modules.items()}
     sc = sc.model_copy(update={"fmus": sc.fmus.model_copy(update=fmus)})
     robot = resolve_robot(sc, path, lines)

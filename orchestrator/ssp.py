@@ -20,7 +20,7 @@ from fmus.parameters import master_parameters, module_parameters
 from . import ports
 from .fmu_cache import fmu_paths
 from .network import KINDS
-from .portmap import resolve
+from .portmap import port_table, resolve
 from .scenario import Scenario
 from .setup import module_settings
 
@@ -72,15 +72,19 @@ def export_ssp(sc: Scenario, robot: Robot, out: str | Path, fmu_dir=None) -> Pat
     system = ET.SubElement(root, _q(SSD, "System"), {"name": "controller_network"})
     elements = ET.SubElement(system, _q(SSD, "Elements"))
     connections = ET.SubElement(system, _q(SSD, "Connections"))
-    files: dict[str, bytes | Path] = {"resources/vdc_master.fmu": paths["master"]}
-
+    spec_m = sc.fmus.master if hasattr(sc.fmus.master, "mapping") else None
+    name_m = (resolve(spec_m.path, "master", n, spec_m.mapping)[0] if spec_m
+              else {port: port for port in port_table("master", n)})
+    master_source = f"resources/{Path(paths['master']).name}"
+    files: dict[str, bytes | Path] = {master_source: paths["master"]}
     cycle = ["seq", "t0"] + [f"traj[{k}].{x}" for k in range(1, n + 1) for x in ("qd", "qd_dot", "qd_ddot")]
-    master_cons = [(c, "input") for c in cycle]
+    master_cons = [(name_m[c], "input") for c in cycle]
     for k in range(1, n + 1):
-        master_cons += [(v, "input") for kind in "AC" for v in ports.master_names(kind, k)]
-        master_cons += [(v, "output") for kind in "BD" for v in ports.master_names(kind, k)]
-    files["resources/master.ssv"] = _parameter_set("master", master_parameters(robot, sc.controller.lambda_))
-    _component(elements, "master", "resources/vdc_master.fmu", master_cons, "resources/master.ssv")
+        master_cons += [(name_m[v], "input") for kind in "AC" for v in ports.master_names(kind, k)]
+        master_cons += [(name_m[v], "output") for kind in "BD" for v in ports.master_names(kind, k)]
+    files["resources/master.ssv"] = _parameter_set(
+        "master", dict(spec_m.parameters) if spec_m else master_parameters(robot, sc.controller.lambda_))
+    _component(elements, "master", master_source, master_cons, "resources/master.ssv")
     for k, s in enumerate(settings, start=1):
         spec = sc.fmus.modules.get(k)
         name = f"module{k}"
@@ -104,9 +108,9 @@ def export_ssp(sc: Scenario, robot: Robot, out: str | Path, fmu_dir=None) -> Pat
                 if not resolved.get(ours):
                     continue
                 if kind in "AC":
-                    _connect(connections, name, resolved[ours], "master", theirs)
+                    _connect(connections, name, resolved[ours], "master", name_m[theirs])
                 else:
-                    _connect(connections, "master", theirs, name, resolved[ours])
+                    _connect(connections, "master", name_m[theirs], name, resolved[ours])
     ET.SubElement(root, _q(SSD, "DefaultExperiment"), {"startTime": "0", "stopTime": repr(sc.duration)})
     ET.indent(root)
     files["SystemStructure.ssd"] = ET.tostring(root, xml_declaration=True, encoding="UTF-8")

@@ -167,3 +167,46 @@ def test_foreign_fmu_returning_discard_stops_the_run_with_its_name_function_and_
         execute(sc, robot, out)
     with open(out, "rb") as f:
         assert make_reader(f).get_summary() is not None
+
+
+def test_a_foreign_master_with_other_names_runs_through_its_mapping_like_ours(tmp_path):
+    """vdcsim's master FMU with every variable renamed (a 'foreign' one): mapped, the run is ours."""
+    import zipfile
+
+    from orchestrator.fmu_cache import default_fmu
+    from orchestrator.portmap import port_table
+    from orchestrator.run import execute
+    from orchestrator.scenario import load_scenario
+
+    ours = default_fmu("master", 3, 2, tmp_path / "fmus")
+    foreign = tmp_path / "renamed_master.fmu"
+    with zipfile.ZipFile(ours) as zin, zipfile.ZipFile(foreign, "w") as zout:
+        for item in zin.infolist():
+            data = zin.read(item.filename)
+            if item.filename == "modelDescription.xml":
+                data = data.replace(b'<ScalarVariable name="', b'<ScalarVariable name="other.')
+            zout.writestr(item, data)
+    from fmus.parameters import master_parameters
+
+    sc0, robot = load_scenario(ROOT / "scenarios" / "paper_3module.yaml", ["duration=0.05"])
+    mapping = {port: f"other.{port}" for port in port_table("master", 3)}
+    params = {f"other.{k}": v for k, v in master_parameters(robot, sc0.controller.lambda_).items()}
+    data = {"extends": str(ROOT / "scenarios" / "paper_3module.yaml"), "duration": 0.05,
+            "fmus": {"master": {"path": str(foreign), "mapping": mapping, "parameters": params}}}
+    path = tmp_path / "foreign_master.yaml"
+    path.write_text(yaml.safe_dump(data))
+    sc1, _ = load_scenario(path)
+    runs = []
+    for i, sc in enumerate((sc0, sc1)):
+        out = tmp_path / f"{i}.mcap"
+        execute(sc, robot, out, fmu_dir=tmp_path / "fmus")
+        runs.append(read_topics(out))
+    for topic in runs[0]:
+        for field in runs[0][topic]:
+            assert np.array_equal(runs[0][topic][field], runs[1][topic][field]), (topic, field)
+    bad = {**data, "fmus": {"master": {"path": str(foreign), "mapping": {"A[1].q": "other.A[1].q"}}}}
+    path.write_text(yaml.safe_dump(bad))
+    from controllers.yamlio import InputError
+
+    with pytest.raises(InputError, match=r"port 'A\[2\]\.q' is required"):
+        load_scenario(path)
