@@ -104,6 +104,7 @@ class Cycle:
     C_ready: list = field(default_factory=list)
     C_values: list = field(default_factory=list)
     A_values: list = field(default_factory=list)
+    desired: tuple = ()  # q_d, q̇_d, q̈_d at t0
 
 
 @dataclass
@@ -173,6 +174,9 @@ class CoSimulation:
         self.port_m_cycle = m.port([name_m[x] for x in ["seq", "t0"] + [
             f"traj[{k}].{y}" for y in ("qd", "qd_dot", "qd_ddot") for k in range(1, n + 1)]])
         self.sensors = np.zeros((n, 2))
+        # every module with both sensors and its torque: the tick calls the FMUs directly
+        full = all(p.sensors[2] and p.tau[2] for p in self.ports)
+        self._direct = [(p.fmu, p.sensors[1], p.tau[1]) for p in self.ports] if fast and full else None
         self.net = NetworkModel(sc.network, n, np.random.default_rng(sc.seed))
         self.module_time = np.zeros(n)
         self.tau = np.zeros(n)
@@ -203,17 +207,26 @@ class CoSimulation:
         self.plant.advance(t)
         q, qdot = self.plant.read()
         self.sensors[:, 0], self.sensors[:, 1] = q, qdot
-        for k, node in enumerate(self.ports):
-            self._advance_module(k, t)
-            node.put(node.sensors, self.sensors[k])
-            self.tau[k] = node.take(node.tau, 1)[0]
+        if self._direct:  # the hot loop of the fast path: the C calls, nothing between them
+            times = self.module_time
+            for k, (fmu, sens, tau) in enumerate(self._direct):
+                if t - times[k] > 1e-13:
+                    fmu.step(times[k], t - times[k])
+                    times[k] = t
+                fmu.write(sens, self.sensors[k])
+                self.tau[k] = fmu.read(tau)[0]
+        else:
+            for k, node in enumerate(self.ports):
+                self._advance_module(k, t)
+                node.put(node.sensors, self.sensors[k])
+                self.tau[k] = node.take(node.tau, 1)[0]
         self.plant.set_torque(self.tau)
         if period_start:
             self._start_cycle(p, t)
 
     def _start_cycle(self, p: int, t0: float) -> None:
         deadline = t0 + self.sc.network.deadline * self.T
-        self.cycle = Cycle(p, t0, deadline, pending=self.n)
+        self.cycle = Cycle(p, t0, deadline, pending=self.n, desired=self.desired(t0))
         # a controller without A outputs sends what its encoder read at the period start
         A = [p.take(p.A, 2, default=self.sensors[k]) for k, p in enumerate(self.ports)]
         self.cycle.A_values = A
@@ -240,7 +253,7 @@ class CoSimulation:
         c.pending -= 1
         if c.pending or self._skip("BCD", t):
             return
-        qd, qd_dot, qd_ddot = self.desired(c.t0)
+        qd, qd_dot, qd_ddot = c.desired
         self.calls_m.set(self.port_m_cycle, [c.period + 1, c.t0, *qd, *qd_dot, *qd_ddot])  # step 2
         B = self.calls_m.get(self.port_m_B_all).reshape(self.n, -1)
         c.pending = self.n
@@ -303,7 +316,7 @@ class CoSimulation:
 
     def _record_period(self, t0: float, A) -> None:
         q, qdot, _, _ = self.plant.state()
-        qd, qd_dot, _ = self.desired(t0)
+        qd, qd_dot, _ = self.cycle.desired
         e = qd - q
         self.periods_done += 1
         self.max_error = np.maximum(self.max_error, np.abs(e))
@@ -317,13 +330,13 @@ class CoSimulation:
     def _record_power(self, t: float, c: Cycle) -> None:
         """The virtual power flows (41), (42) at step 6: the required velocities and forces of this
         cycle (from its A and C) against the plant's true velocities and interface forces now."""
-        out = self.plant.outputs()
-        qddot = self.plant.accelerations(out.q, out.qdot, self.tau, out.theta, out.theta_dot)[: self.n]
-        qd, qd_dot, _ = self.desired(c.t0)
+        q, qdot, theta, theta_dot = self.plant.state()
+        qddot = self.plant.accelerations(q, qdot, self.tau, theta, theta_dot)[: self.n]
+        qd, qd_dot, _ = c.desired
         A = np.array(c.A_values)
         C = np.array([v if v is not None else np.zeros(ports.words("C")) for v in c.C_values])
         p_B, p_T = virtual_power_flows(self.chain, self.robot, self.sc.controller.lambda_, A[:, 0], qd, qd_dot,
-                                       C[:, :6], C[:, 6:], out.q, out.qdot, qddot)
+                                       C[:, :6], C[:, 6:], q, qdot, qddot)
         self.recorder.power_flows(t, p_B, p_T)
 
     def _check_divergence(self, t: float, q, qdot, e) -> None:

@@ -195,7 +195,7 @@ class Logging(Strict):
     flush_interval: Positive = Field(0.1, description="simulated s between flushes of the MCAP file")
     plant_rate: Positive = Field(100.0, description="Hz of the plant's energies, deflections and torques (/plant)")
     power_flow_rate: NonNegative = Field(
-        50.0, description="Hz of the virtual power flows (41), (42) (each needs the plant's accelerations); 0: off")
+        20.0, description="Hz of the virtual power flows (41), (42) (each needs the plant's accelerations); 0: off")
 
 
 class Divergence(Strict):
