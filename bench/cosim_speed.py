@@ -23,6 +23,7 @@ import numpy as np
 
 from controllers.robot import generated_robot
 from orchestrator.cosim import CoSimulation
+from orchestrator.fmu_cache import fmu_paths
 from orchestrator.run import execute
 from orchestrator.runlog import RunLog, read_topics
 from orchestrator.scenario import Scenario, load_scenario
@@ -71,6 +72,7 @@ def part2(duration):
         sc = Scenario.model_validate({**base.model_dump(by_alias=True), "robot": robot.model_dump(),
                                       "name": f"n{n}", "trajectory": {"type": "quintic", "start": 0.0,
                                                                       "end": 0.05, "duration": 1.0}})
+        fmu_paths(sc, n, TMP / "fmus")  # build the master FMU for n modules outside the timing
         walls.append(timed_run(sc, robot, repeats=1)[0])
     exponent = np.polyfit(np.log(ns), np.log(walls), 1)[0]
     print("   " + "  ".join(f"n={n}: {w:.3f}" for n, w in zip(ns, walls)) + f"   growth n^{exponent:.2f}")
