@@ -1,0 +1,53 @@
+"""Desired trajectories: derivatives by central differences, the paper's profile, continuity."""
+import numpy as np
+import pytest
+from scenario_factory import scenario, write
+
+from controllers import trajectory as tj
+from orchestrator.run import execute
+from orchestrator.runlog import read_topics
+from orchestrator.scenario import desired, load_scenario
+
+CASES = {
+    "quintic": lambda t: tj.quintic_blend(t, [0.1, -0.2], [0.5, 0.3], 1.3),
+    "sinusoid": lambda t: tj.sinusoid(t, [0.1, 0.0], [0.2, 0.05], [1.5, 3.0], [0.3, -1.0]),
+    "segments": lambda t: tj.segments(t, [0.0, 0.0], [[0.2, -0.1], [0.1, 0.4], [0.3, 0.3]], [0.5, 0.7, 0.4]),
+}
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_rates_are_the_derivatives_of_the_positions(name):
+    f, h = CASES[name], 1e-6
+    for t in np.linspace(0.01, 1.9, 40):
+        q, qd, qdd = f(t)
+        assert np.allclose((f(t + h)[0] - f(t - h)[0]) / (2 * h), qd, atol=1e-7)
+        assert np.allclose((f(t + h)[1] - f(t - h)[1]) / (2 * h), qdd, atol=1e-5)
+
+
+def test_segments_rest_at_each_waypoint_and_hold_the_last():
+    ways, durs = [[0.2, -0.1], [0.1, 0.4]], [0.5, 0.7]
+    for t_end, target in ((0.5, ways[0]), (1.2, ways[1]), (5.0, ways[1])):
+        q, qd, qdd = tj.segments(t_end, [0.0, 0.0], ways, durs)
+        assert np.allclose(q, target) and np.allclose(qd, 0) and np.allclose(qdd, 0, atol=1e-9)
+
+
+def test_the_papers_profile():
+    q, qd, qdd = tj.paper_experiment(1.0)
+    assert np.allclose(q, [0.0785, 0.157, 0.2355]) and np.allclose(qd, 0) and np.allclose(qdd, 0, atol=1e-12)
+    q, qd, _ = tj.paper_experiment(0.5)
+    assert np.allclose(q, 0.5 * np.array([0.0785, 0.157, 0.2355])) and np.all(qd > 0)
+
+
+@pytest.mark.parametrize("spec", [
+    {"type": "sinusoid", "offset": 0.0, "amplitude": [0.02, 0.03, 0.04], "frequency": 2.0},
+    {"type": "segments", "start": 0.0, "segments": [{"to": [0.02, 0.04, 0.06], "duration": 0.03},
+                                                    {"to": 0.0, "duration": 0.03}]},
+])
+def test_scenarios_run_every_trajectory_type_and_log_its_samples(tmp_path, spec):
+    sc, robot = load_scenario(write(tmp_path, scenario(duration=0.06, trajectory=spec)))
+    out = tmp_path / "traj.mcap"
+    execute(sc, robot, out)
+    j = read_topics(out)["/joints"]
+    f = desired(sc, robot.n)
+    assert np.allclose(j["qd"], [f(t)[0] for t in j["t"]], atol=0, rtol=0)
+    assert np.abs(j["error"]).max() < 5e-3  # and the arm follows it (these motions are fast: 0.06 rad in 30 ms)
