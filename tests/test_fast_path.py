@@ -24,4 +24,4 @@ def test_fast_and_straightforward_paths_log_the_same_run(tmp_path, fmi):
         logs[fast] = read_topics(out)
     for topic, fields in logs[True].items():
         for name, values in fields.items():
-            assert np.allclose(values, logs[False][topic][name], rtol=1e-12, atol=0, equal_nan=True), (topic, name)
+            assert np.allclose(values, logs[False][topic][name], rtol=0, atol=0, equal_nan=True), (topic, name)  # bit-identical
