@@ -128,8 +128,9 @@ class Summary:
 
 
 class CoSimulation:
-    def __init__(self, sc: Scenario, robot: Robot, log=None, fmu_dir=None, fast: bool = True):
+    def __init__(self, sc: Scenario, robot: Robot, log=None, fmu_dir=None, fast: bool = True, stop=None):
         self.sc, self.robot, self.log = sc, robot, log
+        self.stop = stop  # .requested: end the run after the current period
         n = self.n = robot.n
         self.T = sc.T
         self.ticks = int(round(sc.rates.slave / sc.rates.master))
@@ -375,6 +376,8 @@ class CoSimulation:
                     self.recorder.flush(end)
                 if progress:
                     progress(end, wallclock.perf_counter() - start)
+                if self.stop is not None and self.stop.requested:
+                    raise KeyboardInterrupt
             self.plant.advance(periods * self.T)
         except KeyboardInterrupt:
             stopped = "interrupted"

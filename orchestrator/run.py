@@ -18,12 +18,17 @@ from .runlog import RunLog
 from .scenario import Scenario, resolved
 
 
-class Terminated(KeyboardInterrupt):
-    """SIGTERM, treated like Ctrl-C: the log is finished and the run ends with exit code 1."""
+class StopRequest:
+    """Ctrl-C and SIGTERM ask the run to stop at the end of the current period, so that no record
+    is cut in half; a second signal stops at once. Either way the log is finished (exit code 1)."""
 
+    def __init__(self):
+        self.requested = False
 
-def _on_sigterm(signum, frame):
-    raise Terminated()
+    def __call__(self, signum, frame):
+        if self.requested:
+            raise KeyboardInterrupt
+        self.requested = True
 
 
 def versions(fmu_files: dict[str, Path]) -> dict[str, str]:
@@ -43,14 +48,15 @@ def execute(sc: Scenario, robot: Robot, out: str | Path, progress=None, fmu_dir=
     Raises RunFailed (with the summary so far in .summary) when the run cannot go on."""
     log = RunLog(out, sc.logging.flush_interval)
     main_thread = threading.current_thread() is threading.main_thread()  # not in a Dask worker's thread
-    previous = signal.signal(signal.SIGTERM, _on_sigterm) if main_thread else None
+    stop = StopRequest()
+    previous = {s: signal.signal(s, stop) for s in (signal.SIGTERM, signal.SIGINT)} if main_thread else {}
     sim = None
     try:
         scenario_yaml = yaml.safe_dump(resolved(sc, robot), sort_keys=False, allow_unicode=True)
         log.metadata("scenario", {"yaml": scenario_yaml})
         log.attach("scenario.yaml", "application/yaml", scenario_yaml.encode())
         try:
-            sim = CoSimulation(sc, robot, log=log, fmu_dir=fmu_dir)
+            sim = CoSimulation(sc, robot, log=log, fmu_dir=fmu_dir, stop=stop)
             log.metadata("versions", versions(sim.fmu_files))
             summary = sim.run(progress)
         except (FMUError, RunFailed, ValueError) as exc:
@@ -72,5 +78,5 @@ def execute(sc: Scenario, robot: Robot, out: str | Path, progress=None, fmu_dir=
         if sim is not None:
             sim.close()
         log.close()
-        if main_thread:
-            signal.signal(signal.SIGTERM, previous)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
