@@ -239,12 +239,21 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    from mcap.exceptions import McapError
+
     args = build_parser().parse_args(argv)
     try:
         return args.func(args)
     except InputError as exc:
         for problem in exc.problems:
             eprint(f"error: {problem}")
+        return EXIT_BAD_INPUT
+    except FileNotFoundError as exc:
+        eprint(f"error: {exc.filename}: no such file")
+        return EXIT_BAD_INPUT
+    except McapError as exc:  # a log without its summary: a run that was killed
+        eprint(f"error: {getattr(args, 'run', '')}: not a complete MCAP file ({exc}); "
+               "a killed run's file can be rebuilt with 'vdcsim recover'")
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         eprint("interrupted")

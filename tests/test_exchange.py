@@ -210,3 +210,31 @@ def test_a_foreign_master_with_other_names_runs_through_its_mapping_like_ours(tm
 
     with pytest.raises(InputError, match=r"port 'A\[2\]\.q' is required"):
         load_scenario(path)
+
+
+def test_an_fmi3_module_controller_imported_as_foreign_runs_like_ours(tmp_path):
+    """vdcsim's FMI 3.0 module FMU given as a foreign controller (identity mapping, its parameters
+    passed by name) for module 2: the run equals the one with the built-in FMI 3.0 controllers."""
+    from fmus.parameters import module_parameters
+    from orchestrator.fmu_cache import default_fmu
+    from orchestrator.run import execute
+    from orchestrator.scenario import load_scenario
+    from orchestrator.setup import module_settings
+
+    base = ["duration=0.05", "fmus.fmi_version=3"]
+    sc0, robot = load_scenario(ROOT / "scenarios" / "paper_3module.yaml", base)
+    fmu = default_fmu("module", 3, 3, tmp_path / "fmus")
+    params = module_parameters(module_settings(sc0, robot)[1])
+    data = {"extends": str(ROOT / "scenarios" / "paper_3module.yaml"), "duration": 0.05,
+            "fmus": {"fmi_version": 3, "modules": {2: {"path": str(fmu), "parameters": params}}}}
+    path = tmp_path / "fmi3_foreign.yaml"
+    path.write_text(yaml.safe_dump(data))
+    sc1, _ = load_scenario(path)
+    runs = []
+    for i, sc in enumerate((sc0, sc1)):
+        out = tmp_path / f"{i}.mcap"
+        execute(sc, robot, out, fmu_dir=tmp_path / "fmus")
+        runs.append(read_topics(out))
+    for topic in runs[0]:
+        for field in runs[0][topic]:
+            assert np.array_equal(runs[0][topic][field], runs[1][topic][field], equal_nan=True), (topic, field)

@@ -121,6 +121,10 @@ def test_after_sigkill_the_log_is_readable_up_to_the_last_flush_and_recover_inde
     with pytest.raises(McapError):
         with open(out, "rb") as f:
             make_reader(f).get_summary()  # no summary: an indexed reader refuses the file
+    from orchestrator import cli
+
+    assert cli.main(["inspect", str(out)]) == 2  # a clear message pointing to recover, no traceback
+    assert cli.main(["inspect", str(tmp_path / "missing.mcap")]) == 2
     partial = read_topics(out, recover=True)["/joints"]["t"]
     assert len(partial) >= 50 and np.all(np.diff(partial) > 0)
     fixed = tmp_path / "fixed.mcap"
