@@ -14,17 +14,20 @@ from __future__ import annotations
 import heapq
 import time as wallclock
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
 from controllers import kinematics as kin
 from controllers.robot import Robot
 from controllers.stability import virtual_power_flows
+from fmus.build import DEFAULT_OUT
 from fmus.parameters import master_parameters, module_parameters
 from plant_exudyn.plant import Plant
 
 from . import ports
 from .fmu import FMUInstance, Port
+from .native import BatchTick
 from .fmu_cache import fmu_paths
 from .network import DELIVERED, FATES, KINDS, Message, NetworkModel
 from .portmap import port_table, resolve
@@ -181,6 +184,14 @@ class CoSimulation:
         self.net = NetworkModel(sc.network, n, np.random.default_rng(sc.seed))
         self.module_time = np.zeros(n)
         self.tau = np.zeros(n)
+        self._batch = None
+        if self._direct and len({f.fmi3 for f, _, _ in self._direct}) == 1:
+            try:  # one C call per tick for all modules; without a compiler the Python loop does it
+                self._batch = BatchTick([f for f, _, _ in self._direct], [s for _, s, _ in self._direct],
+                                        [t for _, _, t in self._direct], self.module_time, self.tau,
+                                        Path(fmu_dir) if fmu_dir else DEFAULT_OUT)
+            except OSError:
+                self._batch = None
         self.events: list = []
         self._counter = 0
         self.cycle: Cycle | None = None
@@ -208,7 +219,9 @@ class CoSimulation:
         self.plant.advance(t)
         q, qdot = self.plant.read()
         self.sensors[:, 0], self.sensors[:, 1] = q, qdot
-        if self._direct:  # the hot loop of the fast path: the C calls, nothing between them
+        if self._batch:
+            self._batch(t, self.sensors)
+        elif self._direct:  # the hot loop of the fast path: the C calls, nothing between them
             times = self.module_time
             for k, (fmu, sens, tau) in enumerate(self._direct):
                 if t - times[k] > 1e-13:

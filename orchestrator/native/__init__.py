@@ -1,0 +1,69 @@
+"""Compiled helpers of the co-simulation loop, built with the system's C compiler on first use."""
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import shutil
+import subprocess
+import uuid
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+
+
+def _library(cache: Path) -> ctypes.CDLL | None:
+    """tick.c compiled into cache (once per source version); None without a C compiler."""
+    src = HERE / "tick.c"
+    lib = cache / f"vdcsim_tick_{hashlib.sha256(src.read_bytes()).hexdigest()[:12]}.so"
+    if not lib.exists():
+        cc = shutil.which("cc") or shutil.which("gcc")
+        if not cc:
+            return None
+        cache.mkdir(parents=True, exist_ok=True)
+        staged = cache / f".{lib.name}.{uuid.uuid4().hex}"
+        res = subprocess.run([cc, "-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra", "-Werror", "-o",
+                              str(staged), str(src)], capture_output=True, text=True)
+        if res.returncode != 0:
+            return None
+        staged.replace(lib)
+    return ctypes.CDLL(str(lib))
+
+
+class BatchTick:
+    """One C call per slave tick for every module: step to t, set sensors, read τ."""
+
+    def __init__(self, fmus, sensor_ports, tau_ports, times: np.ndarray, tau: np.ndarray, cache: Path):
+        lib = _library(cache)
+        if lib is None:
+            raise OSError("no C compiler to build the tick helper")
+        self.fn = lib.vdcsim_tick
+        self.fn.restype = ctypes.c_int
+        self.fmus, n = fmus, len(fmus)
+        ptr = ctypes.c_void_p
+        self.comp = (ptr * n)(*[f.fmu.component for f in fmus])
+        self.step = (ptr * n)(*[ctypes.cast(f._raw_step, ptr) for f in fmus])
+        self.set = (ptr * n)(*[ctypes.cast(f._raw_set, ptr) for f in fmus])
+        self.get = (ptr * n)(*[ctypes.cast(f._raw_get, ptr) for f in fmus])
+        self.vr_sensors = (ctypes.c_uint * (2 * n))(*[v for p in sensor_ports for v in p.vrs])
+        self.vr_tau = (ctypes.c_uint * n)(*[p.vrs[0] for p in tau_ports])
+        self.sensors = np.zeros(2 * n)
+        self.times = times  # the modules' times, updated in place by the C side
+        self.fmi = 3 if fmus[0].fmi3 else 2
+        self.n = n
+        d = ctypes.POINTER(ctypes.c_double)
+        self._args = (ctypes.c_int(self.fmi), ctypes.c_int(n), self.comp, self.step, self.set, self.get,
+                      times.ctypes.data_as(d))
+        self._tail = (self.vr_sensors, self.sensors.ctypes.data_as(d), self.vr_tau, tau.ctypes.data_as(d))
+
+    def __call__(self, t: float, sensors: np.ndarray) -> None:
+        """Writes τ into the array given at construction."""
+        self.sensors[:] = sensors.ravel()
+        failed = self.fn(*self._args, ctypes.c_double(t), *self._tail)
+        if failed >= 0:
+            k, what = divmod(failed, 3)
+            self.fmus[k].time = self.times[k]
+            self.fmus[k]._failed(("doStep", "setReal", "getReal")[what])
+        for k, f in enumerate(self.fmus):
+            f.time = self.times[k]
