@@ -174,8 +174,9 @@ def execute_sweep(path: str | Path, workers: int | None = None, scheduler: str |
     rows = read_results(table)
     done = {r["run_id"] for r in rows}
     todo = [o for o in plan(sw) if run_id(o) not in done]
+    total = len(rows) + len(todo)
     if progress:
-        progress(len(rows), len(rows) + len(todo))
+        progress(len(rows), total)
     if todo:
         logs = out_dir / "logs"
         if sw.save_logs:
@@ -193,7 +194,7 @@ def execute_sweep(path: str | Path, workers: int | None = None, scheduler: str |
                 rows.append(fut.result())
                 write_results(table, rows)  # resumable: finished runs survive an interrupted sweep
                 if progress:
-                    progress(len(rows), len(rows) + len(todo) - len(futures) + sum(not f.done() for f in futures))
+                    progress(len(rows), total)
         finally:
             client.close()
             if cluster is not None:
