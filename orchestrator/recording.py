@@ -17,6 +17,12 @@ from . import ports
 from .network import KINDS, Message
 from .runlog import RunLog, ns
 
+# where each logged quantity sits in a module's diagnostics (ports.DIAGNOSTICS)
+_AT = {name: i for i, name in enumerate(ports.DIAGNOSTICS)}
+TAU_STAR = _AT["tau_star"]
+ESTIMATES = slice(_AT["theta_hat_A[1]"], _AT["d_hat"] + 1)  # θ̂_A, θ̂_C, Î_m, d̂
+NU = [_AT[x] for x in ("nu_A", "nu_C", "nu_joint", "nu_m")]
+
 
 def quaternion(R: np.ndarray) -> tuple[float, float, float, float]:
     """(x, y, z, w) of a rotation matrix (Shepperd's method: the largest diagonal term first)."""
@@ -113,11 +119,11 @@ class Recorder:
     def period(self, t: float, q, qdot, qd, qd_dot, A: np.ndarray, tau: np.ndarray, diag: np.ndarray, plant) -> None:
         lg = self.log
         lg.write(self.joints, t, np.concatenate([[t], qd, qd_dot, q, qdot, A[:, 0], A[:, 1], qd - q]))
-        tau_star = diag[:, 0]
+        tau_star = diag[:, TAU_STAR]
         lg.write(self.torques, t, np.concatenate([[t], tau, tau_star, tau - tau_star]))
         for k, topic in enumerate(self.adaptation):
-            lg.write(topic, t, np.concatenate([[t], diag[k, 1:29]]))
-        nu = diag[:, 29:33]
+            lg.write(topic, t, np.concatenate([[t], diag[k, ESTIMATES]]))
+        nu = diag[:, NU]
         lg.write(self.stability, t, np.concatenate([[t], nu[:, 0], nu[:, 1], nu[:, 2], nu[:, 3], [nu[:, 3].sum()]]))
         plant_due, display_due = t >= self.next_plant - 1e-12, t >= self.next_display - 1e-12
         if plant_due or display_due:
@@ -167,5 +173,3 @@ class Recorder:
             self.log.write(self.network, t0, np.concatenate([[t0, msgs[0].period], rec.ravel()]))
         self.log.maybe_flush(t)
 
-
-assert len(ports.DIAGNOSTICS) == 33  # tau_star, θ̂_A (13), θ̂_C (13), Î_m, d̂, ν_A, ν_C, ν_joint, ν_m
