@@ -19,6 +19,7 @@ from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
 import fmpy
+import numpy as np
 
 from . import variables
 from .variables import UNITS, Table
@@ -199,9 +200,15 @@ def readme(table: Table) -> str:
              "| variable | causality | size | unit | start | meaning |", "|---|---|---|---|---|---|"]
     for row in table.rows:
         unit = row.unit if isinstance(row.unit, str) or row.unit is None else ", ".join(dict.fromkeys(row.unit))
-        start = row.start if not isinstance(row.start, list) else ("identity" if row.size == 9 else "see table")
-        if isinstance(row.start, list) and row.size == 36:
-            start = "diag(200, 200, 200, 2, 2, 2)"
+        start = row.start
+        if isinstance(row.start, list):
+            a = np.array(row.start, dtype=float)
+            side = int(round(np.sqrt(a.size)))
+            square = side * side == a.size and side > 1 and np.allclose(a.reshape(side, side), np.diag(np.diag(
+                a.reshape(side, side))))
+            start = ("identity" if square and np.all(np.diag(a.reshape(side, side)) == 1) else
+                     f"diag({', '.join(f'{v:g}' for v in np.diag(a.reshape(side, side)))})" if square else
+                     f"[{', '.join(f'{v:g}' for v in a)}]")
         lines.append(f"| `{row.name.format(k='k')}` | {row.causality} | {row.size} | {unit or ''} | "
                      f"{'' if row.causality == 'output' else start} | {row.description} |")
     return "\n".join(lines) + "\n"

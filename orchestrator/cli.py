@@ -258,6 +258,9 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:
         eprint("interrupted")
         return EXIT_FAILED
+    except BrokenPipeError:  # the output went into `head` or a closed pager
+        sys.stderr.close()
+        return EXIT_OK
 
 
 if __name__ == "__main__":
