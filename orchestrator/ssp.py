@@ -3,8 +3,8 @@
 The package holds the master FMU, the module-controller FMU(s), one parameter set (.ssv) per
 component with the values the scenario implies, and SystemStructure.ssd with the connections
 A–D between them. The plant's side (each module's sensors q, q̇ and torque τ) and the master's
-trajectory inputs stay unconnected component connectors for the importing tool to drive: libcosim
-reads only connections between components.
+trajectory inputs are left to the importing tool to drive through the FMUs' own variables: libcosim
+reads only connections between components, and fmpy expects every declared input connected.
 """
 from __future__ import annotations
 
@@ -77,8 +77,7 @@ def export_ssp(sc: Scenario, robot: Robot, out: str | Path, fmu_dir=None) -> Pat
               else {port: port for port in port_table("master", n)})
     master_source = f"resources/{Path(paths['master']).name}"
     files: dict[str, bytes | Path] = {master_source: paths["master"]}
-    cycle = ["seq", "t0"] + [f"traj[{k}].{x}" for k in range(1, n + 1) for x in ("qd", "qd_dot", "qd_ddot")]
-    master_cons = [(name_m[c], "input") for c in cycle]
+    master_cons = []  # only connected connectors: importers (fmpy) expect every declared input wired
     for k in range(1, n + 1):
         master_cons += [(name_m[v], "input") for kind in "AC" for v in ports.master_names(kind, k)]
         master_cons += [(name_m[v], "output") for kind in "BD" for v in ports.master_names(kind, k)]
@@ -99,8 +98,8 @@ def export_ssp(sc: Scenario, robot: Robot, out: str | Path, fmu_dir=None) -> Pat
             resolved = {p: p for p in ports.SENSORS + [ports.TORQUE] + sum((ports.module_names(x) for x in KINDS), [])}
             values = module_parameters(s)
         files[f"resources/{name}.ssv"] = _parameter_set(name, values)
-        own = {"input": ports.SENSORS + ports.module_names("B") + ports.module_names("D"),
-               "output": [ports.TORQUE] + ports.module_names("A") + ports.module_names("C")}
+        own = {"input": ports.module_names("B") + ports.module_names("D"),
+               "output": ports.module_names("A") + ports.module_names("C")}
         cons = [(resolved[p], kind) for kind, names in own.items() for p in names if resolved.get(p)]
         _component(elements, name, source, cons, f"resources/{name}.ssv")
         for kind in KINDS:  # A and C up to the master, B and D down to the module

@@ -238,3 +238,70 @@ def test_an_fmi3_module_controller_imported_as_foreign_runs_like_ours(tmp_path):
     for topic in runs[0]:
         for field in runs[0][topic]:
             assert np.array_equal(runs[0][topic][field], runs[1][topic][field], equal_nan=True), (topic, field)
+
+
+def test_fmpy_simulate_ssp_runs_the_exported_package_like_our_fmus(tmp_path):
+    """fmpy's own SSP simulation (Jacobi steps, connectors starting at 0, parameters given as a
+    set) on the exported package gives the outputs of the same FMUs wired by our port table."""
+    import zipfile
+
+    from fmpy.ssp.simulation import simulate_ssp
+    from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssv
+
+    from fmus.parameters import master_parameters, module_parameters
+    from orchestrator import ports
+    from orchestrator.fmu import FMUInstance
+    from orchestrator.fmu_cache import fmu_paths
+    from orchestrator.scenario import load_scenario
+    from orchestrator.setup import module_settings
+    from orchestrator.ssp import export_ssp
+
+    sc, robot = load_scenario(ROOT / "scenarios" / "paper_3module.yaml", ["duration=0.05"])
+    ssp = export_ssp(sc, robot, tmp_path / "net.ssp", fmu_dir=tmp_path / "fmus")
+    unzipped = tmp_path / "unzipped"
+    zipfile.ZipFile(ssp).extractall(unzipped)
+    names = ["master", "module1", "module2", "module3"]
+    pset = ParameterSet()  # fmpy applies "component.variable" values given here (not the bindings)
+    pset.parameters = []
+    for name in names:
+        for p in read_ssv(str(unzipped / "resources" / f"{name}.ssv")).parameters:
+            pset.parameters.append(Parameter(name=f"{name}.{p.name}", type="Real", value=p.value))
+    # the plant's side, held constant: fmpy sets these inputs once, as start values
+    held = {"master": {"seq": 1.0, **{f"traj[{k}].qd": 0.05 * k for k in (1, 2, 3)},
+                       **{f"traj[{k}].qd_dot": 0.1 for k in (1, 2, 3)}},
+            **{f"module{k}": {"q": 0.01 * k, "qdot": 0.02} for k in (1, 2, 3)}}
+    for name, values in held.items():
+        pset.parameters += [Parameter(name=f"{name}.{v}", type="Real", value=x) for v, x in values.items()]
+    h, steps = 1e-3, 20
+    result = simulate_ssp(str(ssp), stop_time=steps * h - h / 2, step_size=h, parameter_set=pset)
+
+    paths = fmu_paths(sc, 3, tmp_path / "fmus")
+    fm = {"master": FMUInstance(paths["master"], "master")}
+    fm["master"].initialize(master_parameters(robot, sc.controller.lambda_))
+    for k, s in enumerate(module_settings(sc, robot), start=1):
+        fm[f"module{k}"] = FMUInstance(paths["module"], f"module{k}")
+        fm[f"module{k}"].initialize(module_parameters(s))
+    for name, values in held.items():
+        fm[name].set(list(values), list(values.values()))
+    wires = [(f"module{k}", f, "master", m) for k in (1, 2, 3) for kind in "AC"
+             for f, m in zip(ports.module_names(kind), ports.master_names(kind, k))]
+    wires += [("master", m, f"module{k}", f) for k in (1, 2, 3) for kind in "BD"
+              for f, m in zip(ports.module_names(kind), ports.master_names(kind, k))]
+    value = {(dst, inp): 0.0 for _, _, dst, inp in wires}  # fmpy's connectors start at 0
+    seen = []
+    for i in range(steps):
+        outputs = {}
+        for name in names:  # every component steps on the inputs of the last step (Jacobi)
+            ins = [(inp, value[(dst, inp)]) for _, _, dst, inp in wires if dst == name]
+            fm[name].set([n for n, _ in ins], [v for _, v in ins])
+            fm[name].do_step(i * h, h)
+        for src, out, dst, inp in wires:
+            outputs[(src, out)] = outputs.get((src, out), fm[src].get([out])[0])
+            value[(dst, inp)] = outputs[(src, out)]
+        for src, out, dst, inp in wires:
+            assert result[f"{dst}.{inp}"][i] == pytest.approx(value[(dst, inp)], rel=1e-12, abs=1e-12), (i, dst, inp)
+        seen.append([value[("master", "C[2].A_Fstar_r[1]")], value[("module3", "D.tau_a")]])
+    seen = np.array(seen)
+    assert np.all(np.abs(seen[-1]) > 1e-3) and np.ptp(seen, axis=0).min() > 1e-6  # not a run of zeros
+    for f in fm.values():
+        f.close()
