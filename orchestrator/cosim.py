@@ -27,7 +27,7 @@ from plant_exudyn.plant import Plant
 
 from . import ports
 from .fmu import FMUInstance, Port
-from .native import BatchTick
+from .native import BatchCycle, BatchTick
 from .fmu_cache import fmu_paths
 from .network import DELIVERED, FATES, KINDS, Message, NetworkModel
 from .portmap import port_table, resolve
@@ -192,6 +192,15 @@ class CoSimulation:
                                         Path(fmu_dir) if fmu_dir else DEFAULT_OUT)
             except OSError:
                 self._batch = None
+        self._cycle_c = None
+        same_fmi = self._batch and self.master.fmi3 == self._direct[0][0].fmi3
+        if same_fmi and sc.network.ideal and all(p.B[2] and p.C[2] and p.D[2] for p in self.ports):
+            vr_m = self.vr_m
+            self._cycle_c = BatchCycle(self.master, [f for f, _, _ in self._direct],
+                                       {"A": sum(vr_m["A"], []), "B": sum(vr_m["B"], []), "C": sum(vr_m["C"], []),
+                                        "D": sum(vr_m["D"], []), "cycle": self.port_m_cycle},
+                                       self.ports[0].B[1], self.ports[0].C[1], self.ports[0].D[1],
+                                       self.ports[0].tau[1], Path(fmu_dir) if fmu_dir else DEFAULT_OUT)
         self.events: list = []
         self._counter = 0
         self.cycle: Cycle | None = None
@@ -245,9 +254,32 @@ class CoSimulation:
         A = [p.take(p.A, 2, default=self.sensors[k]) for k, p in enumerate(self.ports)]
         self.cycle.A_values = A
         self._record_period(t0, A)
+        if self._cycle_c is not None:
+            self._ideal_cycle(self.cycle, A)
+            return
         for msg in self.net.uplink("A", p, [t0] * self.n, deadline):
             msg.values = A[msg.k]
             self._push(min(msg.t_arrival, deadline), PRIO_A, self._on_A, msg)
+
+    def _ideal_cycle(self, c: Cycle, A) -> None:
+        """The whole A–D exchange of an ideal network at t0 in one C call: the same FMI calls, in the
+        same order per FMU, as the event handlers make at that instant."""
+        t0, n = c.t0, self.n
+        qd, qd_dot, qd_ddot = c.desired
+        cc = self._cycle_c
+        cc(np.array(A), [c.period + 1, t0, *qd, *qd_dot, *qd_ddot])
+        for kind, values in (("A", cc.A), ("B", cc.B), ("C", cc.C), ("D", cc.D[:, None])):
+            self.net.counts[kind][DELIVERED] += n
+            if self.recorder:
+                bits = self.net._bits(kind, 1)
+                for k in range(n):
+                    self.recorder.message(Message(kind, k, c.period, t0, t0, DELIVERED, bits, values[k]))
+            if kind == "C":
+                c.C_ready, c.C_values = [t0] * n, list(cc.C.copy())
+                if self.recorder and self.recorder.power_due(t0):
+                    self._record_power(t0, c)  # at step 6, with the torques before D, as the events do
+        self.tau[:] = cc.tau
+        self.plant.set_torque(self.tau)
 
     def _skip(self, kinds: str, t: float) -> bool:
         """Under 'skip', a cycle with a lost or late message does not go on: its remaining messages

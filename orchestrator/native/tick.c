@@ -39,3 +39,42 @@ int vdcsim_tick(int fmi, int n, void *const *comp, void *const *step, void *cons
     }
     return -1;
 }
+
+/* One communication cycle A–D of an ideal network (no latency, no loss) at the period start: the
+ * master's steps 2 and 6 and each slave's step 4 and τ update, as the event timeline would run
+ * them at that instant. A (n×2, already read) is given; B (n×nB), C (n×nC), D (n) and the new
+ * torques tau (n) are returned. Returns -1, or the number of the failing call: 0 master set A,
+ * 1 master set cycle, 2 master get B, 3 master set C, 4 master get D, 5 + 4k + {0: set B,
+ * 1: get C, 2: set D, 3: get τ} of module k. */
+typedef int (*set_t)(void *, const unsigned *, size_t, const double *, size_t);
+typedef int (*get_t)(void *, const unsigned *, size_t, double *, size_t);
+
+static int call_set(int fmi, void *f, void *c, const unsigned *vr, size_t n, const double *v) {
+    return fmi == 3 ? ((set_t)f)(c, vr, n, v, n) : ((set2_t)f)(c, vr, n, v);
+}
+
+static int call_get(int fmi, void *f, void *c, const unsigned *vr, size_t n, double *v) {
+    return fmi == 3 ? ((get_t)f)(c, vr, n, v, n) : ((get2_t)f)(c, vr, n, v);
+}
+
+int vdcsim_cycle(int fmi, int n, int nB, int nC, void *m_comp, void *m_set, void *m_get, void *const *comp,
+                 void *const *set, void *const *get, const unsigned *m_vr_A, const unsigned *m_vr_cycle,
+                 int n_cycle, const unsigned *m_vr_B, const unsigned *m_vr_C, const unsigned *m_vr_D,
+                 const unsigned *vr_B, const unsigned *vr_C, const unsigned *vr_D, const unsigned *vr_tau,
+                 const double *A, const double *cycle, double *B, double *C, double *D, double *tau) {
+    int k;
+    if (call_set(fmi, m_set, m_comp, m_vr_A, 2 * n, A) > 1) return 0;
+    if (call_set(fmi, m_set, m_comp, m_vr_cycle, n_cycle, cycle) > 1) return 1;
+    if (call_get(fmi, m_get, m_comp, m_vr_B, nB * n, B) > 1) return 2;
+    for (k = 0; k < n; k++) {
+        if (call_set(fmi, set[k], comp[k], vr_B, nB, B + nB * k) > 1) return 5 + 4 * k;
+        if (call_get(fmi, get[k], comp[k], vr_C, nC, C + nC * k) > 1) return 6 + 4 * k;
+    }
+    if (call_set(fmi, m_set, m_comp, m_vr_C, nC * n, C) > 1) return 3;
+    if (call_get(fmi, m_get, m_comp, m_vr_D, n, D) > 1) return 4;
+    for (k = 0; k < n; k++) {
+        if (call_set(fmi, set[k], comp[k], vr_D, 1, D + k) > 1) return 7 + 4 * k;
+        if (call_get(fmi, get[k], comp[k], vr_tau, 1, tau + k) > 1) return 8 + 4 * k;
+    }
+    return -1;
+}
