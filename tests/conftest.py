@@ -26,3 +26,11 @@ def fmus(tmp_path_factory):
     from fmus.build import build_all
 
     return build_all(tmp_path_factory.mktemp("fmus"), n_modules=3)
+
+
+def assert_same_logs(a: dict, b: dict) -> None:
+    """Two runs' numeric topics (runlog.read_topics) are bit-identical, NaN where NaN."""
+    assert a.keys() == b.keys()
+    for topic, fields in a.items():
+        for name, values in fields.items():
+            assert np.array_equal(values, b[topic][name], equal_nan=True), (topic, name)

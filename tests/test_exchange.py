@@ -6,6 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from conftest import assert_same_logs
 
 from orchestrator import cli
 from orchestrator.runlog import read_topics
@@ -201,9 +202,7 @@ def test_a_foreign_master_with_other_names_runs_through_its_mapping_like_ours(tm
         out = tmp_path / f"{i}.mcap"
         execute(sc, robot, out, fmu_dir=tmp_path / "fmus")
         runs.append(read_topics(out))
-    for topic in runs[0]:
-        for field in runs[0][topic]:
-            assert np.array_equal(runs[0][topic][field], runs[1][topic][field]), (topic, field)
+    assert_same_logs(runs[0], runs[1])
     bad = {**data, "fmus": {"master": {"path": str(foreign), "mapping": {"A[1].q": "other.A[1].q"}}}}
     path.write_text(yaml.safe_dump(bad))
     from controllers.yamlio import InputError
@@ -235,9 +234,7 @@ def test_an_fmi3_module_controller_imported_as_foreign_runs_like_ours(tmp_path):
         out = tmp_path / f"{i}.mcap"
         execute(sc, robot, out, fmu_dir=tmp_path / "fmus")
         runs.append(read_topics(out))
-    for topic in runs[0]:
-        for field in runs[0][topic]:
-            assert np.array_equal(runs[0][topic][field], runs[1][topic][field], equal_nan=True), (topic, field)
+    assert_same_logs(runs[0], runs[1])
 
 
 def test_fmpy_simulate_ssp_runs_the_exported_package_like_our_fmus(tmp_path):
@@ -298,7 +295,7 @@ def test_fmpy_simulate_ssp_runs_the_exported_package_like_our_fmus(tmp_path):
         for src, out, dst, inp in wires:
             outputs[(src, out)] = outputs.get((src, out), fm[src].get([out])[0])
             value[(dst, inp)] = outputs[(src, out)]
-        for src, out, dst, inp in wires:
+        for _, _, dst, inp in wires:
             assert result[f"{dst}.{inp}"][i] == pytest.approx(value[(dst, inp)], rel=1e-12, abs=1e-12), (i, dst, inp)
         seen.append([value[("master", "C[2].A_Fstar_r[1]")], value[("module3", "D.tau_a")]])
     seen = np.array(seen)

@@ -1,6 +1,7 @@
-"""The fast path (raw FMI calls through preallocated arrays) gives the same run as fmpy's wrappers."""
-import numpy as np
+"""The fast path (raw FMI calls through preallocated arrays, one C call per tick, the ideal A–D
+exchange in one C call) gives the same run as fmpy's wrappers and the event handlers."""
 import pytest
+from conftest import assert_same_logs
 from scenario_factory import scenario, write
 
 from orchestrator.cosim import CoSimulation
@@ -8,39 +9,30 @@ from orchestrator.runlog import RunLog, read_topics
 from orchestrator.scenario import load_scenario
 
 
-@pytest.mark.parametrize("fmi", [2, 3])
-def test_fast_and_straightforward_paths_log_the_same_run(tmp_path, fmi):
-    sc, robot = load_scenario(write(tmp_path, scenario(duration=0.05, fmus={"fmi_version": fmi},
-                                                       network={"latency": {"type": "uniform", "low": 0.0,
-                                                                            "high": 2e-4}, "loss": 0.02})))
+def both_paths(tmp_path, **changes) -> dict:
+    sc, robot = load_scenario(write(tmp_path, scenario(**changes)))
     logs = {}
     for fast in (True, False):
         out = tmp_path / f"{fast}.mcap"
         log = RunLog(out, 0.1)
         sim = CoSimulation(sc, robot, log=log, fmu_dir=tmp_path / "fmus", fast=fast)
+        logs[fast, "compiled cycle"] = sim._cycle_c is not None
         sim.run()
         sim.close()
         log.close()
         logs[fast] = read_topics(out)
-    for topic, fields in logs[True].items():
-        for name, values in fields.items():
-            assert np.allclose(values, logs[False][topic][name], rtol=0, atol=0, equal_nan=True), (topic, name)  # bit-identical
+    return logs
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_fast_and_straightforward_paths_log_the_same_run(tmp_path, fmi):
+    logs = both_paths(tmp_path, duration=0.05, fmus={"fmi_version": fmi},
+                      network={"latency": {"type": "uniform", "low": 0.0, "high": 2e-4}, "loss": 0.02})
+    assert_same_logs(logs[True], logs[False])
 
 
 @pytest.mark.parametrize("fmi", [2, 3])
 def test_the_compiled_ideal_cycle_logs_the_same_run_as_the_event_handlers(tmp_path, fmi):
-    sc, robot = load_scenario(write(tmp_path, scenario(duration=0.1, fmus={"fmi_version": fmi},
-                                                       logging={"power_flow_rate": 100.0})))
-    logs = {}
-    for fast in (True, False):
-        out = tmp_path / f"{fast}.mcap"
-        log = RunLog(out, 0.1)
-        sim = CoSimulation(sc, robot, log=log, fmu_dir=tmp_path / "fmus", fast=fast)
-        assert (sim._cycle_c is not None) == fast
-        sim.run()
-        sim.close()
-        log.close()
-        logs[fast] = read_topics(out)
-    for topic, fields in logs[True].items():
-        for name, values in fields.items():
-            assert np.allclose(values, logs[False][topic][name], rtol=0, atol=0, equal_nan=True), (topic, name)
+    logs = both_paths(tmp_path, duration=0.1, fmus={"fmi_version": fmi}, logging={"power_flow_rate": 100.0})
+    assert logs[True, "compiled cycle"] and not logs[False, "compiled cycle"]
+    assert_same_logs(logs[True], logs[False])

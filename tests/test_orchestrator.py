@@ -5,6 +5,7 @@ import sys
 
 import numpy as np
 import pytest
+from conftest import assert_same_logs
 from scenario_factory import scenario, write
 
 from controllers import reference as ref
@@ -129,9 +130,7 @@ def test_same_seed_same_log_and_another_seed_other_latencies(tmp_path, fmu_cache
         sc, robot = load(tmp_path, seed=seed, network=net, duration=0.03)
         execute(sc, robot, tmp_path / f"{name}.mcap", fmu_dir=fmu_cache)
         runs[name] = read_topics(tmp_path / f"{name}.mcap")
-    for topic in runs["a"]:
-        for field in runs["a"][topic]:
-            assert np.array_equal(runs["a"][topic][field], runs["b"][topic][field]), (topic, field)
+    assert_same_logs(runs["a"], runs["b"])
     lat = {k: messages(v)["t_arrival"] - messages(v)["t_send"] for k, v in runs.items()}
     assert not np.array_equal(lat["a"], lat["c"])
     assert np.all(lat["a"] >= 0)

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
+from conftest import assert_same_logs
 from scenario_factory import scenario, write
 
 from fmus import variables
@@ -149,6 +150,4 @@ def test_builds_are_bit_identical_and_runs_reproduce_after_a_rebuild(tmp_path):
         results.append(read_topics(out))
         versions = read_metadata(out)["versions"]
         assert {"vdcsim", "fmpy", "exudyn", "casadi", "fmu.master", "fmu.module"} <= set(versions)
-    for topic in results[0]:
-        for field in results[0][topic]:
-            assert np.array_equal(results[0][topic][field], results[1][topic][field])
+    assert_same_logs(results[0], results[1])
