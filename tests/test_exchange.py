@@ -170,13 +170,24 @@ def test_foreign_fmu_returning_discard_stops_the_run_with_its_name_function_and_
         assert make_reader(f).get_summary() is not None
 
 
+def assert_same_runs(sc0, sc1, robot, tmp_path):
+    """Runs both scenarios (FMUs built once into one cache) and compares their logs."""
+    from orchestrator.run import execute
+
+    runs = []
+    for i, sc in enumerate((sc0, sc1)):
+        out = tmp_path / f"{i}.mcap"
+        execute(sc, robot, out, fmu_dir=tmp_path / "fmus")
+        runs.append(read_topics(out))
+    assert_same_logs(runs[0], runs[1])
+
+
 def test_a_foreign_master_with_other_names_runs_through_its_mapping_like_ours(tmp_path):
     """vdcsim's master FMU with every variable renamed (a 'foreign' one): mapped, the run is ours."""
     import zipfile
 
     from orchestrator.fmu_cache import default_fmu
     from orchestrator.portmap import port_table
-    from orchestrator.run import execute
     from orchestrator.scenario import load_scenario
 
     ours = default_fmu("master", 3, 2, tmp_path / "fmus")
@@ -196,13 +207,7 @@ def test_a_foreign_master_with_other_names_runs_through_its_mapping_like_ours(tm
             "fmus": {"master": {"path": str(foreign), "mapping": mapping, "parameters": params}}}
     path = tmp_path / "foreign_master.yaml"
     path.write_text(yaml.safe_dump(data))
-    sc1, _ = load_scenario(path)
-    runs = []
-    for i, sc in enumerate((sc0, sc1)):
-        out = tmp_path / f"{i}.mcap"
-        execute(sc, robot, out, fmu_dir=tmp_path / "fmus")
-        runs.append(read_topics(out))
-    assert_same_logs(runs[0], runs[1])
+    assert_same_runs(sc0, load_scenario(path)[0], robot, tmp_path)
     bad = {**data, "fmus": {"master": {"path": str(foreign), "mapping": {"A[1].q": "other.A[1].q"}}}}
     path.write_text(yaml.safe_dump(bad))
     from controllers.yamlio import InputError
@@ -216,7 +221,6 @@ def test_an_fmi3_module_controller_imported_as_foreign_runs_like_ours(tmp_path):
     passed by name) for module 2: the run equals the one with the built-in FMI 3.0 controllers."""
     from fmus.parameters import module_parameters
     from orchestrator.fmu_cache import default_fmu
-    from orchestrator.run import execute
     from orchestrator.scenario import load_scenario
     from orchestrator.setup import module_settings
 
@@ -228,13 +232,7 @@ def test_an_fmi3_module_controller_imported_as_foreign_runs_like_ours(tmp_path):
             "fmus": {"fmi_version": 3, "modules": {2: {"path": str(fmu), "parameters": params}}}}
     path = tmp_path / "fmi3_foreign.yaml"
     path.write_text(yaml.safe_dump(data))
-    sc1, _ = load_scenario(path)
-    runs = []
-    for i, sc in enumerate((sc0, sc1)):
-        out = tmp_path / f"{i}.mcap"
-        execute(sc, robot, out, fmu_dir=tmp_path / "fmus")
-        runs.append(read_topics(out))
-    assert_same_logs(runs[0], runs[1])
+    assert_same_runs(sc0, load_scenario(path)[0], robot, tmp_path)
 
 
 def test_fmpy_simulate_ssp_runs_the_exported_package_like_our_fmus(tmp_path):
