@@ -173,8 +173,9 @@ class CoSimulation:
         self.vr_m = {kind: [m.vrs([name_m[x] for x in ports.master_names(kind, k + 1)]) for k in range(n)]
                      for kind in KINDS}
         self.port_m = {kind: [m.port(vrs) for vrs in self.vr_m[kind]] for kind in "AC"}
-        self.port_m_B_all = m.port(sum(self.vr_m["B"], []))
-        self.port_m_D_all = m.port(sum(self.vr_m["D"], []))
+        vr_all = {kind: sum(self.vr_m[kind], []) for kind in KINDS}  # every module's, in module order
+        self.port_m_B_all = m.port(vr_all["B"])
+        self.port_m_D_all = m.port(vr_all["D"])
         self.port_m_cycle = m.port([name_m[x] for x in ["seq", "t0"] + [
             f"traj[{k}].{y}" for y in ("qd", "qd_dot", "qd_ddot") for k in range(1, n + 1)]])
         self.sensors = np.zeros((n, 2))
@@ -195,10 +196,8 @@ class CoSimulation:
         self._cycle_c = None
         same_fmi = self._batch and self.master.fmi3 == self._direct[0][0].fmi3
         if same_fmi and sc.network.ideal and all(p.B[2] and p.C[2] and p.D[2] for p in self.ports):
-            vr_m = self.vr_m
             self._cycle_c = BatchCycle(self.master, [f for f, _, _ in self._direct],
-                                       {"A": sum(vr_m["A"], []), "B": sum(vr_m["B"], []), "C": sum(vr_m["C"], []),
-                                        "D": sum(vr_m["D"], []), "cycle": self.port_m_cycle},
+                                       {**vr_all, "cycle": self.port_m_cycle},
                                        self.ports[0].B[1], self.ports[0].C[1], self.ports[0].D[1],
                                        self.ports[0].tau[1], Path(fmu_dir) if fmu_dir else DEFAULT_OUT)
         self.events: list = []
@@ -271,7 +270,7 @@ class CoSimulation:
         for kind, values in (("A", cc.A), ("B", cc.B), ("C", cc.C), ("D", cc.D[:, None])):
             self.net.counts[kind][DELIVERED] += n
             if self.recorder:
-                bits = self.net._bits(kind, 1)
+                bits = self.net.bits(kind, 1)
                 for k in range(n):
                     self.recorder.message(Message(kind, k, c.period, t0, t0, DELIVERED, bits, values[k]))
             if kind == "C":

@@ -48,7 +48,7 @@ class NetworkModel:
         self.bus_free = 0.0
         self.counts = {kind: np.zeros(4, dtype=int) for kind in KINDS}  # by fate
 
-    def _bits(self, kind: str, modules: int) -> int:
+    def bits(self, kind: str, modules: int) -> int:
         word = self.bus.word_bits if self.bus else 64
         header = self.bus.header_bits if self.bus else 0
         return header + modules * ports.words(kind) * word
@@ -64,7 +64,7 @@ class NetworkModel:
             if ready[k] is None:
                 out.append(self.not_sent(kind, k, period, deadline))
                 continue
-            bits = self._bits(kind, 1)
+            bits = self.bits(kind, 1)
             if self.bus:
                 start = max(ready[k], self.bus_free)
                 arrival = start + bits / self.bus.bit_rate + (k + 1) * self.bus.hop_delay + draw(self.bus.jitter, self.rng)
@@ -77,13 +77,13 @@ class NetworkModel:
     def downlink(self, kind: str, period: int, ready: float, deadline: float) -> list[Message]:
         """B or D: one broadcast frame with every module's part; far modules receive it later."""
         if self.bus:
-            bits = self._bits(kind, self.n)
+            bits = self.bits(kind, self.n)
             start = max(ready, self.bus_free)
             end = start + bits / self.bus.bit_rate + draw(self.bus.jitter, self.rng)
             self.bus_free = end
             arrivals = [end + (k + 1) * self.bus.hop_delay for k in range(self.n)]
         else:
-            bits, start = self._bits(kind, 1), ready
+            bits, start = self.bits(kind, 1), ready
             arrivals = [ready + draw(self.net.latency, self.rng) for _ in range(self.n)]
         return [self._message(kind, k, period, start, arrivals[k], bits, deadline) for k in range(self.n)]
 

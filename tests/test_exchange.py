@@ -73,6 +73,32 @@ def test_wrong_mappings_are_rejected_before_the_run(tmp_path, pd_fmu, capsys, ma
         assert code == 2 and message in err and "fmus.modules[3].mapping" in err and "pd_controller.fmu" in err, err
 
 
+def controller_fmus(sc, robot, fmu_dir):
+    """Our master and three module FMUs, instantiated and initialised with the scenario's parameters."""
+    from fmus.parameters import master_parameters, module_parameters
+    from orchestrator.fmu import FMUInstance
+    from orchestrator.fmu_cache import fmu_paths
+    from orchestrator.setup import module_settings
+
+    paths = fmu_paths(sc, 3, fmu_dir)
+    fm = {"master": FMUInstance(paths["master"], "master")}
+    fm["master"].initialize(master_parameters(robot, sc.controller.lambda_))
+    for k, s in enumerate(module_settings(sc, robot), start=1):
+        fm[f"module{k}"] = FMUInstance(paths["module"], f"module{k}")
+        fm[f"module{k}"].initialize(module_parameters(s))
+    return fm
+
+
+def port_wires():
+    """(source, output, destination, input) of A–D between the master and three modules, by our port table."""
+    from orchestrator import ports
+
+    wires = [(f"module{k}", f, "master", m) for k in (1, 2, 3) for kind in "AC"
+             for f, m in zip(ports.module_names(kind), ports.master_names(kind, k))]
+    return wires + [("master", m, f"module{k}", f) for k in (1, 2, 3) for kind in "BD"
+                    for f, m in zip(ports.module_names(kind), ports.master_names(kind, k))]
+
+
 def test_exported_ssp_validates_and_libcosim_runs_it_like_our_fmus(tmp_path):
     """The SSP validates against the SSP 1.0 schema (fmpy's reader), libcosim loads it, and driving it
     with recorded plant inputs gives the outputs of the same FMUs wired by our port table, stepped by
@@ -83,13 +109,9 @@ def test_exported_ssp_validates_and_libcosim_runs_it_like_our_fmus(tmp_path):
     from libcosimpy.CosimManipulator import CosimManipulator
     from libcosimpy.CosimObserver import CosimObserver
 
-    from fmus.parameters import master_parameters, module_parameters
     from orchestrator import ports
-    from orchestrator.fmu import FMUInstance
-    from orchestrator.fmu_cache import fmu_paths
     from orchestrator.run import execute
     from orchestrator.scenario import load_scenario
-    from orchestrator.setup import module_settings
     from orchestrator.ssp import export_ssp
 
     sc, robot = load_scenario(ROOT / "scenarios" / "paper_3module.yaml", ["duration=0.05"])
@@ -107,16 +129,8 @@ def test_exported_ssp_validates_and_libcosim_runs_it_like_our_fmus(tmp_path):
     man, obs = CosimManipulator.create_override(), CosimObserver.create_last_value()
     ex.add_manipulator(man)
     ex.add_observer(obs)
-    paths = fmu_paths(sc, 3, tmp_path / "fmus")
-    fm = {"master": FMUInstance(paths["master"], "master")}
-    fm["master"].initialize(master_parameters(robot, sc.controller.lambda_))
-    for k, s in enumerate(module_settings(sc, robot), start=1):
-        fm[f"module{k}"] = FMUInstance(paths["module"], f"module{k}")
-        fm[f"module{k}"].initialize(module_parameters(s))
-    wires = [(f"module{k}", f, "master", m) for k in (1, 2, 3) for kind in "AC"
-             for f, m in zip(ports.module_names(kind), ports.master_names(kind, k))]
-    wires += [("master", m, f"module{k}", f) for k in (1, 2, 3) for kind in "BD"
-              for f, m in zip(ports.module_names(kind), ports.master_names(kind, k))]
+    fm = controller_fmus(sc, robot, tmp_path / "fmus")
+    wires = port_wires()
     latest = {(src, out): fm[src].get([out])[0] for src, out, _, _ in wires}
     watch = {"master": [f"D[{k}].tau_a" for k in (1, 2, 3)] + [f"B[{k}].qdot_r" for k in (1, 2, 3)],
              **{f"module{k}": ["tau", "C.A_Fstar_r[3]", "theta_hat_A[1]"] for k in (1, 2, 3)}}
@@ -243,12 +257,7 @@ def test_fmpy_simulate_ssp_runs_the_exported_package_like_our_fmus(tmp_path):
     from fmpy.ssp.simulation import simulate_ssp
     from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssv
 
-    from fmus.parameters import master_parameters, module_parameters
-    from orchestrator import ports
-    from orchestrator.fmu import FMUInstance
-    from orchestrator.fmu_cache import fmu_paths
     from orchestrator.scenario import load_scenario
-    from orchestrator.setup import module_settings
     from orchestrator.ssp import export_ssp
 
     sc, robot = load_scenario(ROOT / "scenarios" / "paper_3module.yaml", ["duration=0.05"])
@@ -270,18 +279,10 @@ def test_fmpy_simulate_ssp_runs_the_exported_package_like_our_fmus(tmp_path):
     h, steps = 1e-3, 20
     result = simulate_ssp(str(ssp), stop_time=steps * h - h / 2, step_size=h, parameter_set=pset)
 
-    paths = fmu_paths(sc, 3, tmp_path / "fmus")
-    fm = {"master": FMUInstance(paths["master"], "master")}
-    fm["master"].initialize(master_parameters(robot, sc.controller.lambda_))
-    for k, s in enumerate(module_settings(sc, robot), start=1):
-        fm[f"module{k}"] = FMUInstance(paths["module"], f"module{k}")
-        fm[f"module{k}"].initialize(module_parameters(s))
+    fm = controller_fmus(sc, robot, tmp_path / "fmus")
     for name, values in held.items():
         fm[name].set(list(values), list(values.values()))
-    wires = [(f"module{k}", f, "master", m) for k in (1, 2, 3) for kind in "AC"
-             for f, m in zip(ports.module_names(kind), ports.master_names(kind, k))]
-    wires += [("master", m, f"module{k}", f) for k in (1, 2, 3) for kind in "BD"
-              for f, m in zip(ports.module_names(kind), ports.master_names(kind, k))]
+    wires = port_wires()
     value = {(dst, inp): 0.0 for _, _, dst, inp in wires}  # fmpy's connectors start at 0
     seen = []
     for i in range(steps):

@@ -31,15 +31,21 @@ def _library(cache: Path) -> ctypes.CDLL | None:
     return ctypes.CDLL(str(lib))
 
 
+def _function(cache: Path, name: str):
+    """One entry point of tick.c, returning int (the failed call's index, or -1)."""
+    lib = _library(cache)
+    if lib is None:
+        raise OSError(f"no C compiler to build {name}")
+    fn = getattr(lib, name)
+    fn.restype = ctypes.c_int
+    return fn
+
+
 class BatchTick:
     """One C call per slave tick for every module: step to t, set sensors, read τ."""
 
     def __init__(self, fmus, sensor_ports, tau_ports, times: np.ndarray, tau: np.ndarray, cache: Path):
-        lib = _library(cache)
-        if lib is None:
-            raise OSError("no C compiler to build the tick helper")
-        self.fn = lib.vdcsim_tick
-        self.fn.restype = ctypes.c_int
+        self.fn = _function(cache, "vdcsim_tick")
         self.fmus, n = fmus, len(fmus)
         ptr = ctypes.c_void_p
         self.comp = (ptr * n)(*[f.fmu.component for f in fmus])
@@ -73,11 +79,7 @@ class BatchCycle:
     """The A–D exchange of an ideal network at a period start in one C call (vdcsim_cycle)."""
 
     def __init__(self, master, modules, m_ports: dict, ports_B, ports_C, ports_D, ports_tau, cache: Path):
-        lib = _library(cache)
-        if lib is None:
-            raise OSError("no C compiler to build the cycle helper")
-        self.fn = lib.vdcsim_cycle
-        self.fn.restype = ctypes.c_int
+        self.fn = _function(cache, "vdcsim_cycle")
         n = len(modules)
         self.master, self.modules, self.n = master, modules, n
         ptr = ctypes.c_void_p
