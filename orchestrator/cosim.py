@@ -195,7 +195,8 @@ class CoSimulation:
                 self._batch = None
         self._cycle_c = None
         same_fmi = self._batch and self.master.fmi3 == self._direct[0][0].fmi3
-        if same_fmi and sc.network.ideal and all(p.B[2] and p.C[2] and p.D[2] for p in self.ports):
+        instant = sc.network.ideal and sc.network.coupling == "messages"
+        if same_fmi and instant and all(p.B[2] and p.C[2] and p.D[2] for p in self.ports):
             self._cycle_c = BatchCycle(self.master, [f for f, _, _ in self._direct],
                                        {**vr_all, "cycle": self.port_m_cycle},
                                        self.ports[0].B[1], self.ports[0].C[1], self.ports[0].D[1],
@@ -245,6 +246,35 @@ class CoSimulation:
         self.plant.set_torque(self.tau)
         if period_start:
             self._start_cycle(p, t)
+
+    def _jacobi_tick(self, t: float, period_start: bool, p: int) -> None:
+        """One macro step of a fixed-step Jacobi master (libcosim's, fmpy's): the outputs every FMU
+        holds after its last step are the values every connection carries into this one, and the
+        plant, a unit like the others, is driven by the torques of the last step too."""
+        self.plant.advance(t)
+        self.sensors[:, 0], self.sensors[:, 1] = self.plant.read()
+        n, m = self.n, self.calls_m
+        A = [node.take(node.A, 2, default=self.sensors[k]) for k, node in enumerate(self.ports)]
+        C = [node.take(node.C, ports.words("C")) for node in self.ports]
+        B = m.get(self.port_m_B_all).reshape(n, -1)
+        D = m.get(self.port_m_D_all)
+        self.tau[:] = [node.take(node.tau, 1)[0] for node in self.ports]
+        self.plant.set_torque(self.tau)
+        if period_start:
+            self.cycle = Cycle(p, t, t + self.T, pending=0, desired=self.desired(t))
+            self._record_period(t, self.sensors.copy())
+            qd, qd_dot, qd_ddot = self.cycle.desired
+            m.set(self.port_m_cycle, [p + 1, t, *qd, *qd_dot, *qd_ddot])  # the trajectory, sampled like a sensor
+        for k, node in enumerate(self.ports):
+            m.set(self.port_m["A"][k], A[k])
+            m.set(self.port_m["C"][k], C[k])
+            node.put(node.sensors, self.sensors[k])
+            node.put(node.B, B[k])
+            node.put(node.D, D[k:k + 1])
+        m.step(t, self.h)
+        for node in self.ports:
+            node.step(t, self.h)
+        self.module_time[:] = t + self.h
 
     def _start_cycle(self, p: int, t0: float) -> None:
         deadline = t0 + self.sc.network.deadline * self.T
@@ -403,6 +433,8 @@ class CoSimulation:
         stopped = None
         try:
             events = self.events
+            tick = self._jacobi_tick if self.sc.network.coupling == "jacobi" else self._tick
+            per_tick = self.recorder if self.recorder and self.recorder.tick_topic else None
             for p in range(periods):
                 t0 = p * self.T
                 for j in range(self.ticks):
@@ -410,7 +442,9 @@ class CoSimulation:
                     while events and events[0][0] < t:  # at equal times the tick goes first
                         te, _, _, fn, args = heapq.heappop(events)
                         fn(te, *args)
-                    self._tick(t, j == 0, p)
+                    tick(t, j == 0, p)
+                    if per_tick:
+                        per_tick.tick(t, self.sensors, self.tau)
                 end = t0 + self.T
                 # this period's messages; one arriving exactly at its deadline t0 + T counts too
                 while events and events[0][0] <= end + 1e-12:

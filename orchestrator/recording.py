@@ -92,6 +92,8 @@ class Recorder:
         m = 4 * n  # every period accounts for each of its 4n messages once
         self.network = log.topic("/network", [("t", 1), ("period", 1), ("kind", m), ("module", m), ("t_send", m),
                                               ("t_arrival", m), ("fate", m), ("bits", m)], "vdcsim/msg/Messages")
+        self.tick_topic = (log.topic("/sensors", [("t", 1), ("q", n), ("qdot", n), ("tau", n)], "vdcsim/msg/Sensors")
+                           if sim.sc.logging.sensors else None)
         self.pending: list = []
         self.display_dt = 1.0 / sim.sc.logging.display_rate
         self.plant_dt = 1.0 / sim.sc.logging.plant_rate
@@ -146,6 +148,10 @@ class Recorder:
                                           translation=Vector3(x=p[0], y=p[1], z=p[2]),
                                           rotation=Quaternion(x=x, y=y, z=z, w=w)))
         self.log.write_proto("/tf", t, FrameTransforms(transforms=tfs))
+
+    def tick(self, t: float, sensors: np.ndarray, tau: np.ndarray) -> None:
+        """/sensors: what the controllers read at a slave tick and the torques the plant got there."""
+        self.log.write(self.tick_topic, t, np.concatenate([[t], sensors[:, 0], sensors[:, 1], tau]))
 
     def power_due(self, t0: float) -> bool:
         rate = self.sim.sc.logging.power_flow_rate

@@ -80,11 +80,23 @@ class Network(Strict):
                             "skip: the rest of that cycle is not run")
     compute_master: Delay = Field(ZERO, description="master computation time per step (2 and 6)")
     compute_slave: Delay = Field(ZERO, description="slave computation time for step 4")
+    coupling: Literal["messages", "jacobi"] = Field(
+        "messages", description="messages: A–D travel as the latency model says (ideal: the whole exchange at "
+                                "the period start); jacobi: as a fixed-step FMI master (libcosim, fmpy) couples "
+                                "FMUs, every connection and the plant carrying their source's output from the "
+                                "previous slave tick; needs an ideal network")
 
     @property
     def ideal(self) -> bool:
         zero = lambda d: isinstance(d, Fixed) and d.value == 0  # noqa: E731
         return zero(self.latency) and zero(self.compute_master) and zero(self.compute_slave) and self.loss == 0
+
+    @model_validator(mode="after")
+    def _jacobi_is_ideal(self):
+        if self.coupling == "jacobi" and not self.ideal:
+            raise ValueError("coupling 'jacobi' has only the co-simulation's own one-tick delay per connection: "
+                             "latency, compute times and loss must be zero")
+        return self
 
 
 class Rates(Strict):
@@ -196,6 +208,8 @@ class Logging(Strict):
     plant_rate: Positive = Field(100.0, description="Hz of the plant's energies, deflections and torques (/plant)")
     power_flow_rate: NonNegative = Field(
         20.0, description="Hz of the virtual power flows (41), (42) (each needs the plant's accelerations); 0: off")
+    sensors: bool = Field(False, description="write /sensors: every slave tick's readings and applied torques "
+                                             "(the plant's side of the controllers, for replaying them elsewhere)")
 
 
 class Divergence(Strict):

@@ -162,6 +162,71 @@ def test_exported_ssp_validates_and_libcosim_runs_it_like_our_fmus(tmp_path):
         f.close()
 
 
+def test_libcosim_replaying_the_recorded_plant_side_gives_our_orchestrators_outputs(tmp_path):
+    """Our orchestrator under libcosim's coupling (network.coupling: jacobi, the ideal network) runs the
+    paper's robot; libcosim, on the exported SSP, replays the plant's side from that run's log (every
+    tick's sensor readings, the trajectory at each period start) and its controller outputs equal the
+    logged ones: the torque at every tick, τ* and the estimates at every period."""
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimManipulator import CosimManipulator
+    from libcosimpy.CosimObserver import CosimObserver
+
+    from orchestrator.run import execute
+    from orchestrator.scenario import desired, load_scenario
+    from orchestrator.ssp import export_ssp
+
+    sc, robot = load_scenario(ROOT / "scenarios" / "paper_3module.yaml",
+                              ["duration=0.05", "network.coupling=jacobi", "logging.sensors=true"])
+    run = tmp_path / "run.mcap"
+    execute(sc, robot, run, fmu_dir=tmp_path / "fmus")
+    log = read_topics(run)
+    sensors, torques = log["/sensors"], log["/torques"]
+    ticks = int(round(sc.rates.slave / sc.rates.master))
+    h = sc.T / ticks
+    assert np.allclose(np.diff(sensors["t"]), h) and np.abs(sensors["tau"][-1]).min() > 1e-3
+
+    log_output_level(CosimLogLevel.ERROR)
+    ssp = export_ssp(sc, robot, tmp_path / "net.ssp", fmu_dir=tmp_path / "fmus")
+    ex = CosimExecution.from_ssp_file(str(ssp), step_size=int(round(h * 1e9)))
+    idx = {s.name.decode(): s.index for s in ex.slave_infos()}
+    man, obs = CosimManipulator.create_override(), CosimObserver.create_last_value()
+    ex.add_manipulator(man)
+    ex.add_observer(obs)
+    fm = controller_fmus(sc, robot, tmp_path / "fmus")  # here only to look value references up
+    vr = {name: {v: fm[name].vrs([v])[0] for v in ["q", "qdot", "tau", "tau_star", "theta_hat_A[1]",
+                                                    "theta_hat_C[13]", "I_m_hat", "d_hat"]}
+          for name in ("module1", "module2", "module3")}
+    traj = desired(sc, 3)
+    worst = {"tau": 0.0, "period": 0.0}
+    for i, t in enumerate(sensors["t"][:-1]):
+        if i % ticks == 0:
+            qd, qd_dot, qd_ddot = traj(t)
+            p = i // ticks
+            assert np.allclose([log["/joints"]["qd"][p], log["/joints"]["qd_dot"][p]], [qd, qd_dot], rtol=0, atol=1e-15)
+            names = ["seq", "t0"] + [f"traj[{k}].{x}" for x in ("qd", "qd_dot", "qd_ddot") for k in (1, 2, 3)]
+            man.slave_real_values(idx["master"], fm["master"].vrs(names), [p + 1.0, t, *qd, *qd_dot, *qd_ddot])
+        for k in (1, 2, 3):
+            man.slave_real_values(idx[f"module{k}"], [vr[f"module{k}"]["q"], vr[f"module{k}"]["qdot"]],
+                                  [sensors["q"][i, k - 1], sensors["qdot"][i, k - 1]])
+        assert ex.step()
+        got = {k: obs.last_real_values(idx[f"module{k}"], list(vr[f"module{k}"].values())) for k in (1, 2, 3)}
+        tau = np.array([got[k][2] for k in (1, 2, 3)])
+        worst["tau"] = max(worst["tau"], np.abs(tau - sensors["tau"][i + 1]).max())
+        if (i + 1) % ticks == 0:  # the next period's record, written before its first inputs are set
+            p = (i + 1) // ticks
+            for k in (1, 2, 3):
+                est = log[f"/module{k}/estimates"]
+                ours = [torques["tau_star"][p, k - 1], est["theta_hat_a"][p, 0], est["theta_hat_c"][p, 12],
+                        est["i_m_hat"][p], est["d_hat"][p]]
+                worst["period"] = max(worst["period"], np.abs(np.array(got[k][3:]) - ours).max())
+    print(f"\nlibcosim replaying the log vs our orchestrator: worst |Δτ| per tick {worst['tau']:.1e}, "
+          f"τ* and estimates per period {worst['period']:.1e}")
+    assert worst["tau"] <= 1e-9 and worst["period"] <= 1e-9
+    for f in fm.values():
+        f.close()
+
+
 def test_foreign_fmu_returning_discard_stops_the_run_with_its_name_function_and_time(tmp_path):
     from mcap.reader import make_reader
 

@@ -177,6 +177,7 @@ MALFORMED = [
     ({"rates": {"master": 1000, "slave": 2500}}, "rates: slave rate 2500 Hz must be a whole multiple"),
     ({"trajectory": {"type": "quintic", "end": [0.1, 0.2], "duration": 1.0}}, "trajectory.end: 2 values given"),
     ({"network": {"loss": 1.5}}, "network.loss: Input should be less than 1"),
+    ({"network": {"coupling": "jacobi", "loss": 0.01}}, "network: coupling 'jacobi' has only the co-simulation's own"),
     ({"network": {"latency": {"type": "gaussian", "mean": 1e-4}}}, "network.latency"),
     ({"robot": "missing_robot.yaml"}, "robot: robot file 'missing_robot.yaml' not found"),
     ({"controller": {"adaptation": {"initial_error": 2.0}}}, "controller.adaptation: initial_error"),
