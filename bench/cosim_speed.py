@@ -112,15 +112,15 @@ def part4(duration):
     steps = int(round(duration * sc.rates.slave))
     h = 1.0 / sc.rates.slave
     start = time.perf_counter()
-    sensors = np.tile([0.01, 0.0], (sim.n, 1))
+    sim.sensors[:] = np.tile([0.01, 0.0], (sim.n, 1))
     for i in range(steps):  # per tick what the orchestrator does with the FMUs; per period A–D
         t = i * h
         if sim._batch:
-            sim._batch(t, sensors)
+            sim._batch(t)
         else:
             for k, node in enumerate(sim.ports):
                 sim._advance_module(k, t)
-                node.put(node.sensors, sensors[k])
+                node.put(node.sensors, sim.sensors[k])
                 node.take(node.tau, 1)
         if i % sim.ticks == 0:
             sim.calls_m.set(sim.port_m_cycle, np.zeros(sim.port_m_cycle.n))

@@ -1,4 +1,5 @@
-"""Desired joint trajectories: samples of q_d, q̇_d, q̈_d at a time t."""
+"""Desired joint trajectories: samples of q_d, q̇_d, q̈_d at a time t (a scalar: arrays per joint;
+a column of P times: (P, n) arrays, the same numbers row by row)."""
 from __future__ import annotations
 
 import numpy as np
@@ -9,9 +10,12 @@ def quintic(t, p0: float, pf: float, tf: float):
     s = np.clip(np.asarray(t, dtype=float) / tf, 0.0, 1.0)
     moving = (np.asarray(t) >= 0) & (np.asarray(t) <= tf)
     d = pf - p0
-    q = p0 + d * (10 * s**3 - 15 * s**4 + 6 * s**5)
-    qd = np.where(moving, d * (30 * s**2 - 60 * s**3 + 30 * s**4) / tf, 0.0)
-    qdd = np.where(moving, d * (60 * s - 180 * s**2 + 120 * s**3) / tf**2, 0.0)
+    s2 = s * s  # products, not powers: numpy's vectorised pow differs from the scalar one in the last bit
+    s3 = s2 * s
+    s4 = s3 * s
+    q = p0 + d * (10 * s3 - 15 * s4 + 6 * s4 * s)
+    qd = np.where(moving, d * (30 * s2 - 60 * s3 + 30 * s4) / tf, 0.0)
+    qdd = np.where(moving, d * (60 * s - 180 * s2 + 120 * s3) / (tf * tf), 0.0)
     return q, qd, qdd
 
 
@@ -39,10 +43,15 @@ def sinusoid(t, offset, amplitude, frequency, phase):
 
 def segments(t, start, waypoints, durations):
     """Quintic blends through waypoints: rest at each one, then hold the last."""
-    q0, t0 = np.asarray(start, dtype=float), 0.0
-    for q1, d in zip(waypoints, durations):
-        if t < t0 + d:
-            return quintic_blend(t - t0, q0, q1, d)
-        q0, t0 = np.asarray(q1, dtype=float), t0 + d
-    zero = np.zeros_like(q0)
-    return q0, zero, zero
+    t = np.asarray(t, dtype=float)
+    last = np.asarray(waypoints[-1], dtype=float)
+    zero = np.zeros(np.broadcast_shapes(t.shape, last.shape))
+    q, qd, qdd = last + zero, zero, zero
+    ends = np.cumsum(durations)
+    points = [np.asarray(start, dtype=float)] + [np.asarray(w, dtype=float) for w in waypoints]
+    for i in reversed(range(len(durations))):  # the first segment whose end is ahead of t
+        t0 = ends[i - 1] if i else 0.0
+        here = t < ends[i]
+        qi, qdi, qddi = quintic_blend(t - t0, points[i], points[i + 1], durations[i])
+        q, qd, qdd = np.where(here, qi, q), np.where(here, qdi, qd), np.where(here, qddi, qdd)
+    return q, qd, qdd

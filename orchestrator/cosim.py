@@ -20,7 +20,6 @@ import numpy as np
 
 from controllers import kinematics as kin
 from controllers.robot import Robot
-from controllers.stability import virtual_power_flows
 from fmus.build import DEFAULT_OUT
 from fmus.parameters import master_parameters, module_parameters
 from plant_exudyn.plant import Plant
@@ -36,6 +35,9 @@ from .scenario import Scenario, desired
 from .setup import module_settings
 
 PRIO_A, PRIO_B, PRIO_C, PRIO_D = range(1, 5)  # ticks run before messages of the same instant
+
+
+DESIRED_BLOCK = 256  # periods of the trajectory sampled at once
 
 
 class RunFailed(RuntimeError):
@@ -139,6 +141,7 @@ class CoSimulation:
         self.ticks = int(round(sc.rates.slave / sc.rates.master))
         self.h = self.T / self.ticks
         self.desired = desired(sc, n)
+        self._desired_rows = None
         self.chain = kin.Chain.from_robot(robot)
         qd0, qd_dot0, _ = self.desired(0.0)
         self.plant = Plant(robot, sc.plant, q0=qd0, qdot0=qd_dot0)
@@ -189,7 +192,7 @@ class CoSimulation:
         if self._direct and len({f.fmi3 for f, _, _ in self._direct}) == 1:
             try:  # one C call per tick for all modules; without a compiler the Python loop does it
                 self._batch = BatchTick([f for f, _, _ in self._direct], [s for _, s, _ in self._direct],
-                                        [t for _, _, t in self._direct], self.module_time, self.tau,
+                                        [t for _, _, t in self._direct], self.sensors, self.module_time, self.tau,
                                         Path(fmu_dir) if fmu_dir else DEFAULT_OUT)
             except OSError:
                 self._batch = None
@@ -223,13 +226,22 @@ class CoSimulation:
             self.ports[k].step(self.module_time[k], h)
             self.module_time[k] = t
 
+    def _desired_at(self, p: int):
+        """q_d, q̇_d, q̈_d at period p's start, sampled a block of periods at a time (the same numbers)."""
+        i = p % DESIRED_BLOCK
+        if i == 0 or self._desired_rows is None:
+            starts = (p - i + np.arange(DESIRED_BLOCK)) * self.T
+            self._desired_rows = self.desired(starts[:, None])
+        qd, qd_dot, qd_ddot = self._desired_rows
+        return qd[i], qd_dot[i], qd_ddot[i]
+
     # -- handlers --------------------------------------------------------------------------------
     def _tick(self, t: float, period_start: bool, p: int) -> None:
         self.plant.advance(t)
         q, qdot = self.plant.read()
         self.sensors[:, 0], self.sensors[:, 1] = q, qdot
         if self._batch:
-            self._batch(t, self.sensors)
+            self._batch(t)
         elif self._direct:  # the hot loop of the fast path: the C calls, nothing between them
             times = self.module_time
             for k, (fmu, sens, tau) in enumerate(self._direct):
@@ -261,7 +273,7 @@ class CoSimulation:
         self.tau[:] = [node.take(node.tau, 1)[0] for node in self.ports]
         self.plant.set_torque(self.tau)
         if period_start:
-            self.cycle = Cycle(p, t, t + self.T, pending=0, desired=self.desired(t))
+            self.cycle = Cycle(p, t, t + self.T, pending=0, desired=self._desired_at(p))
             self._record_period(t, self.sensors.copy())
             qd, qd_dot, qd_ddot = self.cycle.desired
             m.set(self.port_m_cycle, [p + 1, t, *qd, *qd_dot, *qd_ddot])  # the trajectory, sampled like a sensor
@@ -278,7 +290,7 @@ class CoSimulation:
 
     def _start_cycle(self, p: int, t0: float) -> None:
         deadline = t0 + self.sc.network.deadline * self.T
-        self.cycle = Cycle(p, t0, deadline, pending=self.n, desired=self.desired(t0))
+        self.cycle = Cycle(p, t0, deadline, pending=self.n, desired=self._desired_at(p))
         # a controller without A outputs sends what its encoder read at the period start
         A = [p.take(p.A, 2, default=self.sensors[k]) for k, p in enumerate(self.ports)]
         self.cycle.A_values = A
@@ -297,16 +309,13 @@ class CoSimulation:
         qd, qd_dot, qd_ddot = c.desired
         cc = self._cycle_c
         cc(np.array(A), [c.period + 1, t0, *qd, *qd_dot, *qd_ddot])
-        for kind, values in (("A", cc.A), ("B", cc.B), ("C", cc.C), ("D", cc.D[:, None])):
+        for kind in KINDS:
             self.net.counts[kind][DELIVERED] += n
-            if self.recorder:
-                bits = self.net.bits(kind, 1)
-                for k in range(n):
-                    self.recorder.message(Message(kind, k, c.period, t0, t0, DELIVERED, bits, values[k]))
-            if kind == "C":
+        if self.recorder:
+            self.recorder.ideal_exchange(c.period)
+            if self.recorder.power_due(t0):
                 c.C_ready, c.C_values = [t0] * n, list(cc.C.copy())
-                if self.recorder and self.recorder.power_due(t0):
-                    self._record_power(t0, c)  # at step 6, with the torques before D, as the events do
+                self._record_power(t0, c)  # at step 6, with the torques before D, as the events do
         self.tau[:] = cc.tau
         self.plant.set_torque(self.tau)
 
@@ -410,12 +419,13 @@ class CoSimulation:
         qd, qd_dot, _ = c.desired
         A = np.array(c.A_values)
         C = np.array([v if v is not None else np.zeros(ports.words("C")) for v in c.C_values])
-        p_B, p_T = virtual_power_flows(self.chain, self.robot, self.sc.controller.lambda_, A[:, 0], qd, qd_dot,
-                                       C[:, :6], C[:, 6:], q, qdot, qddot)
-        self.recorder.power_flows(t, p_B, p_T)
+        self.recorder.power_flows(t, A[:, 0], qd, qd_dot, C[:, :6], C[:, 6:], q, qdot, qddot)
 
     def _check_divergence(self, t: float, q, qdot, e) -> None:
         """Stop at the first declared bound a joint crosses, naming it (the log keeps the way there)."""
+        if ((q >= self.q_lo) & (q <= self.q_hi) & (np.abs(qdot) <= self.qdot_max)
+                & (np.abs(e) <= self.sc.divergence.max_error)).all():
+            return  # every bound holds (a NaN fails every comparison)
         checks = [(~np.isfinite(q) | ~np.isfinite(qdot), "has a non-finite state"),
                   ((q < self.q_lo) | (q > self.q_hi), "left its position limits"),
                   (np.abs(qdot) > self.qdot_max, "exceeded its velocity limit"),

@@ -57,6 +57,7 @@ class FMUInstance:
         self.path = Path(path)
         self.name = instance_name
         self.messages: list[str] = []
+        self.clock = None  # (array, index) holding its time where a batch call advances it
         self.time = 0.0
         try:
             self.md = read_model_description(str(self.path))
@@ -107,6 +108,17 @@ class FMUInstance:
             detail = self.messages[-1] if self.messages else str(exc)
             raise FMUError(f"FMU '{self.name}' ({self.path.name}): {what} failed at t = {self.time:.9g} s: {detail}") \
                 from None
+
+    @property
+    def time(self) -> float:
+        """Where the FMU is: the end of its last step."""
+        return self._time if self.clock is None else float(self.clock[0][self.clock[1]])
+
+    @time.setter
+    def time(self, t: float) -> None:
+        self._time = t
+        if self.clock is not None:
+            self.clock[0][self.clock[1]] = t
 
     def vrs(self, names) -> list[int]:
         missing = [n for n in names if n not in self.variables]

@@ -13,6 +13,9 @@ from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
 from google.protobuf.timestamp_pb2 import Timestamp
 
+from controllers.stability import virtual_power_flows
+from plant_exudyn.plant import outputs_at
+
 from . import ports
 from .network import KINDS, Message
 from .runlog import RunLog, ns
@@ -71,34 +74,22 @@ def _cylinder(p0, p1, diameter, rgba) -> CylinderPrimitive:
 
 
 class Recorder:
-    """Registers the topics and writes one record per period, per message and per display frame.
-    Field names follow ROS 2's rule (lower case) so that any ros2msg reader decodes them."""
+    """The run's side of the log: once per period it hands over the raw numbers (one flat row), and
+    the plant's state when a derived topic is due; the records themselves (/joints … /network, the
+    energies, poses and power flows) are made by a RecordWriter where the file is written, off the
+    run's path. Field names follow ROS 2's rule (lower case) so that any ros2msg reader decodes them."""
 
     def __init__(self, log: RunLog, sim):
         self.log, self.sim = log, sim
-        n = sim.n
-        self.joints = log.topic("/joints", [("t", 1), ("qd", n), ("qd_dot", n), ("q", n), ("qdot", n),
-                                            ("q_measured", n), ("qdot_measured", n), ("error", n)],
-                                "vdcsim/msg/Joints")
-        self.torques = log.topic("/torques", [("t", 1), ("tau", n), ("tau_star", n), ("tau_a", n)], "vdcsim/msg/Torques")
-        self.adaptation = [log.topic(f"/module{k + 1}/estimates", [("t", 1), ("theta_hat_a", 13), ("theta_hat_c", 13),
-                                                                    ("i_m_hat", 1), ("d_hat", 1)],
-                                     "vdcsim/msg/Estimates") for k in range(n)]
-        self.stability = log.topic("/stability", [("t", 1), ("nu_a", n), ("nu_c", n), ("nu_joint", n), ("nu_m", n),
-                                                  ("nu", 1)], "vdcsim/msg/Stability")
-        self.plant = log.topic("/plant", [("t", 1), ("kinetic", 1), ("potential", 1), ("total", 1), ("theta", n),
-                                          ("deflection", n), ("spring_torque", n)], "vdcsim/msg/Plant")
-        self.power = log.topic("/power", [("t", 1), ("p_b", n), ("p_t", n)], "vdcsim/msg/PowerFlows")
-        m = 4 * n  # every period accounts for each of its 4n messages once
-        self.network = log.topic("/network", [("t", 1), ("period", 1), ("kind", m), ("module", m), ("t_send", m),
-                                              ("t_arrival", m), ("fate", m), ("bits", m)], "vdcsim/msg/Messages")
-        self.tick_topic = (log.topic("/sensors", [("t", 1), ("q", n), ("qdot", n), ("tau", n)], "vdcsim/msg/Sensors")
-                           if sim.sc.logging.sensors else None)
+        self.n = sim.n
+        self.writer = RecordWriter(log, sim)
+        log.helper("rec", self.writer)
+        self.tick_topic = self.writer.sensors
         self.pending: list = []
-        self.display_dt = 1.0 / sim.sc.logging.display_rate
-        self.plant_dt = 1.0 / sim.sc.logging.plant_rate
-        self.next_display = self.next_plant = 0.0
-        self.next_power = 0.0
+        self.ideal: list = []  # periods whose A–D all went at the period start (the compiled cycle)
+        lg = sim.sc.logging
+        self.display_dt, self.plant_dt = 1.0 / lg.display_rate, 1.0 / lg.plant_rate
+        self.next_display = self.next_plant = self.next_power = 0.0
         self._scene()
 
     def _scene(self) -> None:
@@ -119,39 +110,15 @@ class Recorder:
         self.log.write_proto("/robot", 0.0, SceneUpdate(entities=entities))
 
     def period(self, t: float, q, qdot, qd, qd_dot, A: np.ndarray, tau: np.ndarray, diag: np.ndarray, plant) -> None:
-        lg = self.log
-        lg.write(self.joints, t, np.concatenate([[t], qd, qd_dot, q, qdot, A[:, 0], A[:, 1], qd - q]))
-        tau_star = diag[:, TAU_STAR]
-        lg.write(self.torques, t, np.concatenate([[t], tau, tau_star, tau - tau_star]))
-        for k, topic in enumerate(self.adaptation):
-            lg.write(topic, t, np.concatenate([[t], diag[k, ESTIMATES]]))
-        nu = diag[:, NU]
-        lg.write(self.stability, t, np.concatenate([[t], nu[:, 0], nu[:, 1], nu[:, 2], nu[:, 3], [nu[:, 3].sum()]]))
+        row = np.concatenate([qd, qd_dot, q, qdot, A[:, 0], A[:, 1], tau, diag.ravel()])
+        self.log.call("rec", "period", t, row.tobytes())
         plant_due, display_due = t >= self.next_plant - 1e-12, t >= self.next_display - 1e-12
         if plant_due or display_due:
-            out = plant.outputs()
             if plant_due:
                 self.next_plant = t + self.plant_dt
-                lg.write(self.plant, t, np.concatenate([[t, out.kinetic_energy, out.potential_energy,
-                                                         out.total_energy], out.theta, out.deflection,
-                                                        out.spring_torque]))
             if display_due:
                 self.next_display = t + self.display_dt
-                self._poses(t, out.poses)
-
-    def _poses(self, t: float, poses) -> None:
-        tfs = []
-        for k in range(self.sim.n):
-            for name, R, p in ((f"C{k + 1}", poses.R_C[k], poses.p_C[k]), (f"A{k + 1}", poses.R_A[k], poses.p_C[k])):
-                x, y, z, w = quaternion(R)
-                tfs.append(FrameTransform(timestamp=_stamp(t), parent_frame_id="world", child_frame_id=name,
-                                          translation=Vector3(x=p[0], y=p[1], z=p[2]),
-                                          rotation=Quaternion(x=x, y=y, z=z, w=w)))
-        self.log.write_proto("/tf", t, FrameTransforms(transforms=tfs))
-
-    def tick(self, t: float, sensors: np.ndarray, tau: np.ndarray) -> None:
-        """/sensors: what the controllers read at a slave tick and the torques the plant got there."""
-        self.log.write(self.tick_topic, t, np.concatenate([[t], sensors[:, 0], sensors[:, 1], tau]))
+            self.log.call("rec", "plant", t, *plant.state(), plant.torque, plant_due, display_due)
 
     def power_due(self, t0: float) -> bool:
         rate = self.sim.sc.logging.power_flow_rate
@@ -160,22 +127,112 @@ class Recorder:
         self.next_power = t0 + 1.0 / rate
         return True
 
-    def power_flows(self, t: float, p_B: np.ndarray, p_T: np.ndarray) -> None:
-        self.log.write(self.power, t, np.concatenate([[t], p_B, p_T]))
+    def power_flows(self, t: float, *motion) -> None:
+        """The virtual power flows (41), (42) at step 6 from the cycle's A and C and the true motion."""
+        self.log.call("rec", "power", t, *motion)
+
+    def tick(self, t: float, sensors: np.ndarray, tau: np.ndarray) -> None:
+        """/sensors: what the controllers read at a slave tick and the torques the plant got there."""
+        self.log.write(self.tick_topic, t, np.concatenate([[t], sensors[:, 0], sensors[:, 1], tau]))
 
     def message(self, msg: Message) -> None:
         self.pending.append(msg)
+
+    def ideal_exchange(self, period: int) -> None:
+        """Every A–D message of the period delivered at its start (the ideal network's compiled cycle)."""
+        self.ideal.append(period)
 
     def flush(self, t: float) -> None:
         """At a period's end: its messages as one /network record (stamped with its start), then
         the periodic flush of the file."""
         if self.pending:
             msgs, self.pending = self.pending, []
-            size = 4 * self.sim.n
-            rec = np.full((6, size), np.nan)
-            for i, m in enumerate(msgs[:size]):
+            rec = np.full((6, 4 * self.n), np.nan)
+            for i, m in enumerate(msgs[: 4 * self.n]):
                 rec[:, i] = (KINDS.index(m.kind), m.k + 1, m.t_send, m.t_arrival, m.fate, m.bits)
-            t0 = msgs[0].period * self.sim.T
-            self.log.write(self.network, t0, np.concatenate([[t0, msgs[0].period], rec.ravel()]))
+            self.log.call("rec", "network", msgs[0].period, rec.tobytes())
+        for period in self.ideal:
+            self.log.call("rec", "network", period, None)
+        self.ideal = []
         self.log.maybe_flush(t)
 
+
+class RecordWriter:
+    """The records of a run, made from its raw numbers where the log is written (it pickles: the
+    robot, the kinematic chain, the settings and the topics' handles)."""
+
+    def __init__(self, log: RunLog, sim):
+        n = self.n = sim.n
+        self.T, self.robot, self.chain = sim.T, sim.robot, sim.chain
+        self.rigid, self.friction = sim.sc.plant.variant == "rigid", sim.sc.plant.friction
+        self.lam = sim.sc.controller.lambda_
+        self.joints = log.topic("/joints", [("t", 1), ("qd", n), ("qd_dot", n), ("q", n), ("qdot", n),
+                                            ("q_measured", n), ("qdot_measured", n), ("error", n)],
+                                "vdcsim/msg/Joints")
+        self.torques = log.topic("/torques", [("t", 1), ("tau", n), ("tau_star", n), ("tau_a", n)], "vdcsim/msg/Torques")
+        self.adaptation = [log.topic(f"/module{k + 1}/estimates", [("t", 1), ("theta_hat_a", 13), ("theta_hat_c", 13),
+                                                                    ("i_m_hat", 1), ("d_hat", 1)],
+                                     "vdcsim/msg/Estimates") for k in range(n)]
+        self.stability = log.topic("/stability", [("t", 1), ("nu_a", n), ("nu_c", n), ("nu_joint", n), ("nu_m", n),
+                                                  ("nu", 1)], "vdcsim/msg/Stability")
+        self.plant_topic = log.topic("/plant", [("t", 1), ("kinetic", 1), ("potential", 1), ("total", 1),
+                                                ("theta", n), ("deflection", n), ("spring_torque", n)],
+                                     "vdcsim/msg/Plant")
+        self.power_topic = log.topic("/power", [("t", 1), ("p_b", n), ("p_t", n)], "vdcsim/msg/PowerFlows")
+        m = 4 * n  # every period accounts for each of its 4n messages once
+        self.network_topic = log.topic("/network", [("t", 1), ("period", 1), ("kind", m), ("module", m),
+                                                    ("t_send", m), ("t_arrival", m), ("fate", m), ("bits", m)],
+                                       "vdcsim/msg/Messages")
+        self.sensors = (log.topic("/sensors", [("t", 1), ("q", n), ("qdot", n), ("tau", n)], "vdcsim/msg/Sensors")
+                        if sim.sc.logging.sensors else None)
+        # the ideal cycle's record: every message delivered at the period start, in the events' order
+        kinds = np.repeat(np.arange(4.0), n)
+        bits = np.array([sim.net.bits(kind, 1) for kind in KINDS], dtype=float)
+        self.ideal = np.stack([kinds, np.tile(np.arange(1.0, n + 1), 4), np.zeros(m), np.zeros(m),
+                               np.zeros(m), np.repeat(bits, n)])
+
+    def period(self, log: RunLog, t: float, raw: bytes) -> None:
+        n = self.n
+        qd, qd_dot, q, qdot, q_A, qdot_A, tau, diag = np.split(
+            np.frombuffer(raw), np.cumsum([n] * 7))
+        diag = diag.reshape(n, -1)
+        log.write(self.joints, t, np.concatenate([[t], qd, qd_dot, q, qdot, q_A, qdot_A, qd - q]))
+        tau_star = diag[:, TAU_STAR]
+        log.write(self.torques, t, np.concatenate([[t], tau, tau_star, tau - tau_star]))
+        for k, topic in enumerate(self.adaptation):
+            log.write(topic, t, np.concatenate([[t], diag[k, ESTIMATES]]))
+        nu = diag[:, NU]
+        log.write(self.stability, t, np.concatenate([[t], nu[:, 0], nu[:, 1], nu[:, 2], nu[:, 3], [nu[:, 3].sum()]]))
+
+    def plant(self, log: RunLog, t, q, qdot, theta, theta_dot, tau, plant_due: bool, display_due: bool) -> None:
+        out = outputs_at(self.robot, self.chain, self.rigid, self.friction, t, q, qdot, theta, theta_dot, tau)
+        if plant_due:
+            log.write(self.plant_topic, t, np.concatenate([[t, out.kinetic_energy, out.potential_energy,
+                                                            out.total_energy], out.theta, out.deflection,
+                                                           out.spring_torque]))
+        if display_due:
+            self._poses(log, t, out.poses)
+
+    def _poses(self, log: RunLog, t: float, poses) -> None:
+        tfs = []
+        for k in range(self.n):
+            for name, R, p in ((f"C{k + 1}", poses.R_C[k], poses.p_C[k]), (f"A{k + 1}", poses.R_A[k], poses.p_C[k])):
+                x, y, z, w = quaternion(R)
+                tfs.append(FrameTransform(timestamp=_stamp(t), parent_frame_id="world", child_frame_id=name,
+                                          translation=Vector3(x=p[0], y=p[1], z=p[2]),
+                                          rotation=Quaternion(x=x, y=y, z=z, w=w)))
+        log.write_proto("/tf", t, FrameTransforms(transforms=tfs))
+
+    def power(self, log: RunLog, t, q_A, qd, qd_dot, A_Fstar_r, C_Fstar_r, q, qdot, qddot) -> None:
+        p_B, p_T = virtual_power_flows(self.chain, self.robot, self.lam, q_A, qd, qd_dot, A_Fstar_r, C_Fstar_r,
+                                       q, qdot, qddot)
+        log.write(self.power_topic, t, np.concatenate([[t], p_B, p_T]))
+
+    def network(self, log: RunLog, period: int, raw: bytes | None) -> None:
+        t0 = period * self.T
+        if raw is None:
+            rec = self.ideal.copy()
+            rec[2:4] = t0
+        else:
+            rec = np.frombuffer(raw).reshape(6, -1)
+        log.write(self.network_topic, t0, np.concatenate([[t0, period], rec.ravel()]))

@@ -10,6 +10,11 @@ robot moves in Foxglove's 3D panel with no other file. The writer flushes a chun
 from __future__ import annotations
 
 import json
+import os
+import pickle
+import signal
+import sys
+import threading
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -46,58 +51,187 @@ def parse_schema(text: str) -> list[tuple[str, int]]:
     return out
 
 
-class RunLog:
-    def __init__(self, path: str | Path, flush_interval: float):
-        self.path = Path(path)
-        self.file = open(self.path, "wb")
+# what the run hands the writer: (WRITE, channel, stamp, payload) and the rest, applied in order
+WRITE, CHANNEL, METADATA, ATTACH, FLUSH, HELPER, CALL, CLOSE = range(8)
+
+
+class _Sink:
+    """The MCAP file itself: applies the run's operations in order (in the writer process, or in
+    the run's own where there is none)."""
+
+    def __init__(self, path: Path):
+        self.file = open(path, "wb")
         self.writer = Writer(self.file, compression=CompressionType.ZSTD)
         self.writer.start(profile="ros2", library="vdcsim")
+        self.schemas: dict[tuple, int] = {}
+        self.channels: dict[int, int] = {}  # the run's channel handles → the file's ids
+        self.helpers: dict[str, object] = {}
+        self.log = None  # the RunLog that helpers write through (set by the owner)
+        self.closed = False  # the run closed its log (as opposed to ending without a word)
+
+    def apply(self, ops) -> None:
+        add, channels = self.writer.add_message, self.channels
+        for op in ops:
+            if op[0] == WRITE:
+                add(channels[op[1]], op[2], op[3], op[2])
+            elif op[0] == CHANNEL:
+                _, handle, topic, schema_name, schema_encoding, schema_data, encoding = op
+                key = (schema_name, schema_encoding, schema_data)
+                if key not in self.schemas:
+                    self.schemas[key] = self.writer.register_schema(schema_name, schema_encoding, schema_data)
+                channels[handle] = self.writer.register_channel(topic, encoding, self.schemas[key])
+            elif op[0] == METADATA:
+                self.writer.add_metadata(op[1], op[2])
+            elif op[0] == ATTACH:
+                self.writer.add_attachment(0, 0, op[1], op[2], op[3])
+            elif op[0] == FLUSH:
+                self.writer.flush()
+                self.file.flush()
+            elif op[0] == HELPER:
+                self.helpers[op[1]] = op[2]
+            elif op[0] == CLOSE:
+                self.closed = True
+            else:  # CALL: derived records (poses, energies, power flows) computed here, off the run's path
+                getattr(self.helpers[op[1]], op[2])(self.log, *op[3])
+
+    def finish(self) -> None:
+        self.writer.finish()
+        self.file.close()
+
+
+class RunLog:
+    """The run's side of the log. Where the platform can fork and the process has one thread, the
+    MCAP writing (and the derived records of helpers) runs in a writer process that gets the
+    operations in batches at every flush; otherwise in this process. The file is the same."""
+
+    def __init__(self, path: str | Path, flush_interval: float, background: bool | None = None, sink=None):
+        self.path = Path(path)
         self.flush_interval = flush_interval
         self.next_flush = flush_interval
-        self._schemas: dict[str, int] = {}
-        self._proto_channels: dict[str, int] = {}
         self.closed = False
+        self._handles = 0 if sink is None else 10**9  # the writer's own channels (of helpers) apart
+        self._protos: dict[str, Topic] = {}
+        self._batch: list | None = None
+        self._pipe = self._pid = None
+        if background is None:
+            background = sink is None and hasattr(os, "fork") and threading.active_count() == 1
+        if background:
+            self._batch = []
+            self._start_writer()
+        else:
+            self._sink = sink or _Sink(self.path)
+            self._sink.log = self
+
+    def _start_writer(self) -> None:
+        r, w = os.pipe()
+        pid = os.fork()
+        if pid == 0:  # the writer: ignores the run's signals, finishes the file when the pipe ends
+            os.close(w)
+            code = 0
+            try:
+                signal.signal(signal.SIGINT, signal.SIG_IGN)
+                signal.signal(signal.SIGTERM, signal.SIG_IGN)
+                _serve(self.path, os.fdopen(r, "rb"))
+            except BaseException as exc:  # noqa: BLE001 - the writer reports and ends, whatever it was
+                print(f"error: the log writer for {self.path} failed: {exc}", file=sys.stderr, flush=True)
+                code = 1
+            os._exit(code)
+        os.close(r)
+        self._pipe, self._pid = os.fdopen(w, "wb"), pid
+
+    def _emit(self, op) -> None:
+        if self._batch is None:
+            self._sink.apply((op,))
+        else:
+            self._batch.append(op)
+
+    def _send(self) -> None:
+        data = pickle.dumps(self._batch, protocol=pickle.HIGHEST_PROTOCOL)
+        self._batch = []
+        try:
+            self._pipe.write(len(data).to_bytes(8, "little") + data)
+            self._pipe.flush()
+        except BrokenPipeError:
+            raise OSError(f"the log writer for {self.path} stopped (its message is above)") from None
 
     # -- numeric topics --------------------------------------------------------------------------
+    def _channel(self, topic: str, schema_name: str, schema_encoding: str, schema_data: bytes, encoding: str) -> int:
+        self._handles += 1
+        self._emit((CHANNEL, self._handles, topic, schema_name, schema_encoding, schema_data, encoding))
+        return self._handles
+
     def topic(self, name: str, fields: list[tuple[str, int]], type_name: str) -> Topic:
-        sid = self.writer.register_schema(type_name, "ros2msg", schema_text(fields).encode())
-        cid = self.writer.register_channel(name, "cdr", sid)
-        return Topic(cid, fields, sum(n for _, n in fields))
+        handle = self._channel(name, type_name, "ros2msg", schema_text(fields).encode(), "cdr")
+        return Topic(handle, fields, sum(n for _, n in fields))
 
     def write(self, topic: Topic, t: float, values) -> None:
         data = np.asarray(values, dtype="<f8")
         assert data.size == topic.size, (topic.fields, data.size)
-        stamp = ns(t)
-        self.writer.add_message(topic.channel, stamp, CDR_HEADER + data.tobytes(), stamp)
+        self._emit((WRITE, topic.channel, ns(t), CDR_HEADER + data.tobytes()))
 
     # -- protobuf (Foxglove) ---------------------------------------------------------------------
     def write_proto(self, name: str, t: float, msg) -> None:
-        if name not in self._proto_channels:
+        if name not in self._protos:
             full = msg.DESCRIPTOR.full_name
-            if full not in self._schemas:
-                self._schemas[full] = self.writer.register_schema(
-                    full, "protobuf", build_file_descriptor_set(type(msg)).SerializeToString())
-            self._proto_channels[name] = self.writer.register_channel(name, "protobuf", self._schemas[full])
-        stamp = ns(t)
-        self.writer.add_message(self._proto_channels[name], stamp, msg.SerializeToString(), stamp)
+            data = build_file_descriptor_set(type(msg)).SerializeToString()
+            self._protos[name] = Topic(self._channel(name, full, "protobuf", data, "protobuf"), [], 0)
+        self._emit((WRITE, self._protos[name].channel, ns(t), msg.SerializeToString()))
 
     def metadata(self, name: str, data: dict[str, str]) -> None:
-        self.writer.add_metadata(name, data)
+        self._emit((METADATA, name, data))
 
     def attach(self, name: str, media_type: str, data: bytes) -> None:
-        self.writer.add_attachment(0, 0, name, media_type, data)
+        self._emit((ATTACH, name, media_type, data))
+
+    # -- derived records -------------------------------------------------------------------------
+    def helper(self, key: str, obj) -> None:
+        """obj's methods, called by call(), make records from the run's raw numbers where the file is
+        written (obj must pickle; its topics are this log's)."""
+        self._emit((HELPER, key, obj))
+
+    def call(self, key: str, method: str, *args) -> None:
+        self._emit((CALL, key, method, args))
 
     def maybe_flush(self, t: float) -> None:
         if t >= self.next_flush:
-            self.writer.flush()
-            self.file.flush()
+            self._emit((FLUSH,))
+            if self._batch is not None:
+                self._send()
             self.next_flush = t + self.flush_interval
 
     def close(self) -> None:
-        if not self.closed:
-            self.closed = True
-            self.writer.finish()
-            self.file.close()
+        if self.closed:
+            return
+        self.closed = True
+        if self._batch is None:
+            self._sink.finish()
+            return
+        try:
+            self._emit((CLOSE,))
+            self._send()
+        finally:
+            self._pipe.close()
+            _, status = os.waitpid(self._pid, 0)
+        if status != 0:
+            raise OSError(f"the log writer for {self.path} failed (its message is above)")
+
+
+def _serve(path: Path, pipe) -> None:
+    """The writer process: batches in until the run closes its end, then the file's summary. A run
+    that ended without closing the log (killed) leaves a finished file with what it had sent."""
+    sink = _Sink(path)
+    RunLog(path, 0.0, background=False, sink=sink)  # what helpers write through, straight into the sink
+    try:
+        while len(head := pipe.read(8)) == 8:
+            data = pipe.read(int.from_bytes(head, "little"))
+            if len(data) < int.from_bytes(head, "little"):
+                break  # the run was killed while handing over a batch: that batch is lost
+            sink.apply(pickle.loads(data))
+        if not sink.closed:
+            sink.writer.add_metadata("log", {"ended": "the run's process ended without closing its log: "
+                                                      "the records up to its last flush"})
+    finally:
+        sink.finish()
 
 
 # -- reading ------------------------------------------------------------------------------------

@@ -281,9 +281,10 @@ def resolve_robot(sc: Scenario, scenario_path: Path, lines) -> Robot:
     path = Path(sc.robot)
     if not path.is_absolute():
         path = scenario_path.parent / path
-    if not path.exists():
+    if not path.is_file():
+        what = "is a folder, not a robot YAML" if path.is_dir() else "not found"
         raise InputError([problem_at(str(scenario_path), lines, ("robot",),
-                                     f"robot file '{sc.robot}' not found (looked for {path})")])
+                                     f"robot file '{sc.robot}' {what} (looked for {path})")])
     return load_robot(path)
 
 

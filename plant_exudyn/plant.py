@@ -35,6 +35,31 @@ class Outputs:
         return self.kinetic_energy + self.potential_energy
 
 
+def outputs_at(robot: Robot, chain: kin.Chain, rigid: bool, friction: bool, t: float, q, qdot, theta, theta_dot,
+               tau) -> Outputs:
+    """Outputs of the arm at a state: energies, deflections, flexspline torques, frame poses (from
+    the robot's data alone, so that a log writer can compute them away from the plant)."""
+    phi = theta - q
+    if rigid:
+        spring, e_spring = np.zeros_like(q), 0.0
+    else:
+        hds = [m.harmonic_drive for m in robot.modules]
+        phidot = theta_dot - qdot
+        damp = [hd.damping if friction else 0.0 for hd in hds]
+        spring = np.array([hd.spring_torque(p) + c * v for hd, p, c, v in zip(hds, phi, damp, phidot)])
+        e_spring = float(sum(hd.spring_energy(p) for hd, p in zip(hds, phi)))
+    V = kin.velocities(chain, q, qdot)
+    poses = kin.frame_poses(chain, q)
+    I_m = np.array([m.joint.I_m for m in robot.modules])
+    kinetic = 0.5 * float(I_m @ theta_dot**2)
+    potential = e_spring
+    for k, mod in enumerate(robot.modules):
+        for link, Vk, R in ((mod.link_a, V.A[k], poses.R_A[k]), (mod.link_b, V.C[k], poses.R_C[k])):
+            kinetic += 0.5 * Vk @ mass_matrix(link.mass, np.array(link.com), link.inertia.matrix) @ Vk
+            potential += link.mass * robot.g @ (poses.p_C[k] + R @ np.array(link.com))
+    return Outputs(t, q, qdot, theta, theta_dot, np.array(tau, dtype=float), phi, spring, kinetic, potential, poses)
+
+
 class Plant:
     """The Exudyn arm of one robot description, stepped from an outer co-simulation loop."""
 
@@ -98,25 +123,13 @@ class Plant:
         return self._state()
 
     def outputs(self) -> Outputs:
-        q, qdot, theta, theta_dot = self._state()
-        phi = theta - q
-        if self.rigid:
-            spring, e_spring = np.zeros_like(q), 0.0
-        else:
-            hds = [m.harmonic_drive for m in self.robot.modules]
-            phidot = theta_dot - qdot
-            damp = [hd.damping if self.settings.friction else 0.0 for hd in hds]
-            spring = np.array([hd.spring_torque(p) + c * v for hd, p, c, v in zip(hds, phi, damp, phidot)])
-            e_spring = float(sum(hd.spring_energy(p) for hd, p in zip(hds, phi)))
-        V = kin.velocities(self.chain, q, qdot)
-        poses = kin.frame_poses(self.chain, q)
-        kinetic = 0.5 * float(self.I_m @ theta_dot**2)
-        potential = e_spring
-        for k, mod in enumerate(self.robot.modules):
-            for link, Vk, R in ((mod.link_a, V.A[k], poses.R_A[k]), (mod.link_b, V.C[k], poses.R_C[k])):
-                kinetic += 0.5 * Vk @ mass_matrix(link.mass, np.array(link.com), link.inertia.matrix) @ Vk
-                potential += link.mass * self.robot.g @ (poses.p_C[k] + R @ np.array(link.com))
-        return Outputs(self.t, q, qdot, theta, theta_dot, self._tau.copy(), phi, spring, kinetic, potential, poses)
+        return outputs_at(self.robot, self.chain, self.rigid, self.settings.friction, self.t, *self._state(),
+                          self._tau.copy())
+
+    @property
+    def torque(self) -> np.ndarray:
+        """The held joint torque command τ_k."""
+        return self._tau.copy()
 
     # -- checks and helpers ----------------------------------------------------------------------
     def static_torque(self, q) -> np.ndarray:

@@ -1,4 +1,5 @@
 """Reliability: faulty FMUs, interrupted and killed runs, reproducible builds and runs."""
+import os
 import signal
 import subprocess
 import sys
@@ -96,7 +97,7 @@ def _start(tmp_path, duration):
     path = write(tmp_path, scenario(duration=duration, logging={"flush_interval": 0.05}))
     out = tmp_path / "sig.mcap"
     proc = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "run", str(path), "-o", str(out), "-q"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     deadline = time.time() + 120
     while time.time() < deadline and (not out.exists() or out.stat().st_size < 200_000):
         time.sleep(0.1)  # until the run has flushed a few chunks
@@ -115,9 +116,31 @@ def test_sigterm_and_ctrl_c_finish_the_log_and_exit_1(tmp_path, sig):
     assert len(read_topics(out)["/joints"]["t"]) == round(summary["duration"] * 1000)
 
 
-def test_after_sigkill_the_log_is_readable_up_to_the_last_flush_and_recover_indexes_it(tmp_path):
+def test_after_sigkill_of_the_run_its_log_writer_finishes_the_file_with_what_was_flushed(tmp_path):
     proc, out = _start(tmp_path, duration=20.0)
-    proc.send_signal(signal.SIGKILL)
+    proc.send_signal(signal.SIGKILL)  # the run only: its writer process sees the pipe end
+    proc.communicate(timeout=60)
+    deadline = time.time() + 60
+    while time.time() < deadline and "log" not in _metadata_or_none(out):
+        time.sleep(0.1)
+    assert "the run's process ended without closing its log" in read_metadata(out)["log"]["ended"]
+    with open(out, "rb") as f:
+        assert make_reader(f).get_summary().statistics.message_count > 0  # indexed, no recover needed
+    t = read_topics(out)["/joints"]["t"]
+    assert len(t) >= 50 and np.all(np.diff(t) > 0)
+    assert "scenario" in read_metadata(out) and "summary" not in read_metadata(out)
+
+
+def _metadata_or_none(path):
+    try:
+        return read_metadata(path)
+    except McapError:
+        return {}
+
+
+def test_after_sigkill_of_run_and_writer_the_log_is_readable_up_to_the_last_flush_and_recover_indexes_it(tmp_path):
+    proc, out = _start(tmp_path, duration=20.0)
+    os.killpg(proc.pid, signal.SIGKILL)  # the run's process group: run and log writer together
     proc.communicate(timeout=60)
     with pytest.raises(McapError):
         with open(out, "rb") as f:

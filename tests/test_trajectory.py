@@ -24,6 +24,16 @@ def test_rates_are_the_derivatives_of_the_positions(name):
         assert np.allclose((f(t + h)[1] - f(t - h)[1]) / (2 * h), qdd, atol=1e-5)
 
 
+@pytest.mark.parametrize("name", CASES)
+def test_a_column_of_times_gives_the_scalar_samples_bit_for_bit(name):
+    f = CASES[name]
+    t = np.concatenate([np.linspace(-0.1, 2.0, 997), [0.5, 1.2, 1.3, 1.6]])  # segment ends and blend ends too
+    column = f(t[:, None])
+    for i, ti in enumerate(t):
+        for got, want in zip(column, f(float(ti))):
+            assert np.array_equal(got[i], want), (name, ti)
+
+
 def test_segments_rest_at_each_waypoint_and_hold_the_last():
     ways, durs = [[0.2, -0.1], [0.1, 0.4]], [0.5, 0.7]
     for t_end, target in ((0.5, ways[0]), (1.2, ways[1]), (5.0, ways[1])):

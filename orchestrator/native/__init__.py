@@ -41,38 +41,46 @@ def _function(cache: Path, name: str):
     return fn
 
 
+class _Tick(ctypes.Structure):
+    _P = ctypes.POINTER(ctypes.c_void_p)
+    _fields_ = [("fmi", ctypes.c_int), ("n", ctypes.c_int), ("comp", _P), ("step", _P), ("set", _P), ("get", _P),
+                ("times", ctypes.POINTER(ctypes.c_double)), ("vr_sensors", ctypes.POINTER(ctypes.c_uint)),
+                ("sensors", ctypes.POINTER(ctypes.c_double)), ("vr_tau", ctypes.POINTER(ctypes.c_uint)),
+                ("tau", ctypes.POINTER(ctypes.c_double))]
+
+
 class BatchTick:
-    """One C call per slave tick for every module: step to t, set sensors, read τ."""
+    """One C call per slave tick for every module: step to t, set sensors, read τ. It works on the
+    caller's arrays in place: sensors (n×2, read), times and tau (n, written)."""
 
-    def __init__(self, fmus, sensor_ports, tau_ports, times: np.ndarray, tau: np.ndarray, cache: Path):
-        self.fn = _function(cache, "vdcsim_tick")
+    def __init__(self, fmus, sensor_ports, tau_ports, sensors: np.ndarray, times: np.ndarray, tau: np.ndarray,
+                 cache: Path):
+        fn = _function(cache, "vdcsim_tick")
+        fn.argtypes = [ctypes.POINTER(_Tick), ctypes.c_double]
         self.fmus, n = fmus, len(fmus)
+        assert sensors.shape == (n, 2) and sensors.flags.c_contiguous and times.size == tau.size == n
         ptr = ctypes.c_void_p
-        self.comp = (ptr * n)(*[f.fmu.component for f in fmus])
-        self.step = (ptr * n)(*[ctypes.cast(f._raw_step, ptr) for f in fmus])
-        self.set = (ptr * n)(*[ctypes.cast(f._raw_set, ptr) for f in fmus])
-        self.get = (ptr * n)(*[ctypes.cast(f._raw_get, ptr) for f in fmus])
-        self.vr_sensors = (ctypes.c_uint * (2 * n))(*[v for p in sensor_ports for v in p.vrs])
-        self.vr_tau = (ctypes.c_uint * n)(*[p.vrs[0] for p in tau_ports])
-        self.sensors = np.zeros(2 * n)
-        self.times = times  # the modules' times, updated in place by the C side
-        self.fmi = 3 if fmus[0].fmi3 else 2
-        self.n = n
+        self._keep = [(ptr * n)(*[f.fmu.component for f in fmus]),
+                      (ptr * n)(*[ctypes.cast(f._raw_step, ptr) for f in fmus]),
+                      (ptr * n)(*[ctypes.cast(f._raw_set, ptr) for f in fmus]),
+                      (ptr * n)(*[ctypes.cast(f._raw_get, ptr) for f in fmus]),
+                      (ctypes.c_uint * (2 * n))(*[v for p in sensor_ports for v in p.vrs]),
+                      (ctypes.c_uint * n)(*[p.vrs[0] for p in tau_ports]), sensors, times, tau]
+        comp, step, set_, get, vr_sensors, vr_tau = self._keep[:6]
         d = ctypes.POINTER(ctypes.c_double)
-        self._args = (ctypes.c_int(self.fmi), ctypes.c_int(n), self.comp, self.step, self.set, self.get,
-                      times.ctypes.data_as(d))
-        self._tail = (self.vr_sensors, self.sensors.ctypes.data_as(d), self.vr_tau, tau.ctypes.data_as(d))
+        self._ctx = ctypes.pointer(_Tick(3 if fmus[0].fmi3 else 2, n, comp, step, set_, get, times.ctypes.data_as(d),
+                                         vr_sensors, sensors.ctypes.data_as(d), vr_tau, tau.ctypes.data_as(d)))
+        self.times = times
+        self.fn = fn
+        for k, f in enumerate(fmus):
+            f.clock = (times, k)  # their time is the array's, which the C side advances
 
-    def __call__(self, t: float, sensors: np.ndarray) -> None:
+    def __call__(self, t: float) -> None:
         """Writes τ into the array given at construction."""
-        self.sensors[:] = sensors.ravel()
-        failed = self.fn(*self._args, ctypes.c_double(t), *self._tail)
+        failed = self.fn(self._ctx, t)
         if failed >= 0:
             k, what = divmod(failed, 3)
-            self.fmus[k].time = self.times[k]
             self.fmus[k]._failed(("doStep", "setReal", "getReal")[what])
-        for k, f in enumerate(self.fmus):
-            f.time = self.times[k]
 
 
 class BatchCycle:

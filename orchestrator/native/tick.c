@@ -12,29 +12,39 @@ typedef int (*set3_t)(void *, const unsigned *, size_t, const double *, size_t);
 typedef int (*get2_t)(void *, const unsigned *, size_t, double *);
 typedef int (*get3_t)(void *, const unsigned *, size_t, double *, size_t);
 
-int vdcsim_tick(int fmi, int n, void *const *comp, void *const *step, void *const *set, void *const *get,
-                double *times, double t, const unsigned *vr_sensors, const double *sensors,
-                const unsigned *vr_tau, double *tau) {
+/* What a tick needs, set up once: the call per tick passes this and the time alone. */
+typedef struct {
+    int fmi, n;
+    void *const *comp, *const *step, *const *set, *const *get;
+    double *times;              /* the modules' times, advanced here */
+    const unsigned *vr_sensors; /* q, q̇ of module k at 2k, 2k + 1 */
+    const double *sensors;
+    const unsigned *vr_tau;
+    double *tau;
+} Tick;
+
+int vdcsim_tick(const Tick *c, double t) {
     int k;
-    for (k = 0; k < n; k++) {
-        double h = t - times[k];
+    for (k = 0; k < c->n; k++) {
+        double h = t - c->times[k];
+        void *comp = c->comp[k];
         if (h > 1e-13) {
             int s;
-            if (fmi == 3) {
+            if (c->fmi == 3) {
                 bool event, terminate, early;
                 double last;
-                s = ((step3_t)step[k])(comp[k], times[k], h, true, &event, &terminate, &early, &last);
+                s = ((step3_t)c->step[k])(comp, c->times[k], h, true, &event, &terminate, &early, &last);
             } else {
-                s = ((step2_t)step[k])(comp[k], times[k], h, 1);
+                s = ((step2_t)c->step[k])(comp, c->times[k], h, 1);
             }
             if (s > 1) return 3 * k;
-            times[k] = t;
+            c->times[k] = t;
         }
-        if ((fmi == 3 ? ((set3_t)set[k])(comp[k], vr_sensors + 2 * k, 2, sensors + 2 * k, 2)
-                      : ((set2_t)set[k])(comp[k], vr_sensors + 2 * k, 2, sensors + 2 * k)) > 1)
+        if ((c->fmi == 3 ? ((set3_t)c->set[k])(comp, c->vr_sensors + 2 * k, 2, c->sensors + 2 * k, 2)
+                         : ((set2_t)c->set[k])(comp, c->vr_sensors + 2 * k, 2, c->sensors + 2 * k)) > 1)
             return 3 * k + 1;
-        if ((fmi == 3 ? ((get3_t)get[k])(comp[k], vr_tau + k, 1, tau + k, 1)
-                      : ((get2_t)get[k])(comp[k], vr_tau + k, 1, tau + k)) > 1)
+        if ((c->fmi == 3 ? ((get3_t)c->get[k])(comp, c->vr_tau + k, 1, c->tau + k, 1)
+                         : ((get2_t)c->get[k])(comp, c->vr_tau + k, 1, c->tau + k)) > 1)
             return 3 * k + 2;
     }
     return -1;
