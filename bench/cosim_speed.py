@@ -38,12 +38,19 @@ def scenario(name: str, *sets: str):
 
 
 def timed_run(sc, robot, repeats=2) -> tuple[float, Path]:
+    """The run loop's wall time per simulated second (Summary.wall_time: setting up the FMUs and the
+    plant and finishing the log are a fixed cost per run, printed apart in part 1)."""
     best, out = np.inf, TMP / f"{sc.name}.mcap"
     for _ in range(repeats):
-        start = time.perf_counter()
-        execute(sc, robot, out, fmu_dir=TMP / "fmus")
-        best = min(best, time.perf_counter() - start)
+        best = min(best, execute(sc, robot, out, fmu_dir=TMP / "fmus").wall_time)
     return best / sc.duration, out
+
+
+def fixed_cost(sc, robot) -> float:
+    """Wall time of a whole run (set-up, loop, log finished) less its loop: the cost per run."""
+    start = time.perf_counter()
+    loop = execute(sc, robot, TMP / "fixed.mcap", fmu_dir=TMP / "fmus").wall_time
+    return time.perf_counter() - start - loop
 
 
 def part1(duration):
@@ -60,6 +67,8 @@ def part1(duration):
             results[(variant, rate)] = (w, out, sc, robot)
             row.append(w)
         print(f"   {variant:<10}" + "".join(f"{w:7.3f} ×{1 / w:4.1f}" for w in row))
+    sc, robot = results[("compliant", 10000)][2:]
+    print(f"   and per run, set-up and finishing the log: {fixed_cost(sc, robot):.3f} s")
     return results
 
 
@@ -115,13 +124,7 @@ def part4(duration):
     sim.sensors[:] = np.tile([0.01, 0.0], (sim.n, 1))
     for i in range(steps):  # per tick what the orchestrator does with the FMUs; per period A–D
         t = i * h
-        if sim._batch:
-            sim._batch(t)
-        else:
-            for k, node in enumerate(sim.ports):
-                sim._advance_module(k, t)
-                node.put(node.sensors, sim.sensors[k])
-                node.take(node.tau, 1)
+        sim._modules_tick(t)
         if i % sim.ticks == 0:
             sim.calls_m.set(sim.port_m_cycle, np.zeros(sim.port_m_cycle.n))
             for k, node in enumerate(sim.ports):
@@ -179,7 +182,7 @@ def main():
     ap.add_argument("--duration", type=float, default=0.5, help="simulated s per measurement")
     args = ap.parse_args()
     results = part1(args.duration)
-    part2(min(args.duration, 0.2))
+    part2(min(args.duration, 0.5))
     part3(results)
     part4(args.duration)
     part5(args.duration)

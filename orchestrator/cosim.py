@@ -196,14 +196,18 @@ class CoSimulation:
                                         Path(fmu_dir) if fmu_dir else DEFAULT_OUT)
             except OSError:
                 self._batch = None
+        # a slave tick's module part: step to t, sensors in, τ out (one C call where it can)
+        self._modules_tick = self._batch or (self._direct_tick if self._direct else self._ports_tick)
         self._cycle_c = None
         same_fmi = self._batch and self.master.fmi3 == self._direct[0][0].fmi3
         instant = sc.network.ideal and sc.network.coupling == "messages"
-        if same_fmi and instant and all(p.B[2] and p.C[2] and p.D[2] for p in self.ports):
+        every = all(p.A[2] and p.B[2] and p.C[2] and p.D[2] and (log is None or p.diag[2]) for p in self.ports)
+        if same_fmi and instant and every:
+            p0 = self.ports[0]
             self._cycle_c = BatchCycle(self.master, [f for f, _, _ in self._direct],
-                                       {**vr_all, "cycle": self.port_m_cycle},
-                                       self.ports[0].B[1], self.ports[0].C[1], self.ports[0].D[1],
-                                       self.ports[0].tau[1], Path(fmu_dir) if fmu_dir else DEFAULT_OUT)
+                                       {**vr_all, "cycle": self.port_m_cycle}, p0.A[1],
+                                       p0.diag[1] if log is not None else None, p0.B[1], p0.C[1], p0.D[1],
+                                       p0.tau[1], Path(fmu_dir) if fmu_dir else DEFAULT_OUT)
         self.events: list = []
         self._counter = 0
         self.cycle: Cycle | None = None
@@ -237,27 +241,29 @@ class CoSimulation:
 
     # -- handlers --------------------------------------------------------------------------------
     def _tick(self, t: float, period_start: bool, p: int) -> None:
-        self.plant.advance(t)
-        q, qdot = self.plant.read()
-        self.sensors[:, 0], self.sensors[:, 1] = q, qdot
-        if self._batch:
-            self._batch(t)
-        elif self._direct:  # the hot loop of the fast path: the C calls, nothing between them
-            times = self.module_time
-            for k, (fmu, sens, tau) in enumerate(self._direct):
-                if t - times[k] > 1e-13:
-                    fmu.step(times[k], t - times[k])
-                    times[k] = t
-                fmu.write(sens, self.sensors[k])
-                self.tau[k] = fmu.read(tau)[0]
-        else:
-            for k, node in enumerate(self.ports):
-                self._advance_module(k, t)
-                node.put(node.sensors, self.sensors[k])
-                self.tau[k] = node.take(node.tau, 1)[0]
-        self.plant.set_torque(self.tau)
+        plant = self.plant
+        plant.advance(t)
+        self.sensors[:, 0], self.sensors[:, 1] = plant.read()
+        self._modules_tick(t)
+        plant.set_torque(self.tau)
         if period_start:
             self._start_cycle(p, t)
+
+    def _direct_tick(self, t: float) -> None:
+        """The modules' part of a tick on the fast path without a C compiler: the raw C calls."""
+        times = self.module_time
+        for k, (fmu, sens, tau) in enumerate(self._direct):
+            if t - times[k] > 1e-13:
+                fmu.step(times[k], t - times[k])
+                times[k] = t
+            fmu.write(sens, self.sensors[k])
+            self.tau[k] = fmu.read(tau)[0]
+
+    def _ports_tick(self, t: float) -> None:
+        for k, node in enumerate(self.ports):
+            self._advance_module(k, t)
+            node.put(node.sensors, self.sensors[k])
+            self.tau[k] = node.take(node.tau, 1)[0]
 
     def _jacobi_tick(self, t: float, period_start: bool, p: int) -> None:
         """One macro step of a fixed-step Jacobi master (libcosim's, fmpy's): the outputs every FMU
@@ -274,7 +280,7 @@ class CoSimulation:
         self.plant.set_torque(self.tau)
         if period_start:
             self.cycle = Cycle(p, t, t + self.T, pending=0, desired=self._desired_at(p))
-            self._record_period(t, self.sensors.copy())
+            self._record_period(t, self.sensors.copy(), self.cycle.desired)
             qd, qd_dot, qd_ddot = self.cycle.desired
             m.set(self.port_m_cycle, [p + 1, t, *qd, *qd_dot, *qd_ddot])  # the trajectory, sampled like a sensor
         for k, node in enumerate(self.ports):
@@ -289,33 +295,33 @@ class CoSimulation:
         self.module_time[:] = t + self.h
 
     def _start_cycle(self, p: int, t0: float) -> None:
+        if self._cycle_c is not None:
+            self._ideal_cycle(p, t0, self._desired_at(p))
+            return
         deadline = t0 + self.sc.network.deadline * self.T
         self.cycle = Cycle(p, t0, deadline, pending=self.n, desired=self._desired_at(p))
         # a controller without A outputs sends what its encoder read at the period start
         A = [p.take(p.A, 2, default=self.sensors[k]) for k, p in enumerate(self.ports)]
         self.cycle.A_values = A
-        self._record_period(t0, A)
-        if self._cycle_c is not None:
-            self._ideal_cycle(self.cycle, A)
-            return
+        self._record_period(t0, A, self.cycle.desired)
         for msg in self.net.uplink("A", p, [t0] * self.n, deadline):
             msg.values = A[msg.k]
             self._push(min(msg.t_arrival, deadline), PRIO_A, self._on_A, msg)
 
-    def _ideal_cycle(self, c: Cycle, A) -> None:
+    def _ideal_cycle(self, p: int, t0: float, desired) -> None:
         """The whole A–D exchange of an ideal network at t0 in one C call: the same FMI calls, in the
-        same order per FMU, as the event handlers make at that instant."""
-        t0, n = c.t0, self.n
-        qd, qd_dot, qd_ddot = c.desired
-        cc = self._cycle_c
-        cc(np.array(A), [c.period + 1, t0, *qd, *qd_dot, *qd_ddot])
+        same order per FMU, as the event handlers make at that instant (A and the diagnostics first)."""
+        n, cc = self.n, self._cycle_c
+        cc(p, t0, *desired)
+        rec = self.recorder
+        self._record_period(t0, cc.A, desired, cc.diag if rec else None)  # the torques before D
         for kind in KINDS:
             self.net.counts[kind][DELIVERED] += n
-        if self.recorder:
-            self.recorder.ideal_exchange(c.period)
-            if self.recorder.power_due(t0):
-                c.C_ready, c.C_values = [t0] * n, list(cc.C.copy())
-                self._record_power(t0, c)  # at step 6, with the torques before D, as the events do
+        if rec:
+            rec.ideal_exchange(p)
+            if rec.power_due(t0):  # at step 6, with the torques before D, as the events do
+                self._record_power(t0, Cycle(p, t0, t0, 0, C_ready=[t0] * n, C_values=list(cc.C.copy()),
+                                             A_values=list(cc.A.copy()), desired=desired))
         self.tau[:] = cc.tau
         self.plant.set_torque(self.tau)
 
@@ -398,16 +404,19 @@ class CoSimulation:
         if self.recorder:
             self.recorder.message(msg)
 
-    def _record_period(self, t0: float, A) -> None:
+    def _record_period(self, t0: float, A, desired, diag=None) -> None:
+        """The period's statistics, its log row (A as sent; diag: the modules' diagnostics, read
+        here where not given) and the divergence check."""
         q, qdot, _, _ = self.plant.state()
-        qd, qd_dot, _ = self.cycle.desired
+        qd, qd_dot, _ = desired
         e = qd - q
         self.periods_done += 1
-        self.max_error = np.maximum(self.max_error, np.abs(e))
+        np.maximum(self.max_error, np.abs(e), out=self.max_error)
         self.sq_error += e * e
-        self.peak = np.maximum(self.peak, np.abs(self.tau))
+        np.maximum(self.peak, np.abs(self.tau), out=self.peak)
         if self.recorder:
-            diag = np.array([p.take(p.diag, len(ports.DIAGNOSTICS), default=np.nan) for p in self.ports])
+            if diag is None:
+                diag = np.array([p.take(p.diag, len(ports.DIAGNOSTICS), default=np.nan) for p in self.ports])
             self.recorder.period(t0, q, qdot, qd, qd_dot, np.array(A), self.tau, diag, self.plant)
         self._check_divergence(t0, q, qdot, e)
 

@@ -75,6 +75,7 @@ class Plant:
         self.I_m = np.array([j.I_m for j in joints])
         self.encoders = Encoders(settings.encoder, np.array([j.gear_ratio for j in joints]))
         self._tau = np.zeros(n)
+        self._d_any, self._motor_side = bool(self.d.any()), settings.encoder.side == "motor"
         self._force_item, self._force_name = ((self.model.tree, "jointForceVector") if self.rigid
                                               else (self.model.rotor, "forceVector"))
         q0 = np.zeros(n) if q0 is None else np.asarray(q0, dtype=float)
@@ -92,6 +93,9 @@ class Plant:
         self._ss = ss
         self._solver = exu.MainSolverExplicit()
         self._solver.InitializeSolver(self.model.mbs, ss)
+        # pybind11 makes a new wrapper at every attribute access: hold the ones used per step
+        self._mbs, self._sd, self._it = self.model.mbs, self.model.mbs.systemData, self._solver.it
+        self._now = None  # the state _state() last read, until the state changes
         self._set_state(q0, qdot0, theta0, qdot0)
         self.t = 0.0
         self._check_step()
@@ -100,23 +104,23 @@ class Plant:
     def set_torque(self, tau) -> None:
         """Hold the joint torque command τ_k (zero-order hold until the next call)."""
         self._tau = np.array(tau, dtype=float)
-        self.model.mbs.SetObjectParameter(self._force_item, self._force_name, (self._tau - self.d).tolist())
+        load = self._tau - self.d if self._d_any else self._tau
+        self._mbs.SetObjectParameter(self._force_item, self._force_name, load)
 
     def advance(self, t_end: float) -> None:
         """Integrate from the current time to t_end with the held torques."""
         if t_end <= self.t:
             return
-        it = self._solver.it
+        it = self._it
         it.startTime, it.endTime = self.t, t_end
-        self._solver.SolveSteps(self.model.mbs, self._ss)
-        self.t = t_end
+        self._solver.SolveSteps(self._mbs, self._ss)
+        self.t, self._now = t_end, None
 
     def read(self) -> tuple[np.ndarray, np.ndarray]:
-        """The joint angle and rate each module's encoder reports now."""
-        q, qdot, theta, theta_dot = self._state()
-        if self.settings.encoder.side == "motor":
-            return self.encoders.read(self.t, theta, theta_dot)
-        return self.encoders.read(self.t, q, qdot)
+        """The joint angle and rate each module's encoder reports now (read-only arrays)."""
+        state = self._state()
+        angle, rate = state[2:] if self._motor_side else state[:2]
+        return (angle, rate) if self.encoders.exact else self.encoders.read(self.t, angle, rate)
 
     def state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """q, q̇, θ_m/N, θ̇_m/N now: the cheap part of outputs()."""
@@ -195,14 +199,16 @@ class Plant:
         return np.array([m.harmonic_drive.deflection(t) for m, t in zip(self.robot.modules, torque)])
 
     def _state(self):
-        sd = self.model.mbs.systemData
-        x, v = np.array(sd.GetODE2Coordinates()), np.array(sd.GetODE2Coordinates_t())
-        n = self.robot.n
-        if self.rigid:
-            return x, v, x, v
-        return x[:n], v[:n], x[n:], v[n:]
+        if self._now is None:  # read once per state: the encoders and the log ask at the same instant
+            sd = self._sd
+            x, v = sd.GetODE2Coordinates(), sd.GetODE2Coordinates_t()  # fresh arrays, not views
+            x.flags.writeable = v.flags.writeable = False  # shared by every caller until the state changes
+            n = self.robot.n
+            self._now = (x, v, x, v) if self.rigid else (x[:n], v[:n], x[n:], v[n:])
+        return self._now
 
     def _set_state(self, q, qdot, theta, theta_dot) -> None:
+        self._now = None
         sd = self.model.mbs.systemData
         if self.rigid:
             x, v = np.asarray(q, dtype=float), np.asarray(qdot, dtype=float)

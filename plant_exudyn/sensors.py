@@ -18,6 +18,7 @@ class Encoders:
         self.resolution = (2 * np.pi / (settings.counts_per_rev * shaft_ratio)
                            if settings.counts_per_rev else None)
         self._history: deque[tuple[float, np.ndarray]] = deque()
+        self.exact = self.resolution is None and settings.velocity == "exact"  # read() passes the state through
 
     def quantise(self, angle: np.ndarray) -> np.ndarray:
         return angle if self.resolution is None else np.round(angle / self.resolution) * self.resolution

@@ -1,5 +1,6 @@
 """The fast path (raw FMI calls through preallocated arrays, one C call per tick, the ideal A–D
 exchange in one C call) gives the same run as fmpy's wrappers and the event handlers."""
+import numpy as np
 import pytest
 from conftest import assert_same_logs
 from scenario_factory import scenario, write
@@ -36,3 +37,16 @@ def test_the_compiled_ideal_cycle_logs_the_same_run_as_the_event_handlers(tmp_pa
     logs = both_paths(tmp_path, duration=0.1, fmus={"fmi_version": fmi}, logging={"power_flow_rate": 100.0})
     assert logs[True, "compiled cycle"] and not logs[False, "compiled cycle"]
     assert_same_logs(logs[True], logs[False])
+
+
+def test_without_a_log_the_compiled_cycle_gives_the_event_handlers_summary(tmp_path):
+    sc, robot = load_scenario(write(tmp_path, scenario(duration=0.1)))
+    summaries = {}
+    for fast in (True, False):
+        sim = CoSimulation(sc, robot, fmu_dir=tmp_path / "fmus", fast=fast)
+        assert (sim._cycle_c is not None) == fast  # no diagnostics read: the cycle has no log to feed
+        summaries[fast] = sim.run()
+        sim.close()
+    for field in ("max_error", "rms_error", "peak_torque"):
+        assert np.array_equal(getattr(summaries[True], field), getattr(summaries[False], field)), field
+    assert summaries[True].max_error.max() > 0

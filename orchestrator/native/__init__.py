@@ -84,9 +84,11 @@ class BatchTick:
 
 
 class BatchCycle:
-    """The A–D exchange of an ideal network at a period start in one C call (vdcsim_cycle)."""
+    """The A–D exchange of an ideal network at a period start in one C call (vdcsim_cycle), with
+    every module's A and, where ports_diag is given, its diagnostics read first."""
 
-    def __init__(self, master, modules, m_ports: dict, ports_B, ports_C, ports_D, ports_tau, cache: Path):
+    def __init__(self, master, modules, m_ports: dict, ports_A, ports_diag, ports_B, ports_C, ports_D, ports_tau,
+                 cache: Path):
         self.fn = _function(cache, "vdcsim_cycle")
         n = len(modules)
         self.master, self.modules, self.n = master, modules, n
@@ -96,27 +98,32 @@ class BatchCycle:
         def u(vrs):
             return (ctypes.c_uint * max(len(vrs), 1))(*vrs)
 
+        nd = ports_diag.n if ports_diag is not None else 0
         self.nB, self.nC = ports_B.n, ports_C.n
-        self.A, self.B = np.zeros((n, 2)), np.zeros((n, self.nB))
+        self.A, self.diag, self.B = np.zeros((n, 2)), np.zeros((n, max(nd, 1))), np.zeros((n, self.nB))
         self.C, self.D, self.tau = np.zeros((n, self.nC)), np.zeros(n), np.zeros(n)
         self.cycle = np.zeros(m_ports["cycle"].n)
         self._args = (
             ctypes.c_int(3 if master.fmi3 else 2), ctypes.c_int(n), ctypes.c_int(self.nB), ctypes.c_int(self.nC),
-            ptr(master.fmu.component), ctypes.cast(master._raw_set, ptr), ctypes.cast(master._raw_get, ptr),
+            ctypes.c_int(nd), ptr(master.fmu.component), ctypes.cast(master._raw_set, ptr),
+            ctypes.cast(master._raw_get, ptr),
             (ptr * n)(*[m.fmu.component for m in modules]), (ptr * n)(*[ctypes.cast(m._raw_set, ptr) for m in modules]),
             (ptr * n)(*[ctypes.cast(m._raw_get, ptr) for m in modules]),
             u(m_ports["A"]), u(m_ports["cycle"].vrs), ctypes.c_int(m_ports["cycle"].n), u(m_ports["B"]),
-            u(m_ports["C"]), u(m_ports["D"]), u(ports_B.vrs), u(ports_C.vrs), u(ports_D.vrs), u(ports_tau.vrs),
-            self.A.ctypes.data_as(d), self.cycle.ctypes.data_as(d), self.B.ctypes.data_as(d),
-            self.C.ctypes.data_as(d), self.D.ctypes.data_as(d), self.tau.ctypes.data_as(d))
+            u(m_ports["C"]), u(m_ports["D"]), u(ports_A.vrs), u(ports_diag.vrs if nd else []), u(ports_B.vrs),
+            u(ports_C.vrs), u(ports_D.vrs), u(ports_tau.vrs), self.A.ctypes.data_as(d), self.diag.ctypes.data_as(d),
+            self.cycle.ctypes.data_as(d), self.B.ctypes.data_as(d), self.C.ctypes.data_as(d),
+            self.D.ctypes.data_as(d), self.tau.ctypes.data_as(d))
 
-    def __call__(self, A, cycle) -> None:
-        """A (n×2) and the cycle's inputs (seq, t0, trajectory) in; self.B, .C, .D, .tau out."""
-        self.A[:] = A
-        self.cycle[:] = cycle
+    def __call__(self, p: int, t0: float, qd, qd_dot, qd_ddot) -> None:
+        """The cycle's inputs (seq p + 1, t0, the trajectory) in; self.A, .diag, .B, .C, .D, .tau out."""
+        n, cycle = self.n, self.cycle
+        cycle[0], cycle[1] = p + 1, t0
+        cycle[2:2 + n], cycle[2 + n:2 + 2 * n], cycle[2 + 2 * n:] = qd, qd_dot, qd_ddot
         failed = self.fn(*self._args)
         if failed >= 0:
             if failed < 5:
                 self.master._failed(("setReal A", "setReal cycle", "getReal B", "setReal C", "getReal D")[failed])
-            k, what = divmod(failed - 5, 4)
-            self.modules[k]._failed(("setReal B", "getReal C", "setReal D", "getReal tau")[what])
+            k, what = divmod(failed - 5, 6)
+            self.modules[k]._failed(("getReal A", "getReal diagnostics", "setReal B", "getReal C", "setReal D",
+                                     "getReal tau")[what])

@@ -50,12 +50,13 @@ int vdcsim_tick(const Tick *c, double t) {
     return -1;
 }
 
-/* One communication cycle A–D of an ideal network (no latency, no loss) at the period start: the
- * master's steps 2 and 6 and each slave's step 4 and τ update, as the event timeline would run
- * them at that instant. A (n×2, already read) is given; B (n×nB), C (n×nC), D (n) and the new
- * torques tau (n) are returned. Returns -1, or the number of the failing call: 0 master set A,
- * 1 master set cycle, 2 master get B, 3 master set C, 4 master get D, 5 + 4k + {0: set B,
- * 1: get C, 2: set D, 3: get τ} of module k. */
+/* One communication cycle A–D of an ideal network (no latency, no loss) at the period start: each
+ * slave's A (and, where nd > 0, its nd diagnostics, before the exchange changes them), the master's
+ * steps 2 and 6 and each slave's step 4 and τ update, as the event timeline would run them at that
+ * instant. A (n×2), diag (n×nd), B (n×nB), C (n×nC), D (n) and the new torques tau (n) are returned.
+ * Returns -1, or the number of the failing call: 0 master set A, 1 master set cycle, 2 master get B,
+ * 3 master set C, 4 master get D, 5 + 6k + {0: get A, 1: get diagnostics, 2: set B, 3: get C,
+ * 4: set D, 5: get τ} of module k. */
 typedef int (*set_t)(void *, const unsigned *, size_t, const double *, size_t);
 typedef int (*get_t)(void *, const unsigned *, size_t, double *, size_t);
 
@@ -67,24 +68,29 @@ static int call_get(int fmi, void *f, void *c, const unsigned *vr, size_t n, dou
     return fmi == 3 ? ((get_t)f)(c, vr, n, v, n) : ((get2_t)f)(c, vr, n, v);
 }
 
-int vdcsim_cycle(int fmi, int n, int nB, int nC, void *m_comp, void *m_set, void *m_get, void *const *comp,
-                 void *const *set, void *const *get, const unsigned *m_vr_A, const unsigned *m_vr_cycle,
-                 int n_cycle, const unsigned *m_vr_B, const unsigned *m_vr_C, const unsigned *m_vr_D,
-                 const unsigned *vr_B, const unsigned *vr_C, const unsigned *vr_D, const unsigned *vr_tau,
-                 const double *A, const double *cycle, double *B, double *C, double *D, double *tau) {
+int vdcsim_cycle(int fmi, int n, int nB, int nC, int nd, void *m_comp, void *m_set, void *m_get,
+                 void *const *comp, void *const *set, void *const *get, const unsigned *m_vr_A,
+                 const unsigned *m_vr_cycle, int n_cycle, const unsigned *m_vr_B, const unsigned *m_vr_C,
+                 const unsigned *m_vr_D, const unsigned *vr_A, const unsigned *vr_diag, const unsigned *vr_B,
+                 const unsigned *vr_C, const unsigned *vr_D, const unsigned *vr_tau, double *A, double *diag,
+                 const double *cycle, double *B, double *C, double *D, double *tau) {
     int k;
+    for (k = 0; k < n; k++) {
+        if (call_get(fmi, get[k], comp[k], vr_A, 2, A + 2 * k) > 1) return 5 + 6 * k;
+        if (nd > 0 && call_get(fmi, get[k], comp[k], vr_diag, nd, diag + nd * k) > 1) return 6 + 6 * k;
+    }
     if (call_set(fmi, m_set, m_comp, m_vr_A, 2 * n, A) > 1) return 0;
     if (call_set(fmi, m_set, m_comp, m_vr_cycle, n_cycle, cycle) > 1) return 1;
     if (call_get(fmi, m_get, m_comp, m_vr_B, nB * n, B) > 1) return 2;
     for (k = 0; k < n; k++) {
-        if (call_set(fmi, set[k], comp[k], vr_B, nB, B + nB * k) > 1) return 5 + 4 * k;
-        if (call_get(fmi, get[k], comp[k], vr_C, nC, C + nC * k) > 1) return 6 + 4 * k;
+        if (call_set(fmi, set[k], comp[k], vr_B, nB, B + nB * k) > 1) return 7 + 6 * k;
+        if (call_get(fmi, get[k], comp[k], vr_C, nC, C + nC * k) > 1) return 8 + 6 * k;
     }
     if (call_set(fmi, m_set, m_comp, m_vr_C, nC * n, C) > 1) return 3;
     if (call_get(fmi, m_get, m_comp, m_vr_D, n, D) > 1) return 4;
     for (k = 0; k < n; k++) {
-        if (call_set(fmi, set[k], comp[k], vr_D, 1, D + k) > 1) return 7 + 4 * k;
-        if (call_get(fmi, get[k], comp[k], vr_tau, 1, tau + k) > 1) return 8 + 4 * k;
+        if (call_set(fmi, set[k], comp[k], vr_D, 1, D + k) > 1) return 9 + 6 * k;
+        if (call_get(fmi, get[k], comp[k], vr_tau, 1, tau + k) > 1) return 10 + 6 * k;
     }
     return -1;
 }
