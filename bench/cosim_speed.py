@@ -8,12 +8,14 @@ machine, best of a few repeats where cheap).
    paper's gains do not keep the generated compliant arms stable);
 3. the plant alone at the same steps with the torques replayed from a recorded run, and the ratio;
 4. the controller FMUs alone through our orchestrator's calls versus libcosim for the same steps;
-5. a profile of one run, summarised by part: plant, FMU calls, network, logging, the rest.
+5. one run's loop split by part, each measured alone: plant, FMU calls, Python bookkeeping,
+   logging (the run's side and the writer process), with the largest own times of a profile.
 """
 from __future__ import annotations
 
 import argparse
 import cProfile
+import os
 import pstats
 import tempfile
 import time
@@ -25,7 +27,7 @@ from controllers.robot import generated_robot
 from orchestrator.cosim import CoSimulation
 from orchestrator.fmu_cache import fmu_paths
 from orchestrator.run import execute
-from orchestrator.runlog import RunLog, read_topics
+from orchestrator.runlog import read_topics
 from orchestrator.scenario import Scenario, load_scenario
 from plant_exudyn.plant import Plant
 
@@ -63,7 +65,7 @@ def part1(duration):
             step = min(1e-4, 1.0 / rate)
             name = "paper_3module" if variant == "rigid" else "paper_3module_compliant"
             sc, robot = scenario(name, f"rates.slave={rate}", f"plant.step={step}", f"duration={duration}")
-            w, out = timed_run(sc, robot)
+            w, out = timed_run(sc, robot, repeats=3)
             results[(variant, rate)] = (w, out, sc, robot)
             row.append(w)
         print(f"   {variant:<10}" + "".join(f"{w:7.3f} ×{1 / w:4.1f}" for w in row))
@@ -85,16 +87,18 @@ def part2(duration):
         walls.append(timed_run(sc, robot, repeats=1)[0])
     exponent = np.polyfit(np.log(ns), np.log(walls), 1)[0]
     print("   " + "  ".join(f"n={n}: {w:.3f}" for n, w in zip(ns, walls)) + f"   growth n^{exponent:.2f}")
+    return exponent
 
 
-def part3(results):
+def part3(results) -> dict:
     print("3. plant alone at the same steps, torques replayed from the run (10 kHz slaves)")
+    alone = {}
     for variant in ("rigid", "compliant"):
         w_cosim, out, sc, robot = results[(variant, 10000)]
         tau = read_topics(out)["/torques"]["tau"]
         qd0 = np.array(sc.trajectory.start if isinstance(sc.trajectory.start, list) else [sc.trajectory.start] * 3)
         best = np.inf
-        for _ in range(2):
+        for _ in range(3):
             plant = Plant(robot, sc.plant, q0=qd0)
             ticks = int(round(sc.rates.slave / sc.rates.master))
             h = sc.T / ticks
@@ -107,6 +111,8 @@ def part3(results):
                     plant.set_torque(row)
             best = min(best, (time.perf_counter() - start) / sc.duration)
         print(f"   {variant:<10} plant alone {best:.3f} s/s, co-simulation {w_cosim:.3f} s/s, ratio {w_cosim / best:.2f}")
+        alone[variant] = best
+    return alone
 
 
 def part4(duration):
@@ -146,35 +152,49 @@ def part4(duration):
     cosim = time.perf_counter() - start
     print(f"   {steps} steps: ours {ours / steps * 1e6:.1f} µs/step, libcosim {cosim / steps * 1e6:.1f} µs/step "
           f"(it exchanges all 126 connections every step), ratio ours/libcosim {ours / cosim:.2f}")
+    return ours / cosim
 
 
-def part5(duration):
-    print("5. profile of one compliant run at 10 kHz, by part (cumulative share of the wall time)")
+def part5(duration, results, plant_alone):
+    print("5. where one compliant 10 kHz run's loop time goes (s per simulated s, each part measured alone)")
     sc, robot = scenario("paper_3module_compliant", f"duration={duration}")
-    prof = cProfile.Profile()
-    out = TMP / "profile.mcap"
-    log = RunLog(out, 0.1)
-    sim = CoSimulation(sc, robot, log=log, fmu_dir=TMP / "fmus")
+    with_log = results[("compliant", 10000)][0]
+    before = os.times()
+    execute(sc, robot, TMP / "writer.mcap", fmu_dir=TMP / "fmus")
+    after = os.times()  # the log writer is a child process, waited for when the log closes
+    writer = (after.children_user + after.children_system - before.children_user - before.children_system) / duration
+    sim = CoSimulation(sc, robot, fmu_dir=TMP / "fmus")
+    no_log = sim.run().wall_time / duration
+    # the controller FMUs' share: the same C calls again, per tick and per period, on the finished run
+    ticks, t_end = int(round(duration * sc.rates.slave)), sim.plant.t
+    desired = sim._desired_at(0)
+    start = time.perf_counter()
+    for i in range(1, ticks + 1):
+        sim._modules_tick(t_end + i * sim.h)
+        if i % sim.ticks == 0:
+            sim._cycle_c(i // sim.ticks, t_end + i * sim.h, *desired)
+    fmus = (time.perf_counter() - start) / duration
+    sim.close()
+    sim, prof = CoSimulation(sc, robot, fmu_dir=TMP / "fmus"), cProfile.Profile()
     prof.enable()
     sim.run()
     prof.disable()
     sim.close()
-    log.close()
+    plant = plant_alone["compliant"]
+    rows = [("plant: Exudyn steps, encoders, torques in (part 3)", plant),
+            ("controller FMU calls: ticks and A–D cycles, in C", fmus),
+            ("loop, cycle bookkeeping, statistics (Python)", no_log - plant - fmus),
+            ("logging, the run's side (rows handed over)", with_log - no_log)]
+    for what, w in rows:
+        print(f"   {what:<52} {w:6.3f}  {100 * w / with_log:5.1f} %")
+    print(f"   {'= the co-simulation loop (part 1)':<52} {with_log:6.3f}")
+    print(f"   {'logging, the writer process (CPU, on the other core)':<52} {writer:6.3f}")
     stats = pstats.Stats(prof).stats
-    total = sum(v[2] for v in stats.values())  # own time of every function
-    parts = {"plant (Exudyn step, sensors, outputs)": ("plant_exudyn", "exudyn"),
-             "FMU calls": ("orchestrator/fmu.py", "_ctypes", "ctypes"),
-             "network and event queue": ("orchestrator/network.py", "heapq", "_heap"),
-             "logging (MCAP)": ("runlog.py", "recording.py", "mcap", "zstd", "protobuf")}
-    share = dict.fromkeys(parts, 0.0)
-    for (file, _, func), v in stats.items():
-        for part, keys in parts.items():
-            if any(k in file or k in func for k in keys):
-                share[part] += v[2]
-                break
-    share["the rest (Python in the loop)"] = total - sum(share.values())
-    for part, t in share.items():
-        print(f"   {part:<40} {100 * t / total:5.1f} %")
+    total = sum(v[2] for v in stats.values())
+    top = sorted(stats.items(), key=lambda kv: -kv[1][2])[:6]
+    print("   largest own times under cProfile (which inflates Python calls): " + ", ".join(
+        f"{func if file == '~' else Path(file).name + ':' + func} {100 * v[2] / total:.0f} %"
+        for (file, _, func), v in top))
 
 
 def main():
@@ -182,10 +202,20 @@ def main():
     ap.add_argument("--duration", type=float, default=0.5, help="simulated s per measurement")
     args = ap.parse_args()
     results = part1(args.duration)
-    part2(min(args.duration, 0.5))
-    part3(results)
-    part4(args.duration)
-    part5(args.duration)
+    exponent = part2(min(args.duration, 0.5))
+    plant_alone = part3(results)
+    libcosim = part4(args.duration)
+    part5(args.duration, results, plant_alone)
+    compliant = results[("compliant", 10000)][0]
+    ratios = [results[(v, 10000)][0] / plant_alone[v] for v in ("rigid", "compliant")]
+    print("goals (issue 8)")
+    for goal, value, met in [
+            ("compliant, 10 kHz: ≥ 10× real time", f"×{1 / compliant:.1f}", 1 / compliant >= 10),
+            ("co-simulation ≤ 1.5× the plant alone (rigid, compliant)", " / ".join(f"{r:.2f}" for r in ratios),
+             max(ratios) <= 1.5),
+            ("controller FMUs ≤ libcosim's cost", f"{libcosim:.2f}", libcosim <= 1.0),
+            ("growth with n ≤ n^1.5", f"n^{exponent:.2f}", exponent <= 1.5)]:
+        print(f"   {goal:<58} {value:>14}  {'met' if met else 'NOT met'}")
 
 
 if __name__ == "__main__":

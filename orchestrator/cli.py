@@ -137,9 +137,11 @@ def cmd_inspect(args) -> int:
                       str(stats.channel_message_counts.get(cid, 0)))
     console.print(table)
     meta = read_metadata(path)
-    for name in ("versions", "summary"):
+    for name in ("versions", "summary", "log"):
         if name in meta:
             console.print(f"[bold]{name}[/bold]: " + ", ".join(f"{k}={v}" for k, v in meta[name].items()))
+    if "summary" not in meta:
+        console.print("[bold]summary[/bold]: none (the run did not end normally)")
     return EXIT_OK
 
 

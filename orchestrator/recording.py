@@ -192,10 +192,9 @@ class RecordWriter:
                                np.zeros(m), np.repeat(bits, n)])
 
     def period(self, log: RunLog, t: float, raw: bytes) -> None:
-        n = self.n
-        qd, qd_dot, q, qdot, q_A, qdot_A, tau, diag = np.split(
-            np.frombuffer(raw), np.cumsum([n] * 7))
-        diag = diag.reshape(n, -1)
+        n, row = self.n, np.frombuffer(raw)
+        qd, qd_dot, q, qdot, q_A, qdot_A, tau = (row[i * n:(i + 1) * n] for i in range(7))  # Recorder.period's
+        diag = row[7 * n:].reshape(n, -1)
         log.write(self.joints, t, np.concatenate([[t], qd, qd_dot, q, qdot, q_A, qdot_A, qd - q]))
         tau_star = diag[:, TAU_STAR]
         log.write(self.torques, t, np.concatenate([[t], tau, tau_star, tau - tau_star]))

@@ -50,3 +50,18 @@ def test_without_a_log_the_compiled_cycle_gives_the_event_handlers_summary(tmp_p
     for field in ("max_error", "rms_error", "peak_torque"):
         assert np.array_equal(getattr(summaries[True], field), getattr(summaries[False], field)), field
     assert summaries[True].max_error.max() > 0
+
+
+def test_the_forked_log_writer_writes_the_same_file_as_one_in_the_runs_process(tmp_path):
+    sc, robot = load_scenario(write(tmp_path, scenario(duration=0.05, logging={"flush_interval": 0.01})))
+    files = {}
+    for background in (True, False):
+        out = tmp_path / f"{background}.mcap"
+        log = RunLog(out, sc.logging.flush_interval, background=background)
+        assert (log._pid is not None) == background
+        sim = CoSimulation(sc, robot, log=log, fmu_dir=tmp_path / "fmus")
+        sim.run()
+        sim.close()
+        log.close()
+        files[background] = out.read_bytes()
+    assert len(files[True]) > 10_000 and files[True] == files[False]

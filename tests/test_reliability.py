@@ -116,7 +116,7 @@ def test_sigterm_and_ctrl_c_finish_the_log_and_exit_1(tmp_path, sig):
     assert len(read_topics(out)["/joints"]["t"]) == round(summary["duration"] * 1000)
 
 
-def test_after_sigkill_of_the_run_its_log_writer_finishes_the_file_with_what_was_flushed(tmp_path):
+def test_after_sigkill_of_the_run_its_log_writer_finishes_the_file_with_what_was_flushed(tmp_path, capsys):
     proc, out = _start(tmp_path, duration=20.0)
     proc.send_signal(signal.SIGKILL)  # the run only: its writer process sees the pipe end
     proc.communicate(timeout=60)
@@ -129,6 +129,10 @@ def test_after_sigkill_of_the_run_its_log_writer_finishes_the_file_with_what_was
     t = read_topics(out)["/joints"]["t"]
     assert len(t) >= 50 and np.all(np.diff(t) > 0)
     assert "scenario" in read_metadata(out) and "summary" not in read_metadata(out)
+    from orchestrator import cli
+
+    assert cli.main(["inspect", str(out)]) == 0
+    assert "ended=the run's process ended without closing its log" in capsys.readouterr().out.replace("\n", " ")
 
 
 def _metadata_or_none(path):
