@@ -89,6 +89,7 @@ def summary_table(summary, n: int) -> Table:
 def cmd_run(args) -> int:
     from orchestrator.cosim import RunFailed
     from orchestrator.run import execute
+    from orchestrator.runlog import LogWriterFailed
     from orchestrator.scenario import load_scenario
 
     sc, robot = load_scenario(args.scenario, args.set)
@@ -113,6 +114,9 @@ def cmd_run(args) -> int:
             return EXIT_FAILED
         except KeyboardInterrupt:
             eprint(f"interrupted; the log so far is finished: {out}")
+            return EXIT_FAILED
+        except LogWriterFailed as exc:  # disk full, a failed writer process
+            eprint(f"error: {out}: writing the log failed: {exc}")
             return EXIT_FAILED
     console.print(summary_table(summary, robot.n))
     console.print(f"log: {out}")

@@ -55,6 +55,11 @@ def parse_schema(text: str) -> list[tuple[str, int]]:
 WRITE, CHANNEL, METADATA, ATTACH, FLUSH, HELPER, CALL, CLOSE = range(8)
 
 
+class LogWriterFailed(OSError):
+    """The log could not be written (a writer process prints why itself); the file keeps what was
+    written before."""
+
+
 class _Sink:
     """The MCAP file itself: applies the run's operations in order (in the writer process, or in
     the run's own where there is none)."""
@@ -70,6 +75,12 @@ class _Sink:
         self.closed = False  # the run closed its log (as opposed to ending without a word)
 
     def apply(self, ops) -> None:
+        try:
+            self._apply(ops)
+        except OSError as exc:  # the disk, not the run: one error type for both sides of the pipe
+            raise LogWriterFailed(f"cannot write {self.file.name}: {exc.strerror or exc}") from None
+
+    def _apply(self, ops) -> None:
         add, channels = self.writer.add_message, self.channels
         for op in ops:
             if op[0] == WRITE:
@@ -95,8 +106,11 @@ class _Sink:
                 getattr(self.helpers[op[1]], op[2])(self.log, *op[3])
 
     def finish(self) -> None:
-        self.writer.finish()
-        self.file.close()
+        try:
+            self.writer.finish()
+            self.file.close()
+        except OSError as exc:
+            raise LogWriterFailed(f"cannot write {self.file.name}: {exc.strerror or exc}") from None
 
 
 class RunLog:
@@ -152,7 +166,7 @@ class RunLog:
             self._pipe.write(len(data).to_bytes(8, "little") + data)
             self._pipe.flush()
         except BrokenPipeError:
-            raise OSError(f"the log writer for {self.path} stopped (its message is above)") from None
+            raise LogWriterFailed(f"the log writer for {self.path} stopped (its message is above)") from None
 
     # -- numeric topics --------------------------------------------------------------------------
     def _channel(self, topic: str, schema_name: str, schema_encoding: str, schema_data: bytes, encoding: str) -> int:
@@ -210,10 +224,13 @@ class RunLog:
             self._emit((CLOSE,))
             self._send()
         finally:
-            self._pipe.close()
+            try:
+                self._pipe.close()
+            except BrokenPipeError:
+                pass  # the writer is gone: its status below tells why
             _, status = os.waitpid(self._pid, 0)
         if status != 0:
-            raise OSError(f"the log writer for {self.path} failed (its message is above)")
+            raise LogWriterFailed(f"the log writer for {self.path} failed (its message is above)")
 
 
 def _serve(path: Path, pipe) -> None:

@@ -178,3 +178,13 @@ def test_builds_are_bit_identical_and_runs_reproduce_after_a_rebuild(tmp_path):
         versions = read_metadata(out)["versions"]
         assert {"vdcsim", "fmpy", "exudyn", "casadi", "fmu.master", "fmu.module"} <= set(versions)
     assert_same_logs(results[0], results[1])
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs Linux's /dev/full (every write: disk full)")
+def test_a_log_that_cannot_be_written_stops_the_run_with_a_message_naming_the_file(tmp_path):
+    path = write(tmp_path, scenario(duration=0.2))
+    run = subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(path), "-o", "/dev/full", "-q"],
+                         capture_output=True, text=True, timeout=120)
+    assert run.returncode == 1 and "Traceback" not in run.stderr, run.stderr
+    assert "cannot write /dev/full: No space left on device" in run.stderr  # the writer process says why
+    assert "error: /dev/full: writing the log failed" in run.stderr  # and the run names the file
