@@ -6,7 +6,8 @@ machine, best of a few repeats where cheap).
 1. the paper's scenario, rigid and compliant, at slave rates 1, 5, 10 and 20 kHz;
 2. the rigid arm with n = 3, 6, 12, 24 generated modules at 10 kHz, with the fitted exponent (the
    paper's gains do not keep the generated compliant arms stable);
-3. the plant alone at the same steps with the torques replayed from a recorded run, and the ratio;
+3. the plant alone at the same steps with the torques replayed from a recorded run, and the ratio
+   (and the same steps in one Exudyn call, no exchange: the floor of a loop that exchanges per tick);
 4. the controller FMUs alone through our orchestrator's calls versus libcosim for the same steps;
 5. one run's loop split by part, each measured alone: plant, FMU calls, Python bookkeeping,
    logging (the run's side and the writer process), with the largest own times of a profile.
@@ -110,7 +111,13 @@ def part3(results) -> dict:
                     plant.read()
                     plant.set_torque(row)
             best = min(best, (time.perf_counter() - start) / sc.duration)
-        print(f"   {variant:<10} plant alone {best:.3f} s/s, co-simulation {w_cosim:.3f} s/s, ratio {w_cosim / best:.2f}")
+        plant = Plant(robot, sc.plant, q0=qd0)
+        plant.set_torque(tau[0])
+        start = time.perf_counter()
+        plant.advance(sc.duration)  # the same steps in one solver call: Exudyn's own cost, no exchange
+        floor = (time.perf_counter() - start) / sc.duration
+        print(f"   {variant:<10} plant alone {best:.3f} s/s, co-simulation {w_cosim:.3f} s/s, ratio {w_cosim / best:.2f}"
+              f"; the steps in one Exudyn call {floor:.3f} s/s")
         alone[variant] = best
     return alone
 

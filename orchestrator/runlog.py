@@ -55,6 +55,9 @@ def parse_schema(text: str) -> list[tuple[str, int]]:
 WRITE, CHANNEL, METADATA, ATTACH, FLUSH, HELPER, CALL, CLOSE = range(8)
 
 
+_WRITERS: set = set()  # this process's open pipes to writer processes
+
+
 class LogWriterFailed(OSError):
     """The log could not be written (a writer process prints why itself); the file keeps what was
     written before."""
@@ -141,6 +144,8 @@ class RunLog:
         pid = os.fork()
         if pid == 0:  # the writer: ignores the run's signals, finishes the file when the pipe ends
             os.close(w)
+            for other in _WRITERS:  # another log's pipe held here would keep its writer from its EOF
+                other.close()
             code = 0
             try:
                 signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -152,6 +157,7 @@ class RunLog:
             os._exit(code)
         os.close(r)
         self._pipe, self._pid = os.fdopen(w, "wb"), pid
+        _WRITERS.add(self._pipe)
 
     def _emit(self, op) -> None:
         if self._batch is None:
@@ -224,6 +230,7 @@ class RunLog:
             self._emit((CLOSE,))
             self._send()
         finally:
+            _WRITERS.discard(self._pipe)
             try:
                 self._pipe.close()
             except BrokenPipeError:
@@ -239,7 +246,7 @@ def _serve(path: Path, pipe) -> None:
     sink = _Sink(path)
     RunLog(path, 0.0, background=False, sink=sink)  # what helpers write through, straight into the sink
     try:
-        while len(head := pipe.read(8)) == 8:
+        while not sink.closed and len(head := pipe.read(8)) == 8:  # the last batch ends with CLOSE
             data = pipe.read(int.from_bytes(head, "little"))
             if len(data) < int.from_bytes(head, "little"):
                 break  # the run was killed while handing over a batch: that batch is lost

@@ -6,7 +6,7 @@ from conftest import assert_same_logs
 from scenario_factory import scenario, write
 
 from orchestrator.cosim import CoSimulation
-from orchestrator.runlog import RunLog, read_topics
+from orchestrator.runlog import RunLog, read_metadata, read_topics
 from orchestrator.scenario import load_scenario
 
 
@@ -65,3 +65,14 @@ def test_the_forked_log_writer_writes_the_same_file_as_one_in_the_runs_process(t
         log.close()
         files[background] = out.read_bytes()
     assert len(files[True]) > 10_000 and files[True] == files[False]
+
+
+def test_two_logs_open_at_once_close_in_any_order(tmp_path):
+    """Each writer process gets its own pipe alone: closing one log never waits on the other."""
+    first, second = RunLog(tmp_path / "a.mcap", 0.1, background=True), RunLog(tmp_path / "b.mcap", 0.1, background=True)
+    for log in (first, second):
+        log.metadata("which", {"path": str(log.path)})
+    first.close()
+    second.close()
+    for log in (first, second):
+        assert read_metadata(log.path)["which"]["path"] == str(log.path)
