@@ -98,14 +98,15 @@ def cmd_run(args) -> int:
     console = Console()
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.fields[status]}"),
                   TimeElapsedColumn(), console=console, transient=not console.is_terminal,
-                  disable=args.quiet) as bar:
+                  disable=args.quiet, auto_refresh=False) as bar:  # no refresh thread: the log writer can fork
         task = bar.add_task(sc.name, total=sc.duration, status="")
 
         def progress(t, wall):
-            bar.update(task, completed=t, status=f"t = {t:.3f} s, ×{t / wall if wall else 0:.2f} real time")
+            bar.update(task, completed=t, status=f"t = {t:.3f} s, ×{t / wall if wall else 0:.2f} real time",
+                       refresh=True)
 
         try:
-            summary = execute(sc, robot, out, progress)
+            summary = execute(sc, robot, out, None if args.quiet else progress)
         except RunFailed as exc:
             eprint(f"run failed: {exc}")
             if getattr(exc, "summary", None) is not None:

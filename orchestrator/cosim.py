@@ -38,6 +38,7 @@ PRIO_A, PRIO_B, PRIO_C, PRIO_D = range(1, 5)  # ticks run before messages of the
 
 
 DESIRED_BLOCK = 256  # periods of the trajectory sampled at once
+PROGRESS_INTERVAL = 0.2  # s of wall time between progress reports
 
 
 class RunFailed(RuntimeError):
@@ -449,7 +450,7 @@ class CoSimulation:
     def run(self, progress=None) -> Summary:
         periods = int(round(self.sc.duration / self.T))
         start = wallclock.perf_counter()
-        stopped = None
+        stopped, next_report = None, start
         try:
             events = self.events
             tick = self._jacobi_tick if self.sc.network.coupling == "jacobi" else self._tick
@@ -471,11 +472,14 @@ class CoSimulation:
                     fn(te, *args)
                 if self.recorder:
                     self.recorder.flush(end)
-                if progress:
-                    progress(end, wallclock.perf_counter() - start)
+                if progress and (now := wallclock.perf_counter()) >= next_report:
+                    progress(end, now - start)  # a few times a second: a progress bar costs ~100 µs a call
+                    next_report = now + PROGRESS_INTERVAL
                 if self.stop is not None and self.stop.requested:
                     raise KeyboardInterrupt
             self.plant.advance(periods * self.T)
+            if progress:
+                progress(periods * self.T, wallclock.perf_counter() - start)
         except KeyboardInterrupt:
             stopped = "interrupted"
             raise

@@ -264,6 +264,23 @@ def test_cli_run_inspect_and_plot(tmp_path, fmu_cache, monkeypatch, capsys):
     assert pngs == ["cli_errors.png", "cli_latency.png", "cli_positions.png", "cli_torques.png"]
 
 
+def test_cli_run_with_its_progress_bar_writes_the_log_in_a_writer_process(tmp_path, fmu_cache, monkeypatch):
+    """The progress bar starts no thread, so the run can fork its log writer (a thread would make
+    the log fall back to the run's own process, 1.8× slower)."""
+    from orchestrator.runlog import RunLog
+
+    monkeypatch.setattr("orchestrator.fmu_cache.DEFAULT_OUT", fmu_cache)
+    forked = []
+    start = RunLog._start_writer
+    monkeypatch.setattr(RunLog, "_start_writer", lambda self: (forked.append(self.path), start(self)))
+    out = tmp_path / "bar.mcap"
+    progress = []
+    monkeypatch.setattr("orchestrator.cli.Progress.update", lambda self, task, **kw: progress.append(kw))
+    assert cli.main(["run", str(write(tmp_path, scenario(duration=0.05))), "-o", str(out)]) == 0
+    assert forked == [out]
+    assert progress and progress[-1]["completed"] == pytest.approx(0.05)  # the bar ends at the end
+
+
 def test_virtual_power_flows_are_logged_and_cancel_between_modules(tmp_path, fmu_cache):
     """(43), (44) in the log: p_T,k = p_B,k+1 and Σ (p_B − p_T) = 0, with p_B,1 = 0 and p_T,n = 0."""
     sc, robot = load(tmp_path, duration=0.1, logging={"power_flow_rate": 1000.0})
