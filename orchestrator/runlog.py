@@ -145,7 +145,7 @@ class RunLog:
         if pid == 0:  # the writer: ignores the run's signals, finishes the file when the pipe ends
             os.close(w)
             for other in _WRITERS:  # another log's pipe held here would keep its writer from its EOF
-                other.close()
+                os.close(other.fileno())  # the descriptor only: its (empty) buffer is the run's
             code = 0
             try:
                 signal.signal(signal.SIGINT, signal.SIG_IGN)
