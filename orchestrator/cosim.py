@@ -214,10 +214,15 @@ class CoSimulation:
         self.cycle: Cycle | None = None
         # running statistics: memory stays flat however long the run
         self.periods_done, self.max_error, self.sq_error, self.peak = 0, np.zeros(n), np.zeros(n), np.zeros(n)
+        self.ideal_cycles = 0  # periods the compiled cycle exchanged
         joints = [m.joint for m in robot.modules]
         self.q_lo = np.array([j.position_limits[0] for j in joints])
         self.q_hi = np.array([j.position_limits[1] for j in joints])
         self.qdot_max = np.array([j.velocity_limit for j in joints])
+        # the same bounds on (q, q̇, e) stacked: one comparison pair per period while they hold
+        e_max = np.full(n, sc.divergence.max_error)
+        self._lo = np.concatenate([self.q_lo, -self.qdot_max, -e_max])
+        self._hi = np.concatenate([self.q_hi, self.qdot_max, e_max])
         self.recorder = Recorder(log, self) if log is not None else None
 
     # -- event queue -----------------------------------------------------------------------------
@@ -316,8 +321,7 @@ class CoSimulation:
         cc(p, t0, *desired)
         rec = self.recorder
         self._record_period(t0, cc.A, desired, cc.diag if rec else None)  # the torques before D
-        for kind in KINDS:
-            self.net.counts[kind][DELIVERED] += n
+        self.ideal_cycles += 1  # n messages of each kind delivered, counted into the summary's
         if rec:
             rec.ideal_exchange(p)
             if rec.power_due(t0):  # at step 6, with the torques before D, as the events do
@@ -433,8 +437,8 @@ class CoSimulation:
 
     def _check_divergence(self, t: float, q, qdot, e) -> None:
         """Stop at the first declared bound a joint crosses, naming it (the log keeps the way there)."""
-        if ((q >= self.q_lo) & (q <= self.q_hi) & (np.abs(qdot) <= self.qdot_max)
-                & (np.abs(e) <= self.sc.divergence.max_error)).all():
+        x = np.concatenate((q, qdot, e))
+        if ((self._lo <= x) & (x <= self._hi)).all():
             return  # every bound holds (a NaN fails every comparison)
         checks = [(~np.isfinite(q) | ~np.isfinite(qdot), "has a non-finite state"),
                   ((q < self.q_lo) | (q > self.q_hi), "left its position limits"),
@@ -489,7 +493,9 @@ class CoSimulation:
         return self.summary
 
     def _summary(self, wall: float, stopped) -> Summary:
-        msgs = {kind: {FATES[f]: int(c) for f, c in enumerate(self.net.counts[kind])} for kind in KINDS}
+        ideal = np.zeros(len(FATES), dtype=int)
+        ideal[DELIVERED] = self.ideal_cycles * self.n
+        msgs = {kind: {FATES[f]: int(c) for f, c in enumerate(self.net.counts[kind] + ideal)} for kind in KINDS}
         rms = np.sqrt(self.sq_error / max(self.periods_done, 1))
         return Summary(self.periods_done * self.T, wall, self.max_error.copy(), rms, self.peak.copy(), msgs, stopped)
 

@@ -50,6 +50,8 @@ def test_without_a_log_the_compiled_cycle_gives_the_event_handlers_summary(tmp_p
     for field in ("max_error", "rms_error", "peak_torque"):
         assert np.array_equal(getattr(summaries[True], field), getattr(summaries[False], field)), field
     assert summaries[True].max_error.max() > 0
+    assert summaries[True].messages == summaries[False].messages
+    assert summaries[True].messages["D"]["delivered"] == 100 * 3  # 0.1 s of 1 kHz periods, 3 modules
 
 
 def test_the_forked_log_writer_writes_the_same_file_as_one_in_the_runs_process(tmp_path):

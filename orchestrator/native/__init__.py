@@ -41,12 +41,13 @@ def _function(cache: Path, name: str):
     return fn
 
 
+_POINTERS, _UINTS, _DOUBLES = (ctypes.POINTER(t) for t in (ctypes.c_void_p, ctypes.c_uint, ctypes.c_double))
+
+
 class _Tick(ctypes.Structure):
-    _P = ctypes.POINTER(ctypes.c_void_p)
-    _fields_ = [("fmi", ctypes.c_int), ("n", ctypes.c_int), ("comp", _P), ("step", _P), ("set", _P), ("get", _P),
-                ("times", ctypes.POINTER(ctypes.c_double)), ("vr_sensors", ctypes.POINTER(ctypes.c_uint)),
-                ("sensors", ctypes.POINTER(ctypes.c_double)), ("vr_tau", ctypes.POINTER(ctypes.c_uint)),
-                ("tau", ctypes.POINTER(ctypes.c_double))]
+    _fields_ = [("fmi", ctypes.c_int), ("n", ctypes.c_int), ("comp", _POINTERS), ("step", _POINTERS),
+                ("set", _POINTERS), ("get", _POINTERS), ("times", _DOUBLES), ("vr_sensors", _UINTS),
+                ("sensors", _DOUBLES), ("vr_tau", _UINTS), ("tau", _DOUBLES)]
 
 
 class BatchTick:
@@ -67,9 +68,9 @@ class BatchTick:
                       (ctypes.c_uint * (2 * n))(*[v for p in sensor_ports for v in p.vrs]),
                       (ctypes.c_uint * n)(*[p.vrs[0] for p in tau_ports]), sensors, times, tau]
         comp, step, set_, get, vr_sensors, vr_tau = self._keep[:6]
-        d = ctypes.POINTER(ctypes.c_double)
-        self._ctx = ctypes.pointer(_Tick(3 if fmus[0].fmi3 else 2, n, comp, step, set_, get, times.ctypes.data_as(d),
-                                         vr_sensors, sensors.ctypes.data_as(d), vr_tau, tau.ctypes.data_as(d)))
+        self._ctx = ctypes.pointer(_Tick(3 if fmus[0].fmi3 else 2, n, comp, step, set_, get,
+                                         times.ctypes.data_as(_DOUBLES), vr_sensors, sensors.ctypes.data_as(_DOUBLES),
+                                         vr_tau, tau.ctypes.data_as(_DOUBLES)))
         self.times = times
         self.fn = fn
         for k, f in enumerate(fmus):
@@ -83,6 +84,15 @@ class BatchTick:
             self.fmus[k]._failed(("doStep", "setReal", "getReal")[what])
 
 
+class _Cycle(ctypes.Structure):
+    _fields_ = ([(name, ctypes.c_int) for name in ("fmi", "n", "nB", "nC", "nd", "n_cycle")]
+                + [(name, ctypes.c_void_p) for name in ("m_comp", "m_set", "m_get")]
+                + [(name, _POINTERS) for name in ("comp", "set", "get")]
+                + [(name, _UINTS) for name in ("m_vr_A", "m_vr_cycle", "m_vr_B", "m_vr_C", "m_vr_D",
+                                               "vr_A", "vr_diag", "vr_B", "vr_C", "vr_D", "vr_tau")]
+                + [(name, _DOUBLES) for name in ("A", "diag", "cycle", "B", "C", "D", "tau")])
+
+
 class BatchCycle:
     """The A–D exchange of an ideal network at a period start in one C call (vdcsim_cycle), with
     every module's A and, where ports_diag is given, its diagnostics read first."""
@@ -90,10 +100,10 @@ class BatchCycle:
     def __init__(self, master, modules, m_ports: dict, ports_A, ports_diag, ports_B, ports_C, ports_D, ports_tau,
                  cache: Path):
         self.fn = _function(cache, "vdcsim_cycle")
+        self.fn.argtypes = [ctypes.POINTER(_Cycle)]
         n = len(modules)
         self.master, self.modules, self.n = master, modules, n
         ptr = ctypes.c_void_p
-        d = ctypes.POINTER(ctypes.c_double)
 
         def u(vrs):
             return (ctypes.c_uint * max(len(vrs), 1))(*vrs)
@@ -103,24 +113,27 @@ class BatchCycle:
         self.A, self.diag, self.B = np.zeros((n, 2)), np.zeros((n, max(nd, 1))), np.zeros((n, self.nB))
         self.C, self.D, self.tau = np.zeros((n, self.nC)), np.zeros(n), np.zeros(n)
         self.cycle = np.zeros(m_ports["cycle"].n)
-        self._args = (
-            ctypes.c_int(3 if master.fmi3 else 2), ctypes.c_int(n), ctypes.c_int(self.nB), ctypes.c_int(self.nC),
-            ctypes.c_int(nd), ptr(master.fmu.component), ctypes.cast(master._raw_set, ptr),
-            ctypes.cast(master._raw_get, ptr),
-            (ptr * n)(*[m.fmu.component for m in modules]), (ptr * n)(*[ctypes.cast(m._raw_set, ptr) for m in modules]),
-            (ptr * n)(*[ctypes.cast(m._raw_get, ptr) for m in modules]),
-            u(m_ports["A"]), u(m_ports["cycle"].vrs), ctypes.c_int(m_ports["cycle"].n), u(m_ports["B"]),
-            u(m_ports["C"]), u(m_ports["D"]), u(ports_A.vrs), u(ports_diag.vrs if nd else []), u(ports_B.vrs),
-            u(ports_C.vrs), u(ports_D.vrs), u(ports_tau.vrs), self.A.ctypes.data_as(d), self.diag.ctypes.data_as(d),
-            self.cycle.ctypes.data_as(d), self.B.ctypes.data_as(d), self.C.ctypes.data_as(d),
-            self.D.ctypes.data_as(d), self.tau.ctypes.data_as(d))
+        arrays = {name: getattr(self, name).ctypes.data_as(_DOUBLES) for name in ("A", "diag", "cycle", "B", "C",
+                                                                                   "D", "tau")}
+        vrs = {"m_vr_A": m_ports["A"], "m_vr_cycle": m_ports["cycle"].vrs, "m_vr_B": m_ports["B"],
+               "m_vr_C": m_ports["C"], "m_vr_D": m_ports["D"], "vr_A": ports_A.vrs,
+               "vr_diag": ports_diag.vrs if nd else [], "vr_B": ports_B.vrs, "vr_C": ports_C.vrs,
+               "vr_D": ports_D.vrs, "vr_tau": ports_tau.vrs}
+        self._keep = {name: u(v) for name, v in vrs.items()}  # the arrays the struct points into
+        self._keep.update(comp=(ptr * n)(*[m.fmu.component for m in modules]),
+                          set=(ptr * n)(*[ctypes.cast(m._raw_set, ptr) for m in modules]),
+                          get=(ptr * n)(*[ctypes.cast(m._raw_get, ptr) for m in modules]))
+        self._ctx = ctypes.pointer(_Cycle(
+            fmi=3 if master.fmi3 else 2, n=n, nB=self.nB, nC=self.nC, nd=nd, n_cycle=m_ports["cycle"].n,
+            m_comp=master.fmu.component, m_set=ctypes.cast(master._raw_set, ptr).value,
+            m_get=ctypes.cast(master._raw_get, ptr).value, **self._keep, **arrays))
 
     def __call__(self, p: int, t0: float, qd, qd_dot, qd_ddot) -> None:
         """The cycle's inputs (seq p + 1, t0, the trajectory) in; self.A, .diag, .B, .C, .D, .tau out."""
         n, cycle = self.n, self.cycle
         cycle[0], cycle[1] = p + 1, t0
         cycle[2:2 + n], cycle[2 + n:2 + 2 * n], cycle[2 + 2 * n:] = qd, qd_dot, qd_ddot
-        failed = self.fn(*self._args)
+        failed = self.fn(self._ctx)
         if failed >= 0:
             if failed < 5:
                 self.master._failed(("setReal A", "setReal cycle", "getReal B", "setReal C", "getReal D")[failed])

@@ -68,29 +68,36 @@ static int call_get(int fmi, void *f, void *c, const unsigned *vr, size_t n, dou
     return fmi == 3 ? ((get_t)f)(c, vr, n, v, n) : ((get2_t)f)(c, vr, n, v);
 }
 
-int vdcsim_cycle(int fmi, int n, int nB, int nC, int nd, void *m_comp, void *m_set, void *m_get,
-                 void *const *comp, void *const *set, void *const *get, const unsigned *m_vr_A,
-                 const unsigned *m_vr_cycle, int n_cycle, const unsigned *m_vr_B, const unsigned *m_vr_C,
-                 const unsigned *m_vr_D, const unsigned *vr_A, const unsigned *vr_diag, const unsigned *vr_B,
-                 const unsigned *vr_C, const unsigned *vr_D, const unsigned *vr_tau, double *A, double *diag,
-                 const double *cycle, double *B, double *C, double *D, double *tau) {
-    int k;
+/* What a cycle needs, set up once: the call per period passes this alone. */
+typedef struct {
+    int fmi, n, nB, nC, nd, n_cycle;
+    void *m_comp, *m_set, *m_get;
+    void *const *comp, *const *set, *const *get;
+    const unsigned *m_vr_A, *m_vr_cycle, *m_vr_B, *m_vr_C, *m_vr_D;
+    const unsigned *vr_A, *vr_diag, *vr_B, *vr_C, *vr_D, *vr_tau;
+    double *A, *diag;
+    const double *cycle;
+    double *B, *C, *D, *tau;
+} Cycle;
+
+int vdcsim_cycle(const Cycle *c) {
+    int k, fmi = c->fmi, n = c->n, nB = c->nB, nC = c->nC, nd = c->nd;
     for (k = 0; k < n; k++) {
-        if (call_get(fmi, get[k], comp[k], vr_A, 2, A + 2 * k) > 1) return 5 + 6 * k;
-        if (nd > 0 && call_get(fmi, get[k], comp[k], vr_diag, nd, diag + nd * k) > 1) return 6 + 6 * k;
+        if (call_get(fmi, c->get[k], c->comp[k], c->vr_A, 2, c->A + 2 * k) > 1) return 5 + 6 * k;
+        if (nd > 0 && call_get(fmi, c->get[k], c->comp[k], c->vr_diag, nd, c->diag + nd * k) > 1) return 6 + 6 * k;
     }
-    if (call_set(fmi, m_set, m_comp, m_vr_A, 2 * n, A) > 1) return 0;
-    if (call_set(fmi, m_set, m_comp, m_vr_cycle, n_cycle, cycle) > 1) return 1;
-    if (call_get(fmi, m_get, m_comp, m_vr_B, nB * n, B) > 1) return 2;
+    if (call_set(fmi, c->m_set, c->m_comp, c->m_vr_A, 2 * n, c->A) > 1) return 0;
+    if (call_set(fmi, c->m_set, c->m_comp, c->m_vr_cycle, c->n_cycle, c->cycle) > 1) return 1;
+    if (call_get(fmi, c->m_get, c->m_comp, c->m_vr_B, nB * n, c->B) > 1) return 2;
     for (k = 0; k < n; k++) {
-        if (call_set(fmi, set[k], comp[k], vr_B, nB, B + nB * k) > 1) return 7 + 6 * k;
-        if (call_get(fmi, get[k], comp[k], vr_C, nC, C + nC * k) > 1) return 8 + 6 * k;
+        if (call_set(fmi, c->set[k], c->comp[k], c->vr_B, nB, c->B + nB * k) > 1) return 7 + 6 * k;
+        if (call_get(fmi, c->get[k], c->comp[k], c->vr_C, nC, c->C + nC * k) > 1) return 8 + 6 * k;
     }
-    if (call_set(fmi, m_set, m_comp, m_vr_C, nC * n, C) > 1) return 3;
-    if (call_get(fmi, m_get, m_comp, m_vr_D, n, D) > 1) return 4;
+    if (call_set(fmi, c->m_set, c->m_comp, c->m_vr_C, nC * n, c->C) > 1) return 3;
+    if (call_get(fmi, c->m_get, c->m_comp, c->m_vr_D, n, c->D) > 1) return 4;
     for (k = 0; k < n; k++) {
-        if (call_set(fmi, set[k], comp[k], vr_D, 1, D + k) > 1) return 9 + 6 * k;
-        if (call_get(fmi, get[k], comp[k], vr_tau, 1, tau + k) > 1) return 10 + 6 * k;
+        if (call_set(fmi, c->set[k], c->comp[k], c->vr_D, 1, c->D + k) > 1) return 9 + 6 * k;
+        if (call_get(fmi, c->get[k], c->comp[k], c->vr_tau, 1, c->tau + k) > 1) return 10 + 6 * k;
     }
     return -1;
 }
