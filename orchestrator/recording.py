@@ -183,6 +183,9 @@ class RecordWriter:
         self.network_topic = log.topic("/network", [("t", 1), ("period", 1), ("kind", m), ("module", m),
                                                     ("t_send", m), ("t_arrival", m), ("fate", m), ("bits", m)],
                                        "vdcsim/msg/Messages")
+        self._joints, self._torques = np.empty(self.joints.size), np.empty(self.torques.size)
+        self._estimates = np.empty((n, self.adaptation[0].size))
+        self._stability = np.empty(self.stability.size)
         self.sensors = (log.topic("/sensors", [("t", 1), ("q", n), ("qdot", n), ("tau", n)], "vdcsim/msg/Sensors")
                         if sim.sc.logging.sensors else None)
         # the ideal cycle's record: every message delivered at the period start, in the events' order
@@ -192,16 +195,23 @@ class RecordWriter:
                                np.zeros(m), np.repeat(bits, n)])
 
     def period(self, log: RunLog, t: float, raw: bytes) -> None:
-        n, row = self.n, np.frombuffer(raw)
-        qd, qd_dot, q, qdot, q_A, qdot_A, tau = (row[i * n:(i + 1) * n] for i in range(7))  # Recorder.period's
+        n, row = self.n, np.frombuffer(raw)  # Recorder.period's: qd, q̇d, q, q̇, q_A, q̇_A, τ, diagnostics
         diag = row[7 * n:].reshape(n, -1)
-        log.write(self.joints, t, np.concatenate([[t], qd, qd_dot, q, qdot, q_A, qdot_A, qd - q]))
-        tau_star = diag[:, TAU_STAR]
-        log.write(self.torques, t, np.concatenate([[t], tau, tau_star, tau - tau_star]))
+        j = self._joints  # each record filled in place: t, then its fields in their order
+        j[0], j[1:1 + 6 * n], j[1 + 6 * n:] = t, row[:6 * n], row[:n] - row[2 * n:3 * n]
+        log.write(self.joints, t, j)
+        tr = self._torques
+        tr[0], tr[1:1 + n], tr[1 + n:1 + 2 * n] = t, row[6 * n:7 * n], diag[:, TAU_STAR]
+        tr[1 + 2 * n:] = tr[1:1 + n] - tr[1 + n:1 + 2 * n]
+        log.write(self.torques, t, tr)
+        es = self._estimates
+        es[:, 0], es[:, 1:] = t, diag[:, ESTIMATES]
         for k, topic in enumerate(self.adaptation):
-            log.write(topic, t, np.concatenate([[t], diag[k, ESTIMATES]]))
-        nu = diag[:, NU]
-        log.write(self.stability, t, np.concatenate([[t], nu[:, 0], nu[:, 1], nu[:, 2], nu[:, 3], [nu[:, 3].sum()]]))
+            log.write(topic, t, es[k])
+        st = self._stability
+        st[0], st[1:1 + 4 * n] = t, diag[:, NU].T.ravel()
+        st[-1] = st[1 + 3 * n:1 + 4 * n].sum()
+        log.write(self.stability, t, st)
 
     def plant(self, log: RunLog, t, q, qdot, theta, theta_dot, tau, plant_due: bool, display_due: bool) -> None:
         out = outputs_at(self.robot, self.chain, self.rigid, self.friction, t, q, qdot, theta, theta_dot, tau)

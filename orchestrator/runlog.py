@@ -81,7 +81,16 @@ class _Sink:
         try:
             self._apply(ops)
         except OSError as exc:  # the disk, not the run: one error type for both sides of the pipe
-            raise LogWriterFailed(f"cannot write {self.file.name}: {exc.strerror or exc}") from None
+            raise self._failed(exc) from None
+
+    def message(self, handle: int, stamp: int, data: bytes) -> None:
+        try:
+            self.writer.add_message(self.channels[handle], stamp, data, stamp)
+        except OSError as exc:
+            raise self._failed(exc) from None
+
+    def _failed(self, exc: OSError) -> LogWriterFailed:
+        return LogWriterFailed(f"cannot write {self.file.name}: {exc.strerror or exc}")
 
     def _apply(self, ops) -> None:
         add, channels = self.writer.add_message, self.channels
@@ -113,7 +122,7 @@ class _Sink:
             self.writer.finish()
             self.file.close()
         except OSError as exc:
-            raise LogWriterFailed(f"cannot write {self.file.name}: {exc.strerror or exc}") from None
+            raise self._failed(exc) from None
 
 
 class RunLog:
@@ -187,7 +196,11 @@ class RunLog:
     def write(self, topic: Topic, t: float, values) -> None:
         data = np.asarray(values, dtype="<f8")
         assert data.size == topic.size, (topic.fields, data.size)
-        self._emit((WRITE, topic.channel, ns(t), CDR_HEADER + data.tobytes()))
+        stamp, payload = ns(t), CDR_HEADER + data.tobytes()
+        if self._batch is None:  # the writer's records, many per period: straight in
+            self._sink.message(topic.channel, stamp, payload)
+        else:
+            self._batch.append((WRITE, topic.channel, stamp, payload))
 
     # -- protobuf (Foxglove) ---------------------------------------------------------------------
     def write_proto(self, name: str, t: float, msg) -> None:
