@@ -14,7 +14,7 @@ from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
 from google.protobuf.timestamp_pb2 import Timestamp
 
 from controllers.stability import virtual_power_flows
-from plant_exudyn.plant import outputs_at
+from plant_exudyn.plant import link_masses, outputs_at
 
 from . import ports
 from .network import KINDS, Message
@@ -164,6 +164,7 @@ class RecordWriter:
     def __init__(self, log: RunLog, sim):
         n = self.n = sim.n
         self.T, self.robot, self.chain = sim.T, sim.robot, sim.chain
+        self.masses = link_masses(sim.robot)
         self.rigid, self.friction = sim.sc.plant.variant == "rigid", sim.sc.plant.friction
         self.lam = sim.sc.controller.lambda_
         self.joints = log.topic("/joints", [("t", 1), ("qd", n), ("qd_dot", n), ("q", n), ("qdot", n),
@@ -214,7 +215,8 @@ class RecordWriter:
         log.write(self.stability, t, st)
 
     def plant(self, log: RunLog, t, q, qdot, theta, theta_dot, tau, plant_due: bool, display_due: bool) -> None:
-        out = outputs_at(self.robot, self.chain, self.rigid, self.friction, t, q, qdot, theta, theta_dot, tau)
+        out = outputs_at(self.robot, self.chain, self.masses, self.rigid, self.friction, t, q, qdot, theta, theta_dot,
+                         tau)
         if plant_due:
             log.write(self.plant_topic, t, np.concatenate([[t, out.kinetic_energy, out.potential_energy,
                                                             out.total_energy], out.theta, out.deflection,

@@ -35,10 +35,17 @@ class Outputs:
         return self.kinetic_energy + self.potential_energy
 
 
-def outputs_at(robot: Robot, chain: kin.Chain, rigid: bool, friction: bool, t: float, q, qdot, theta, theta_dot,
-               tau) -> Outputs:
+def link_masses(robot: Robot) -> np.ndarray:
+    """(n, 2, 6, 6): the spatial mass matrices M_X of each module's link a and link b (spec §3)."""
+    return np.array([[mass_matrix(link.mass, np.array(link.com), link.inertia.matrix) for link in (m.link_a, m.link_b)]
+                     for m in robot.modules])
+
+
+def outputs_at(robot: Robot, chain: kin.Chain, masses: np.ndarray, rigid: bool, friction: bool, t: float, q, qdot,
+               theta, theta_dot, tau) -> Outputs:
     """Outputs of the arm at a state: energies, deflections, flexspline torques, frame poses (from
-    the robot's data alone, so that a log writer can compute them away from the plant)."""
+    the robot's data alone, so that a log writer can compute them away from the plant; masses from
+    link_masses)."""
     phi = theta - q
     if rigid:
         spring, e_spring = np.zeros_like(q), 0.0
@@ -54,8 +61,9 @@ def outputs_at(robot: Robot, chain: kin.Chain, rigid: bool, friction: bool, t: f
     kinetic = 0.5 * float(I_m @ theta_dot**2)
     potential = e_spring
     for k, mod in enumerate(robot.modules):
-        for link, Vk, R in ((mod.link_a, V.A[k], poses.R_A[k]), (mod.link_b, V.C[k], poses.R_C[k])):
-            kinetic += 0.5 * Vk @ mass_matrix(link.mass, np.array(link.com), link.inertia.matrix) @ Vk
+        for link, M, Vk, R in ((mod.link_a, masses[k, 0], V.A[k], poses.R_A[k]),
+                               (mod.link_b, masses[k, 1], V.C[k], poses.R_C[k])):
+            kinetic += 0.5 * Vk @ M @ Vk
             potential += link.mass * robot.g @ (poses.p_C[k] + R @ np.array(link.com))
     return Outputs(t, q, qdot, theta, theta_dot, np.array(tau, dtype=float), phi, spring, kinetic, potential, poses)
 
@@ -69,6 +77,7 @@ class Plant:
         n = robot.n
         self.rigid = settings.variant == "rigid"
         self.chain = kin.Chain.from_robot(robot)
+        self._masses = link_masses(robot)
         self.model = build(robot, settings.variant, settings.friction)
         joints = [m.joint for m in robot.modules]
         self.d = np.array([j.disturbance for j in joints]) if settings.disturbance else np.zeros(n)
@@ -127,8 +136,8 @@ class Plant:
         return self._state()
 
     def outputs(self) -> Outputs:
-        return outputs_at(self.robot, self.chain, self.rigid, self.settings.friction, self.t, *self._state(),
-                          self._tau.copy())
+        return outputs_at(self.robot, self.chain, self._masses, self.rigid, self.settings.friction, self.t,
+                          *self._state(), self._tau.copy())
 
     @property
     def torque(self) -> np.ndarray:
