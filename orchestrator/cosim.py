@@ -214,7 +214,6 @@ class CoSimulation:
         self.cycle: Cycle | None = None
         # running statistics: memory stays flat however long the run
         self.periods_done, self.max_error, self.sq_error, self.peak = 0, np.zeros(n), np.zeros(n), np.zeros(n)
-        self.ideal_cycles = 0  # periods the compiled cycle exchanged
         joints = [m.joint for m in robot.modules]
         self.q_lo = np.array([j.position_limits[0] for j in joints])
         self.q_hi = np.array([j.position_limits[1] for j in joints])
@@ -321,7 +320,8 @@ class CoSimulation:
         cc(p, t0, *desired)
         rec = self.recorder
         self._record_period(t0, cc.A, desired, cc.diag if rec else None)  # the torques before D
-        self.ideal_cycles += 1  # n messages of each kind delivered, counted into the summary's
+        for kind in KINDS:
+            self.net.counts[kind][DELIVERED] += n
         if rec:
             rec.ideal_exchange(p)
             if rec.power_due(t0):  # at step 6, with the torques before D, as the events do
@@ -493,9 +493,7 @@ class CoSimulation:
         return self.summary
 
     def _summary(self, wall: float, stopped) -> Summary:
-        ideal = np.zeros(len(FATES), dtype=int)
-        ideal[DELIVERED] = self.ideal_cycles * self.n
-        msgs = {kind: {FATES[f]: int(c) for f, c in enumerate(self.net.counts[kind] + ideal)} for kind in KINDS}
+        msgs = {kind: {FATES[f]: int(c) for f, c in enumerate(self.net.counts[kind])} for kind in KINDS}
         rms = np.sqrt(self.sq_error / max(self.periods_done, 1))
         return Summary(self.periods_done * self.T, wall, self.max_error.copy(), rms, self.peak.copy(), msgs, stopped)
 

@@ -81,10 +81,9 @@ class Plant:
         self.model = build(robot, settings.variant, settings.friction)
         joints = [m.joint for m in robot.modules]
         self.d = np.array([j.disturbance for j in joints]) if settings.disturbance else np.zeros(n)
-        self.I_m = np.array([j.I_m for j in joints])
         self.encoders = Encoders(settings.encoder, np.array([j.gear_ratio for j in joints]))
         self._tau = np.zeros(n)
-        self._d_any, self._motor_side = bool(self.d.any()), settings.encoder.side == "motor"
+        self._motor_side = settings.encoder.side == "motor"
         self._force_item, self._force_name = ((self.model.tree, "jointForceVector") if self.rigid
                                               else (self.model.rotor, "forceVector"))
         q0 = np.zeros(n) if q0 is None else np.asarray(q0, dtype=float)
@@ -113,8 +112,7 @@ class Plant:
     def set_torque(self, tau) -> None:
         """Hold the joint torque command τ_k (zero-order hold until the next call)."""
         self._tau = np.array(tau, dtype=float)
-        load = self._tau - self.d if self._d_any else self._tau
-        self._mbs.SetObjectParameter(self._force_item, self._force_name, load)
+        self._mbs.SetObjectParameter(self._force_item, self._force_name, self._tau - self.d)
 
     def advance(self, t_end: float) -> None:
         """Integrate from the current time to t_end with the held torques."""
@@ -128,8 +126,7 @@ class Plant:
     def read(self) -> tuple[np.ndarray, np.ndarray]:
         """The joint angle and rate each module's encoder reports now (read-only arrays)."""
         state = self._state()
-        angle, rate = state[2:] if self._motor_side else state[:2]
-        return (angle, rate) if self.encoders.exact else self.encoders.read(self.t, angle, rate)
+        return self.encoders.read(self.t, *(state[2:] if self._motor_side else state[:2]))
 
     def state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """q, q̇, θ_m/N, θ̇_m/N now: the cheap part of outputs()."""

@@ -18,7 +18,6 @@ class Encoders:
         self.resolution = (2 * np.pi / (settings.counts_per_rev * shaft_ratio)
                            if settings.counts_per_rev else None)
         self._history: deque[tuple[float, np.ndarray]] = deque()
-        self.exact = self.resolution is None and settings.velocity == "exact"  # read() passes the state through
 
     def quantise(self, angle: np.ndarray) -> np.ndarray:
         return angle if self.resolution is None else np.round(angle / self.resolution) * self.resolution
@@ -26,7 +25,7 @@ class Encoders:
     def read(self, t: float, angle: np.ndarray, rate: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         q = self.quantise(angle)
         if self.settings.velocity == "exact":
-            return q, rate.copy()
+            return q, rate  # the plant's read-only state: nothing to copy
         h = self._history
         h.append((t, q))
         window = self.settings.velocity_window

@@ -71,7 +71,6 @@ class BatchTick:
         self._ctx = ctypes.pointer(_Tick(3 if fmus[0].fmi3 else 2, n, comp, step, set_, get,
                                          times.ctypes.data_as(_DOUBLES), vr_sensors, sensors.ctypes.data_as(_DOUBLES),
                                          vr_tau, tau.ctypes.data_as(_DOUBLES)))
-        self.times = times
         self.fn = fn
         for k, f in enumerate(fmus):
             f.clock = (times, k)  # their time is the array's, which the C side advances
