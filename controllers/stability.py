@@ -20,17 +20,14 @@ def virtual_power(Vr, V, Fr, F):
     return np.einsum("...i,...i->...", Vr - V, Fr - F)
 
 
-def virtual_power_flows(chain, robot, lam, q_A, qd, qd_dot, A_Fstar_r, C_Fstar_r, q, qdot, qddot):
-    """p_B and p_T of every module, (41), (42): required velocities from A's samples by (1)–(7),
-    required forces from C by (20)–(22), against the true motion (q, q̇, q̈) and its interface forces
-    (23)–(25) from the links' true dynamics (14), (15)."""
+def interface_forces(chain, robot, q, qdot, qddot):
+    """The true interface forces (23)–(25) of the motion (q, q̇, q̈), from the links' true net forces
+    (14), (15) with the measured ω."""
     from . import kinematics as kin
     from .rigid_body import link_dynamics
     from .spatial import Rz
 
-    qdot_r = kin.required_joint_velocity(qd, qd_dot, q_A, lam)
-    Vr, V = kin.velocities(chain, q_A, qdot_r), kin.velocities(chain, q, qdot)
-    Fr = kin.forces(chain, q_A, A_Fstar_r, C_Fstar_r)
+    V = kin.velocities(chain, q, qdot)
     dC, dA = kin.required_accelerations(chain, q, qdot, qddot, V.C)  # with q̈, the true accelerations
     C_g = kin.gravity_in_C(chain, q)
     F_A, F_C = [], []
@@ -38,5 +35,16 @@ def virtual_power_flows(chain, robot, lam, q_A, qd, qd_dot, A_Fstar_r, C_Fstar_r
         a, b = m.link_a, m.link_b
         F_A.append(link_dynamics(a.mass, np.array(a.com), a.inertia.matrix, dA[k], V.A[k], V.A[k][3:], Rz(q[k]).T @ C_g[k]))
         F_C.append(link_dynamics(b.mass, np.array(b.com), b.inertia.matrix, dC[k], V.C[k], V.C[k][3:], C_g[k]))
-    F = kin.forces(chain, q, np.array(F_A), np.array(F_C))
+    return kin.forces(chain, q, np.array(F_A), np.array(F_C))
+
+
+def virtual_power_flows(chain, robot, lam, q_A, qd, qd_dot, A_Fstar_r, C_Fstar_r, q, qdot, qddot):
+    """p_B and p_T of every module, (41), (42): required velocities from A's samples by (1)–(7),
+    required forces from C by (20)–(22), against the true motion (q, q̇, q̈) and its interface forces."""
+    from . import kinematics as kin
+
+    qdot_r = kin.required_joint_velocity(qd, qd_dot, q_A, lam)
+    Vr, V = kin.velocities(chain, q_A, qdot_r), kin.velocities(chain, q, qdot)
+    Fr = kin.forces(chain, q_A, A_Fstar_r, C_Fstar_r)
+    F = interface_forces(chain, robot, q, qdot, qddot)
     return virtual_power(Vr.B, V.B, Fr.B, F.B), virtual_power(Vr.T, V.T, Fr.T, F.T)

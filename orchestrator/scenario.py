@@ -24,7 +24,7 @@ PerJoint = Union[Finite, list[Finite]]  # a scalar for every joint, or one value
 
 
 class Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True, frozen=True, allow_inf_nan=False, populate_by_name=True)
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True, allow_inf_nan=False)  # keys by their YAML names only
 
 
 # -- delays -----------------------------------------------------------------------------------

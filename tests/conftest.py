@@ -1,8 +1,13 @@
+import os
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import settings
+
+settings.register_profile("ci", derandomize=True, database=None, print_blob=True)  # the same examples every run
+settings.load_profile("ci" if os.environ.get("CI") else "default")
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # test helpers (the Pinocchio oracle)
@@ -29,8 +34,9 @@ def fmus(tmp_path_factory):
 
 
 def assert_same_logs(a: dict, b: dict) -> None:
-    """Two runs' numeric topics (runlog.read_topics) are bit-identical, NaN where NaN."""
-    assert a.keys() == b.keys()
+    """Two runs' numeric topics (runlog.read_topics) are bit-identical, NaN where NaN; neither is empty."""
+    assert a.keys() == b.keys() and "/joints" in a
+    assert len(a["/joints"]["t"]) > 0 and len(b["/joints"]["t"]) > 0
     for topic, fields in a.items():
         for name, values in fields.items():
             assert np.array_equal(values, b[topic][name], equal_nan=True), (topic, name)

@@ -322,13 +322,14 @@ def test_wrong_instantiation_token_is_refused(fmus, fmi, tmp_path):
     fmu = cls(guid="{00000000-0000-0000-0000-000000000000}", unzipDirectory=str(tmp_path),
               modelIdentifier=md.coSimulation.modelIdentifier, instanceName="x")
     messages = []
-    if fmi == 3:
-        with pytest.raises(Exception, match="instantiate"):
+    with pytest.raises(Exception, match="^Failed to instantiate (model|FMU)$") as info:  # fmpy (FMI 2 / 3)
+        if fmi == 3:
             fmu.instantiate(logMessage=lambda env, status, cat, msg: messages.append(msg.decode()))
-        assert any("wrong instantiation token" in m for m in messages)
-    else:
-        with pytest.raises(Exception, match="instantiate"):
+        else:
             fmu.instantiate()
+    assert type(info.value) is Exception  # raised by fmpy for the refusal, not an error of ours on the way
+    if fmi == 3:
+        assert any("wrong instantiation token" in m for m in messages), messages
 
 
 @pytest.mark.parametrize("fmi", FMIS)

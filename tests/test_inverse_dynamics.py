@@ -44,3 +44,36 @@ def test_forward_kinematics_matches_pinocchio(rng):
         assert np.allclose(poses.R_C[k] @ Rz(q[k]), data.oMi[k + 1].rotation, atol=1e-13)
         assert np.allclose(poses.R_A[k], data.oMi[k + 1].rotation, atol=1e-13)
         assert np.allclose(poses.p_C[k], data.oMi[k + 1].translation, atol=1e-13)
+
+
+@pytest.mark.parametrize("n", [1, 3, 7])
+def test_true_interface_forces_equal_pinocchios_joint_forces(n, rng):
+    """(23)–(25) from the true motion, as the log's power flows use them, against Pinocchio's RNEA:
+    A_kF is the force the joint transmits to the rest of the arm (data.f, in the joint's frame {A_k}),
+    B_kF what module k takes at its input: link b's net force plus A_kF, carried to {B_k}."""
+    from controllers.stability import interface_forces
+    from pinocchio_model import _se3
+
+    robot = generated_robot(n, seed=40 + n, twisted=True)
+    chain = kin.Chain.from_robot(robot)
+    model = build(robot)
+    data = model.createData()
+    for _ in range(10):
+        q, qdot, qddot = rng.uniform(-np.pi, np.pi, n), rng.normal(size=n), rng.normal(scale=5, size=n)
+        F = interface_forces(chain, robot, q, qdot, qddot)
+        pin.rnea(model, data, q, qdot, qddot)
+        scale = max(np.abs(F.A).max(), 1.0)
+        for k, mod in enumerate(robot.modules):
+            f_A = data.f[k + 1]  # linear part first, like ours (spec §1)
+            assert np.abs(F.A[k] - f_A.vector).max() <= 1e-10 * scale, k
+            assert F.A[k] @ np.array([0, 0, 0, 0, 0, 1.0]) == pytest.approx(data.tau[k], abs=1e-10 * scale)
+            # link b rides on the parent joint (the base for module 1): its net force there
+            to_B = _se3(robot.base) if k == 0 else _se3(robot.modules[k - 1].A_U_T) * _se3(robot.modules[k - 1].T_U_Bnext)
+            to_C = to_B * _se3(mod.B_U_C)
+            b = mod.link_b
+            inertia = to_C.act(pin.Inertia(b.mass, np.array(b.com, dtype=float), b.inertia.matrix))
+            v, a = data.v[k], data.a_gf[k]  # a_gf: with gravity as an upward acceleration of the frame
+            f_b = inertia * a + v.cross(inertia * v)
+            to_A = to_C * pin.SE3(pin.utils.rotate("z", q[k]), np.zeros(3))
+            B_F = to_B.actInv(f_b + to_A.act(f_A))
+            assert np.abs(F.B[k] - B_F.vector).max() <= 1e-10 * max(np.abs(F.B).max(), 1.0), k

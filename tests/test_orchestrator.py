@@ -133,7 +133,10 @@ def test_same_seed_same_log_and_another_seed_other_latencies(tmp_path, fmu_cache
     assert_same_logs(runs["a"], runs["b"])
     lat = {k: messages(v)["t_arrival"] - messages(v)["t_send"] for k, v in runs.items()}
     assert not np.array_equal(lat["a"], lat["c"])
-    assert np.all(lat["a"] >= 0)
+    # both seeds draw from N(50 µs, 20 µs) (clipped at 0, which is 2.5 σ away): 360 messages each
+    for name in ("a", "c"):
+        x = lat[name][messages(runs[name])["fate"] != 2]
+        assert abs(x.mean() - 50e-6) <= 4.5 * 20e-6 / np.sqrt(x.size) and 12e-6 < x.std() < 28e-6
 
 
 def test_loss_policies_hold_and_skip(tmp_path, fmu_cache):

@@ -43,6 +43,23 @@ def test_rigid_ideal_network_tracks_within_the_papers_1e_4_rad(run):
     assert d["/joints"]["t"][-1] == pytest.approx(2.0 - 1e-3)
 
 
+# The README's result table (µrad, N m): what the paper's scenarios give, pinned to 1 %.
+PUBLISHED = {
+    "paper_3module": {"max_error": [1.746, 38.28, 18.50], "rms_error": [0.6127, 4.391, 2.325],
+                      "peak_torque": [1.318, 8.398, 1.338]},
+    "paper_3module_compliant": {"max_error": [43.78, 475.3, 187.4], "rms_error": [22.09, 446.1, 157.7],
+                                "peak_torque": [1.321, 7.966, 1.352]},
+}
+
+
+@pytest.mark.parametrize("name", PUBLISHED)
+def test_the_papers_runs_give_the_published_numbers(run, name):
+    summary, d, _, _ = run(name)
+    for key, values in PUBLISHED[name].items():
+        got = getattr(summary, key) * (1e6 if key != "peak_torque" else 1.0)
+        assert got == pytest.approx(values, rel=0.01), key
+
+
 def settled(d, after=1.5):
     j = d["/joints"]
     sel = j["t"] >= after
@@ -84,8 +101,8 @@ def test_compliant_approaches_rigid_as_the_stiffness_rises(run):
         _, d, _, _ = run("paper_3module_compliant", robot=stiff)
         diffs.append(np.abs(d["/joints"]["q"] - rigid["/joints"]["q"]).max())
     print("\nmax |q_compliant − q_rigid| for stiffness ×1, ×10, ×100 (rad):", diffs)
-    assert diffs[0] > diffs[1] > diffs[2]
-    assert diffs[2] < 0.02 * diffs[0]
+    # the wind-up is first order in the compliance 1/K: each ×10 in stiffness takes ×10 off the difference
+    assert all(8 < a / b < 12 for a, b in zip(diffs, diffs[1:])), diffs
 
 
 def test_link_side_sensing_at_the_papers_gains_diverges_and_is_stopped_by_a_declared_bound(run, tmp_path):
@@ -136,4 +153,6 @@ def test_results_converge_as_the_slave_loop_rate_rises(run):
     d1 = np.abs(q[2000] - q[10000]).max()
     d2 = np.abs(q[5000] - q[10000]).max()
     print(f"\nmax |q(f) − q(10 kHz)|: 2 kHz {d1:.3g} rad, 5 kHz {d2:.3g} rad")
-    assert d2 < d1
+    # 2.5× the rate brings the run 1.4× closer to the 10 kHz one (measured: 11.3 → 7.9 µrad); the
+    # 10 kHz run is no converged limit, so this is a band, not an order
+    assert 1.2 < d1 / d2 < 2.0

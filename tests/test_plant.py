@@ -55,12 +55,44 @@ def free_motion_energy_drift(variant, step, duration=2.0):
 
 
 @pytest.mark.parametrize("variant, steps", [("rigid", (1e-3, 5e-4, 2.5e-4)), ("compliant", (4e-4, 2e-4, 1e-4))])
-def test_free_motion_conserves_energy_and_drift_falls_with_the_step(variant, steps):
+def test_free_motion_conserves_energy(variant, steps):
     drifts = [free_motion_energy_drift(variant, h)[0] for h in steps]
     print(f"\n{variant}: relative energy drift over 2 s at h = {steps}: {drifts}")
-    assert drifts[-1] < 1e-6
-    assert drifts[0] > drifts[1] > drifts[2]
-    assert drifts[0] / drifts[2] > 8  # RK44 is fourth order; at least a clear fall
+    assert max(drifts) < (1e-10 if variant == "rigid" else 2e-5)
+    assert drifts[-1] < (1e-12 if variant == "rigid" else 1e-7)
+
+
+def linear_drives(robot: Robot, K: float) -> Robot:
+    data = robot.model_dump()
+    for m in data["modules"]:
+        m["harmonic_drive"] = {"K1": K, "K2": K, "K3": K, "T1": 1.0, "T2": 2.0, "damping": 0.0}
+    return Robot.model_validate(data)
+
+
+@pytest.mark.parametrize("variant, steps", [("rigid", (4e-3, 2e-3, 1e-3)), ("compliant", (2e-4, 1e-4, 5e-5))])
+def test_the_integrator_is_fourth_order(variant, steps):
+    """RK44: each halving of the step divides the error by 2⁴. Free motion of the paper arm (compliant:
+    linear drives, so that the flexspline law's breaks do not cut the order), the RMS error of the
+    coordinates over 50 ms against a run at an eighth of the smallest step."""
+    robot = load_robot(PAPER_ROBOT)
+    robot = robot if variant == "rigid" else linear_drives(robot, 1.5e4)
+
+    def trajectory(h):
+        plant = Plant(robot, PlantSettings(variant=variant, step=h, **CONSERVATIVE), q0=[0.3, -0.4, 0.8],
+                      qdot0=[1.0, -0.5, 2.0])
+        plant.set_torque(np.zeros(3))
+        out = []
+        for i in range(1, 51):
+            plant.advance(i * 1e-3 if variant == "compliant" else i * 4e-3)
+            o = plant.outputs()
+            out.append(np.concatenate([o.q, o.theta]))
+        return np.array(out)
+
+    ref = trajectory(steps[-1] / 8)
+    errors = [np.sqrt(((trajectory(h) - ref) ** 2).mean()) for h in steps]
+    ratios = [a / b for a, b in zip(errors, errors[1:])]
+    print(f"\n{variant}: RMS error at h = {steps}: {errors}, ratios {ratios}")
+    assert all(14 < r < 18.5 for r in ratios)  # order 3.8–4.2; a second-order scheme gives 4
 
 
 def test_compliant_trajectory_converges_to_rigid_as_stiffness_grows():
@@ -89,8 +121,8 @@ def test_compliant_trajectory_converges_to_rigid_as_stiffness_grows():
         step = T / np.ceil(T / step)
         errors.append(np.abs(run(robot, "compliant", step) - rigid).max())
     print("\nmax |q_compliant − q_rigid| for K = 1e4..1e8:", errors)
-    assert all(a > b for a, b in zip(errors, errors[1:]))
-    assert errors[-1] < 1e-3 * errors[0]
+    # first order in the compliance: each decade of stiffness takes a decade off the difference
+    assert all(8 < a / b < 12 for a, b in zip(errors, errors[1:])), errors
 
 
 def test_holding_the_gravity_torques_keeps_the_rigid_arm_at_rest():
@@ -173,3 +205,66 @@ def test_difference_velocity_estimate():
         qs.append(q)
     # at t = 2 ms the estimate spans exactly the last millisecond
     assert v[0] == pytest.approx((qs[20][0] - qs[10][0]) / 1e-3, rel=1e-12)
+
+
+# The catalog law of a CSF-size-like drive, K1/K2/K3 = 1.3e4/1.8e4/2.3e4 N m/rad, T1/T2 = 3.9/12 N m,
+# worked out by hand: φ1 = 3.9/1.3e4 = 3.0e-4 rad, φ2 = φ1 + 8.1/1.8e4 = 7.5e-4 rad; the energy is the
+# area under the torque: ½·3.9·3e-4 = 5.85e-4 J at φ1, + (3.9 + 12)/2·4.5e-4 = 4.1625e-3 J at φ2.
+CATALOG = [  # (torque N m, wind-up rad, energy J)
+    (0.0, 0.0, 0.0),
+    (2.0, 2.0 / 1.3e4, 0.5 * 2.0 * 2.0 / 1.3e4),  # K1 segment
+    (3.9, 3.0e-4, 5.85e-4),  # the first break
+    (8.0, 3.0e-4 + 4.1 / 1.8e4, 5.85e-4 + (3.9 + 8.0) / 2 * 4.1 / 1.8e4),  # K2 segment
+    (12.0, 7.5e-4, 4.1625e-3),  # the second break
+    (20.0, 7.5e-4 + 8.0 / 2.3e4, 4.1625e-3 + (12.0 + 20.0) / 2 * 8.0 / 2.3e4),  # K3 segment
+]
+
+
+def catalog_drive():
+    from controllers.robot import HarmonicDrive
+
+    return HarmonicDrive(K1=1.3e4, K2=1.8e4, K3=2.3e4, T1=3.9, T2=12.0, damping=0.0)
+
+
+@pytest.mark.parametrize("torque, phi, energy", CATALOG)
+def test_catalog_law_at_hand_computed_points_of_each_segment(torque, phi, energy):
+    hd = catalog_drive()
+    for sign in (1.0, -1.0):  # odd in the torque, even in energy
+        assert hd.deflection(sign * torque) == pytest.approx(sign * phi, rel=1e-14, abs=1e-300)
+        assert hd.spring_torque(sign * phi) == pytest.approx(sign * torque, rel=1e-12, abs=1e-300)
+        assert hd.spring_energy(sign * phi) == pytest.approx(energy, rel=1e-12, abs=1e-300)
+
+
+@pytest.mark.parametrize("at", ["phi1", "phi2"])
+def test_catalog_law_is_continuous_at_the_breaks_and_the_energy_is_its_integral(at):
+    hd = catalog_drive()
+    phi = getattr(hd, at)
+    eps = 1e-9
+    T_lo, T_hi = hd.spring_torque(phi - eps), hd.spring_torque(phi + eps)
+    assert abs(T_hi - T_lo) <= 2.4e4 * 2 * eps  # no jump: only the slope (≤ K3) over 2ε
+    K_lo, K_hi = (hd.spring_torque(phi - eps) - hd.spring_torque(phi - 2 * eps)) / eps, \
+        (hd.spring_torque(phi + 2 * eps) - hd.spring_torque(phi + eps)) / eps
+    assert (K_lo, K_hi) == pytest.approx((1.3e4, 1.8e4) if at == "phi1" else (1.8e4, 2.3e4), rel=1e-5)
+    # dE/dφ = T on either side of the break (central differences)
+    for x in (phi - 1e-6, phi + 1e-6):
+        dE = (hd.spring_energy(x + 1e-8) - hd.spring_energy(x - 1e-8)) / 2e-8
+        assert dE == pytest.approx(hd.spring_torque(x), rel=1e-6)
+
+
+@pytest.mark.parametrize("torque, phi, energy", CATALOG[1:])
+def test_the_exudyn_flexspline_transmits_the_catalog_torque(torque, phi, energy):
+    """The plant's own spring (Exudyn's connector with its symbolic user function), read through the
+    motor's equation at rest: I_m θ̈ = τ − τ_s(φ), so τ_s = −I_m θ̈ at τ = 0."""
+    robot = heavy_pendulum(1.0, -0.8)
+    plant = Plant(robot, PlantSettings(variant="compliant", step=1e-4, friction=False, disturbance=False))
+    I_m = robot.modules[0].joint.I_m
+    for sign in (1.0, -1.0):
+        q = np.array([0.1])
+        acc = plant.accelerations(q, np.zeros(1), np.zeros(1), q + sign * phi, np.zeros(1))
+        assert -I_m * acc[1] == pytest.approx(sign * torque, rel=1e-9)
+    # and the plant's potential energy holds the flexspline's: the same pose, wound up or not
+    q = np.array([0.1])
+    plant._set_state(q, [0.0], q + phi, [0.0])
+    wound = plant.outputs().potential_energy
+    plant._set_state(q, [0.0], q, [0.0])
+    assert wound - plant.outputs().potential_energy == pytest.approx(energy, rel=1e-9)

@@ -99,8 +99,8 @@ def _start(tmp_path, duration):
     proc = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "run", str(path), "-o", str(out), "-q"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     deadline = time.time() + 120
-    while time.time() < deadline and (not out.exists() or out.stat().st_size < 200_000):
-        time.sleep(0.1)  # until the run has flushed a few chunks
+    while time.time() < deadline and proc.poll() is None and (not out.exists() or out.stat().st_size < 200_000):
+        time.sleep(0.1)  # until the run has flushed a few chunks (or has died: then say why at once)
     assert proc.poll() is None, proc.communicate()
     return proc, out
 
@@ -113,7 +113,13 @@ def test_sigterm_and_ctrl_c_finish_the_log_and_exit_1(tmp_path, sig):
     assert proc.returncode == 1 and "interrupted" in err and "Traceback" not in err
     summary = summary_of(out)
     assert summary["stopped"] == "interrupted" and 0 < summary["duration"] < 20
-    assert len(read_topics(out)["/joints"]["t"]) == round(summary["duration"] * 1000)
+    d = read_topics(out)
+    periods = round(summary["duration"] * 1000)
+    assert len(d["/joints"]["t"]) == periods
+    # stopped at the end of a period: its messages are in too (a stop at once loses the last period's
+    # /network record, which is written at the period's end), every message of every period accounted for
+    assert len(d["/network"]["t"]) == periods and np.array_equal(d["/network"]["period"], np.arange(periods))
+    assert not np.isnan(d["/network"]["kind"]).any() and np.all(d["/network"]["fate"] == 0)
 
 
 def test_after_sigkill_of_the_run_its_log_writer_finishes_the_file_with_what_was_flushed(tmp_path, capsys):
@@ -121,7 +127,7 @@ def test_after_sigkill_of_the_run_its_log_writer_finishes_the_file_with_what_was
     proc.send_signal(signal.SIGKILL)  # the run only: its writer process sees the pipe end
     proc.communicate(timeout=60)
     deadline = time.time() + 60
-    while time.time() < deadline and "log" not in _metadata_or_none(out):
+    while time.time() < deadline and "log" not in _metadata_or_none(out) and _writer_alive(out):
         time.sleep(0.1)
     assert "the run's process ended without closing its log" in read_metadata(out)["log"]["ended"]
     with open(out, "rb") as f:
@@ -133,6 +139,17 @@ def test_after_sigkill_of_the_run_its_log_writer_finishes_the_file_with_what_was
 
     assert cli.main(["inspect", str(out)]) == 0
     assert "ended=the run's process ended without closing its log" in capsys.readouterr().out.replace("\n", " ")
+
+
+def _writer_alive(path) -> bool:
+    """Some process (the orphaned log writer) still has the log open."""
+    for fd_dir in Path("/proc").glob("[0-9]*/fd"):
+        try:
+            if any(os.path.realpath(fd) == str(path) for fd in fd_dir.iterdir()):
+                return True
+        except OSError:
+            continue
+    return False
 
 
 def _metadata_or_none(path):

@@ -23,17 +23,21 @@ def test_regressor_times_theta_is_the_link_dynamics(rng):
         assert rel_err(Y @ theta_from_physical(m, r, I), link_dynamics(m, r, I, dV, V, w, g)) <= 1e-12
 
 
-def test_regressor_matches_a_newton_euler_balance(rng):
-    """An independent form: momentum balance about the centre of mass, shifted to the frame origin."""
+@pytest.mark.parametrize("same_rate", [True, False])
+def test_regressor_matches_a_newton_euler_balance(rng, same_rate):
+    """An independent form: momentum balance about the centre of mass, shifted to the frame origin.
+    With the measured ω inside C and the required Vr = (v_r, ω_r) it carries, (12)–(15) read
+    f = m (v̇_r + ω̇_r × r + ω × v_r + ω × (ω_r × r) + g),
+    n = I ω̇_r + ω × (I ω_r) + I (ω × ω_r) + r × f   (the skew-symmetric C; ω_r = ω: Newton–Euler)."""
     for _ in range(50):
         m, r, I = random_link(rng)
         dV, V, w, g = rng.normal(size=6), rng.normal(size=6), rng.normal(size=3), rng.normal(size=3)
-        # With ω the measured rate inside C, the regressor is M dV + C(ω) V + G; take V's own ω = ω:
-        V[3:] = w
-        a_c = dV[:3] + np.cross(dV[3:], r) + np.cross(w, V[:3]) + np.cross(w, np.cross(w, r))  # CoM accel
+        if same_rate:
+            V[3:] = w
+        v_r, w_r = V[:3], V[3:]
+        a_c = dV[:3] + np.cross(dV[3:], r) + np.cross(w, v_r) + np.cross(w, np.cross(w_r, r))
         f = m * (a_c + g)
-        n_c = I @ dV[3:] + np.cross(w, I @ w)
-        n = n_c + np.cross(r, f)
+        n = I @ dV[3:] + np.cross(w, I @ w_r) + I @ np.cross(w, w_r) + np.cross(r, f)
         Y = regressor(dV, V, w, g)
         assert rel_err(Y @ theta_from_physical(m, r, I), np.concatenate([f, n])) <= 1e-12
 

@@ -1,13 +1,43 @@
-"""Sweeps on a local Dask cluster: the same metrics as single runs, failures recorded, resumable."""
+"""Sweeps on a local Dask cluster: the same metrics as single runs, failures recorded, resumable.
+
+Each sweep runs in a child process: a Dask client leaves threads behind in its process, and a
+process with threads writes its logs in-process — the other tests' runs must not inherit that."""
 import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 import yaml
 
 from orchestrator.run import execute
 from orchestrator.scenario import load_scenario
-from orchestrator.sweep import execute_sweep, plan, load_sweep, run_id
+from orchestrator.sweep import plan, load_sweep, run_id
 from scenario_factory import scenario, write
+
+
+CHILD = """
+import json, sys
+from orchestrator.sweep import execute_sweep
+seen = []
+table, rows = execute_sweep(sys.argv[1], workers=2, progress=lambda done, total: seen.append((done, total)))
+print(json.dumps({"table": str(table), "rows": rows, "done_before": seen[0][0], "total": seen[0][1]}))
+"""
+
+
+def execute_sweep(path, workers=2):
+    """The sweep in a child process: (results table, rows, runs already done before it started)."""
+    assert workers == 2
+    res = subprocess.run([sys.executable, "-c", CHILD, str(path)], capture_output=True, text=True, timeout=240)
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout.strip().splitlines()[-1])
+    return Path(out["table"]), out["rows"], out["done_before"]
+
+
+def as_read(rows):
+    """Rows by run, each value as the CSV holds it."""
+    return {r["run_id"]: {k: str(v) for k, v in r.items()} for r in rows}
 
 
 @pytest.fixture
@@ -22,10 +52,11 @@ def sweep_file(tmp_path):
 
 
 def test_sweep_on_a_local_cluster_equals_single_runs_and_resumes(sweep_file, tmp_path):
-    table, rows = execute_sweep(sweep_file, workers=2)
-    assert len(rows) == 8 and all(r["status"] == "ok" for r in rows)
+    table, rows, before = execute_sweep(sweep_file)
+    assert before == 0 and len(rows) == 8 and all(r["status"] == "ok" for r in rows)
     sw = load_sweep(sweep_file)
     by_id = {r["run_id"]: r for r in rows}
+    assert set(by_id) == {run_id(o) for o in plan(sw)}
     for overrides in plan(sw)[::3]:  # a few of them, run alone in this process
         sc, robot = load_scenario(tmp_path / "base.yaml", [f"{k}={v}" for k, v in overrides.items()])
         alone = execute(sc, robot, tmp_path / "alone.mcap")
@@ -33,16 +64,24 @@ def test_sweep_on_a_local_cluster_equals_single_runs_and_resumes(sweep_file, tmp
         for j in range(3):
             assert float(row[f"max_error_{j + 1}"]) == alone.max_error[j]
             assert float(row[f"peak_torque_{j + 1}"]) == alone.peak_torque[j]
-    before = table.stat().st_mtime_ns
-    table2, rows2 = execute_sweep(sweep_file, workers=2)  # everything is done: nothing reruns
-    assert table2.stat().st_mtime_ns == before and len(rows2) == 8
+    _, rows2, before = execute_sweep(sweep_file)  # everything is done: nothing reruns
+    assert before == 8 and as_read(rows2) == as_read(rows)
+    with open(table) as f:  # an interrupted sweep: two runs never finished
+        kept = list(csv.DictReader(f))[2:]
+    with open(table, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(kept[0]))
+        w.writeheader()
+        w.writerows(kept)
+    _, rows3, before = execute_sweep(sweep_file)
+    assert before == 6 and len(rows3) == 8  # only the two missing runs ran
+    assert as_read(rows3) == as_read(rows)
 
 
 def test_a_failing_run_is_recorded_and_the_sweep_goes_on(sweep_file):
     data = yaml.safe_load(sweep_file.read_text())
     data["axes"][1]["values"] = [300.0, -1.0]  # k_ratio = -1 is refused by the scenario's validation
     sweep_file.write_text(yaml.safe_dump(data))
-    table, rows = execute_sweep(sweep_file, workers=2)
+    table, rows, _ = execute_sweep(sweep_file)
     failed = [r for r in rows if r["status"] == "failed"]
     assert len(rows) == 8 and len(failed) == 4
     assert all("controller.k_ratio" in r["error"] and "greater than 0" in r["error"] for r in failed)

@@ -48,16 +48,35 @@ def test_the_papers_profile():
     assert np.allclose(q, 0.5 * np.array([0.0785, 0.157, 0.2355])) and np.all(qd > 0)
 
 
-@pytest.mark.parametrize("spec", [
-    {"type": "sinusoid", "offset": 0.0, "amplitude": [0.02, 0.03, 0.04], "frequency": 2.0},
-    {"type": "segments", "start": 0.0, "segments": [{"to": [0.02, 0.04, 0.06], "duration": 0.03},
-                                                    {"to": 0.0, "duration": 0.03}]},
-])
-def test_scenarios_run_every_trajectory_type_and_log_its_samples(tmp_path, spec):
+def _rest_to_rest(t, q0, q1, T):
+    """The quintic s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ from q0 to q1 over T, written out here."""
+    tau = np.clip(t / T, 0.0, 1.0)
+    return q0 + (q1 - q0) * (10 * tau**3 - 15 * tau**4 + 6 * tau**5)
+
+
+def _sinusoid(t):
+    return np.array([0.02, 0.03, 0.04]) * np.sin(2 * np.pi * 2.0 * t)
+
+
+def _segments(t):
+    first = _rest_to_rest(t, 0.0, np.array([0.02, 0.04, 0.06]), 0.03)
+    return first if t < 0.03 else _rest_to_rest(t - 0.03, np.array([0.02, 0.04, 0.06]), 0.0, 0.03)
+
+
+@pytest.mark.parametrize("spec, closed_form, bound", [
+    ({"type": "sinusoid", "offset": 0.0, "amplitude": [0.02, 0.03, 0.04], "frequency": 2.0}, _sinusoid, 8e-5),
+    ({"type": "segments", "start": 0.0, "segments": [{"to": [0.02, 0.04, 0.06], "duration": 0.03},
+                                                     {"to": 0.0, "duration": 0.03}]}, _segments, 2.5e-3),
+], ids=["sinusoid", "segments"])
+def test_scenarios_run_every_trajectory_type_and_log_its_samples(tmp_path, spec, closed_form, bound):
     sc, robot = load_scenario(write(tmp_path, scenario(duration=0.06, trajectory=spec)))
     out = tmp_path / "traj.mcap"
     execute(sc, robot, out)
     j = read_topics(out)["/joints"]
-    f = desired(sc, robot.n)
-    assert np.allclose(j["qd"], [f(t)[0] for t in j["t"]], atol=0, rtol=0)
-    assert np.abs(j["error"]).max() < 5e-3  # and the arm follows it (these motions are fast: 0.06 rad in 30 ms)
+    assert len(j["t"]) == 60
+    assert np.allclose(j["qd"], [closed_form(t) for t in j["t"]], rtol=0, atol=1e-15)
+    # the arm follows: the slow sinusoid to the paper's precision; the segments are a hard test (0.06 rad
+    # in 30 ms from rest, while the estimates are still 30 % off): measured 60 µrad and 1.9 mrad
+    err = np.abs(j["error"]).max()
+    print(f"\n{spec['type']}: max |e| {err:.3g} rad")
+    assert err < bound
