@@ -28,6 +28,6 @@ def default_fmu(kind: str, n: int, fmi: int, cache: Path | None = None) -> Path:
 
 def fmu_paths(sc, n: int, cache: Path | None = None) -> dict[str, Path]:
     f = sc.fmus
-    master = getattr(f.master, "path", f.master)  # a foreign master's file, or a plain path
+    master = f.master_path
     return {"master": Path(master) if master else default_fmu("master", n, f.fmi_version, cache),
             "module": Path(f.module) if f.module else default_fmu("module", n, f.fmi_version, cache)}

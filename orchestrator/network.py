@@ -11,10 +11,12 @@ import numpy as np
 
 from . import ports
 from .scenario import Bus, Fixed, Network, Normal, Uniform
+from .timeline import SAME_INSTANT
 
 DELIVERED, LATE, LOST, NOT_SENT = 0, 1, 2, 3
 FATES = {DELIVERED: "delivered", LATE: "late", LOST: "lost", NOT_SENT: "not sent"}
 KINDS = "ABCD"
+RECORD = ("kind", "module", "t_send", "t_arrival", "fate", "bits")  # a message as the log keeps it
 
 
 def draw(delay, rng: np.random.Generator) -> float:
@@ -38,6 +40,10 @@ class Message:
     bits: int
     values: np.ndarray | None = None
 
+    def record(self) -> tuple:
+        """The message's fields of RECORD (kind 0–3 for A–D, module 1…n)."""
+        return KINDS.index(self.kind), self.k + 1, self.t_send, self.t_arrival, self.fate, self.bits
+
 
 class NetworkModel:
     """Arrival times for uplink messages (A, C: one frame per module) and downlink broadcasts (B, D)."""
@@ -47,6 +53,12 @@ class NetworkModel:
         self.bus = net.latency if isinstance(net.latency, Bus) else None
         self.bus_free = 0.0
         self.counts = {kind: np.zeros(4, dtype=int) for kind in KINDS}  # by fate
+        # a cycle of an ideal network: every message delivered at the period start, in the order the
+        # events would bring them (A, B, C, D; module by module)
+        m = 4 * n
+        bits = np.array([self.bits(kind, 1) for kind in KINDS], dtype=float)
+        self._instant = np.stack([np.repeat(np.arange(4.0), n), np.tile(np.arange(1.0, n + 1), 4), np.zeros(m),
+                                  np.zeros(m), np.full(m, float(DELIVERED)), np.repeat(bits, n)])
 
     def bits(self, kind: str, modules: int) -> int:
         word = self.bus.word_bits if self.bus else 64
@@ -88,13 +100,22 @@ class NetworkModel:
         return [self._message(kind, k, period, start, arrivals[k], bits, deadline) for k in range(self.n)]
 
     def _message(self, kind, k, period, start, arrival, bits, deadline) -> Message:
-        fate = LOST if self._lost() else (LATE if arrival > deadline + 1e-12 else DELIVERED)
+        fate = LOST if self._lost() else (LATE if arrival > deadline + SAME_INSTANT else DELIVERED)
         self.counts[kind][fate] += 1
         return Message(kind, k, period, start, arrival, fate, bits)
 
     def not_sent(self, kind: str, k: int, period: int, t: float) -> Message:
         self.counts[kind][NOT_SENT] += 1
         return Message(kind, k, period, t, t, NOT_SENT, 0)
+
+    def instant_cycle(self, t0: float) -> np.ndarray:
+        """The 4n messages of a period on an ideal network, all delivered at t0 and counted, as the
+        columns of a RECORD block (6 × 4n): the log takes them like messages that travelled."""
+        for kind in KINDS:
+            self.counts[kind][DELIVERED] += self.n
+        block = self._instant.copy()
+        block[2:4] = t0
+        return block
 
     def compute_master(self) -> float:
         return draw(self.net.compute_master, self.rng)

@@ -14,17 +14,32 @@ from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
 from google.protobuf.timestamp_pb2 import Timestamp
 
 from controllers.stability import virtual_power_flows
-from plant_exudyn.plant import link_masses, outputs_at
 
 from . import ports
-from .network import KINDS, Message
+from .network import RECORD, Message
 from .runlog import RunLog, ns
+from .timeline import SAME_INSTANT
 
 # where each logged quantity sits in a module's diagnostics (ports.DIAGNOSTICS)
 _AT = {name: i for i, name in enumerate(ports.DIAGNOSTICS)}
 TAU_STAR = _AT["tau_star"]
 ESTIMATES = slice(_AT["theta_hat_A[1]"], _AT["d_hat"] + 1)  # θ̂_A, θ̂_C, Î_m, d̂
 NU = [_AT[x] for x in ("nu_A", "nu_C", "nu_joint", "nu_m")]
+
+
+class PeriodRow:
+    """The layout of the raw row a period hands to the writer: blocks of n numbers, one per module,
+    then every module's diagnostics (n × len(ports.DIAGNOSTICS))."""
+
+    BLOCKS = ("qd", "qd_dot", "q", "qdot", "q_A", "qdot_A", "tau")
+
+    def __init__(self, n: int):
+        self.n = n
+        self.at = {name: slice(i * n, (i + 1) * n) for i, name in enumerate(self.BLOCKS)}
+        self.diag = slice(len(self.BLOCKS) * n, None)
+
+    def pack(self, qd, qd_dot, q, qdot, A: np.ndarray, tau, diag: np.ndarray) -> np.ndarray:
+        return np.concatenate([qd, qd_dot, q, qdot, A[:, 0], A[:, 1], tau, diag.ravel()])
 
 
 def quaternion(R: np.ndarray) -> tuple[float, float, float, float]:
@@ -74,19 +89,21 @@ def _cylinder(p0, p1, diameter, rgba) -> CylinderPrimitive:
 
 
 class Recorder:
-    """The run's side of the log: once per period it hands over the raw numbers (one flat row), and
-    the plant's state when a derived topic is due; the records themselves (/joints … /network, the
-    energies, poses and power flows) are made by a RecordWriter where the file is written, off the
-    run's path. Field names follow ROS 2's rule (lower case) so that any ros2msg reader decodes them."""
+    """The run's side of the log: once per period it hands over the raw numbers (one PeriodRow), the
+    period's messages (one block of network.RECORD) and the plant's snapshot when a derived topic is
+    due; the records themselves (/joints … /network, the energies, poses and power flows) are made by
+    a RecordWriter where the file is written, off the run's path. Field names follow ROS 2's rule
+    (lower case) so that any ros2msg reader decodes them."""
 
     def __init__(self, log: RunLog, sim):
         self.log, self.sim = log, sim
         self.n = sim.n
-        self.writer = RecordWriter(log, sim)
+        self.row = PeriodRow(self.n)
+        self.writer = RecordWriter(log, sim, self.row)
         log.helper("rec", self.writer)
         self.tick_topic = self.writer.sensors
-        self.pending: list = []
-        self.ideal: list = []  # periods whose A–D all went at the period start (the compiled cycle)
+        self._block = np.full((len(RECORD), 4 * self.n), np.nan)  # the period's messages so far
+        self._count, self._period = 0, None
         lg = sim.sc.logging
         self.display_dt, self.plant_dt = 1.0 / lg.display_rate, 1.0 / lg.plant_rate
         self.next_display = self.next_plant = self.next_power = 0.0
@@ -110,19 +127,18 @@ class Recorder:
         self.log.write_proto("/robot", 0.0, SceneUpdate(entities=entities))
 
     def period(self, t: float, q, qdot, qd, qd_dot, A: np.ndarray, tau: np.ndarray, diag: np.ndarray, plant) -> None:
-        row = np.concatenate([qd, qd_dot, q, qdot, A[:, 0], A[:, 1], tau, diag.ravel()])
-        self.log.call("rec", "period", t, row.tobytes())
-        plant_due, display_due = t >= self.next_plant - 1e-12, t >= self.next_display - 1e-12
+        self.log.call("rec", "period", t, self.row.pack(qd, qd_dot, q, qdot, A, tau, diag).tobytes())
+        plant_due, display_due = t >= self.next_plant - SAME_INSTANT, t >= self.next_display - SAME_INSTANT
         if plant_due or display_due:
             if plant_due:
                 self.next_plant = t + self.plant_dt
             if display_due:
                 self.next_display = t + self.display_dt
-            self.log.call("rec", "plant", t, *plant.state(), plant.torque, plant_due, display_due)
+            self.log.call("rec", "plant", t, plant.snapshot(), plant_due, display_due)
 
     def power_due(self, t0: float) -> bool:
         rate = self.sim.sc.logging.power_flow_rate
-        if rate <= 0 or t0 < self.next_power - 1e-12:
+        if rate <= 0 or t0 < self.next_power - SAME_INSTANT:
             return False
         self.next_power = t0 + 1.0 / rate
         return True
@@ -136,24 +152,25 @@ class Recorder:
         self.log.write(self.tick_topic, t, np.concatenate([[t], sensors[:, 0], sensors[:, 1], tau]))
 
     def message(self, msg: Message) -> None:
-        self.pending.append(msg)
+        """One message of the period, as it happened (every period accounts for each of its 4n once)."""
+        if self._count < self._block.shape[1]:
+            self._block[:, self._count] = msg.record()
+        if self._period is None:
+            self._period = msg.period
+        self._count += 1
 
-    def ideal_exchange(self, period: int) -> None:
-        """Every A–D message of the period delivered at its start (the ideal network's compiled cycle)."""
-        self.ideal.append(period)
+    def messages(self, period: int, block: np.ndarray) -> None:
+        """All of a period's messages at once (an ideal network's cycle)."""
+        self._block[:] = block
+        self._count, self._period = block.shape[1], period
 
     def flush(self, t: float) -> None:
         """At a period's end: its messages as one /network record (stamped with its start), then
         the periodic flush of the file."""
-        if self.pending:
-            msgs, self.pending = self.pending, []
-            rec = np.full((6, 4 * self.n), np.nan)
-            for i, m in enumerate(msgs[: 4 * self.n]):
-                rec[:, i] = (KINDS.index(m.kind), m.k + 1, m.t_send, m.t_arrival, m.fate, m.bits)
-            self.log.call("rec", "network", msgs[0].period, rec.tobytes())
-        for period in self.ideal:
-            self.log.call("rec", "network", period, None)
-        self.ideal = []
+        if self._count:
+            self.log.call("rec", "network", self._period, self._block.tobytes())
+            self._block.fill(np.nan)
+            self._count, self._period = 0, None
         self.log.maybe_flush(t)
 
 
@@ -161,11 +178,10 @@ class RecordWriter:
     """The records of a run, made from its raw numbers where the log is written (it pickles: the
     robot, the kinematic chain, the settings and the topics' handles)."""
 
-    def __init__(self, log: RunLog, sim):
+    def __init__(self, log: RunLog, sim, row: PeriodRow):
         n = self.n = sim.n
-        self.T, self.robot, self.chain = sim.T, sim.robot, sim.chain
-        self.masses = link_masses(sim.robot)
-        self.rigid, self.friction = sim.sc.plant.variant == "rigid", sim.sc.plant.friction
+        self.T, self.robot, self.chain, self.row = sim.T, sim.robot, sim.chain, row
+        self.outputs = sim.plant.outputs_model
         self.lam = sim.sc.controller.lambda_
         self.joints = log.topic("/joints", [("t", 1), ("qd", n), ("qd_dot", n), ("q", n), ("qdot", n),
                                             ("q_measured", n), ("qdot_measured", n), ("error", n)],
@@ -189,20 +205,15 @@ class RecordWriter:
         self._stability = np.empty(self.stability.size)
         self.sensors = (log.topic("/sensors", [("t", 1), ("q", n), ("qdot", n), ("tau", n)], "vdcsim/msg/Sensors")
                         if sim.sc.logging.sensors else None)
-        # the ideal cycle's record: every message delivered at the period start, in the events' order
-        kinds = np.repeat(np.arange(4.0), n)
-        bits = np.array([sim.net.bits(kind, 1) for kind in KINDS], dtype=float)
-        self.ideal = np.stack([kinds, np.tile(np.arange(1.0, n + 1), 4), np.zeros(m), np.zeros(m),
-                               np.zeros(m), np.repeat(bits, n)])
 
     def period(self, log: RunLog, t: float, raw: bytes) -> None:
-        n, row = self.n, np.frombuffer(raw)  # Recorder.period's: qd, q̇d, q, q̇, q_A, q̇_A, τ, diagnostics
-        diag = row[7 * n:].reshape(n, -1)
+        n, row, at = self.n, np.frombuffer(raw), self.row.at  # a PeriodRow
+        diag = row[self.row.diag].reshape(n, -1)
         j = self._joints  # each record filled in place: t, then its fields in their order
-        j[0], j[1:1 + 6 * n], j[1 + 6 * n:] = t, row[:6 * n], row[:n] - row[2 * n:3 * n]
+        j[0], j[1:1 + 6 * n], j[1 + 6 * n:] = t, row[at["qd"].start:at["qdot_A"].stop], row[at["qd"]] - row[at["q"]]
         log.write(self.joints, t, j)
         tr = self._torques
-        tr[0], tr[1:1 + n], tr[1 + n:1 + 2 * n] = t, row[6 * n:7 * n], diag[:, TAU_STAR]
+        tr[0], tr[1:1 + n], tr[1 + n:1 + 2 * n] = t, row[at["tau"]], diag[:, TAU_STAR]
         tr[1 + 2 * n:] = tr[1:1 + n] - tr[1 + n:1 + 2 * n]
         log.write(self.torques, t, tr)
         es = self._estimates
@@ -214,9 +225,8 @@ class RecordWriter:
         st[-1] = st[1 + 3 * n:1 + 4 * n].sum()
         log.write(self.stability, t, st)
 
-    def plant(self, log: RunLog, t, q, qdot, theta, theta_dot, tau, plant_due: bool, display_due: bool) -> None:
-        out = outputs_at(self.robot, self.chain, self.masses, self.rigid, self.friction, t, q, qdot, theta, theta_dot,
-                         tau)
+    def plant(self, log: RunLog, t, snapshot, plant_due: bool, display_due: bool) -> None:
+        out = self.outputs.at(snapshot)
         if plant_due:
             log.write(self.plant_topic, t, np.concatenate([[t, out.kinetic_energy, out.potential_energy,
                                                             out.total_energy], out.theta, out.deflection,
@@ -239,11 +249,7 @@ class RecordWriter:
                                        q, qdot, qddot)
         log.write(self.power_topic, t, np.concatenate([[t], p_B, p_T]))
 
-    def network(self, log: RunLog, period: int, raw: bytes | None) -> None:
+    def network(self, log: RunLog, period: int, raw: bytes) -> None:
         t0 = period * self.T
-        if raw is None:
-            rec = self.ideal.copy()
-            rec[2:4] = t0
-        else:
-            rec = np.frombuffer(raw).reshape(6, -1)
+        rec = np.frombuffer(raw).reshape(len(RECORD), -1)
         log.write(self.network_topic, t0, np.concatenate([[t0, period], rec.ravel()]))

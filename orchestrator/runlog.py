@@ -141,6 +141,7 @@ class RunLog:
         self._pipe = self._pid = None
         if background is None:
             background = sink is None and hasattr(os, "fork") and threading.active_count() == 1
+        self.background = background  # a forked writer process writes the file
         if background:
             self._batch = []
             self._start_writer()

@@ -201,6 +201,17 @@ class FMUs(Strict):
     modules: dict[Annotated[int, Field(ge=1)], ForeignFMU] = Field(
         default_factory=dict, description="module number (1 = base) → a foreign controller in its place")
 
+    @property
+    def master_path(self) -> str | None:
+        """The master's file, whichever way it is given; None: vdcsim's own, built on demand."""
+        return self.master.path if isinstance(self.master, ForeignFMU) else self.master
+
+    @property
+    def master_spec(self) -> ForeignFMU | None:
+        """A foreign master, with its mapping and parameters; None where the master uses vdcsim's
+        variable names (vdcsim's own FMU, or a file given by its path)."""
+        return self.master if isinstance(self.master, ForeignFMU) else None
+
 
 class Logging(Strict):
     display_rate: Positive = Field(30.0, description="Hz of the Foxglove link poses")
@@ -318,12 +329,10 @@ def check_against_robot(sc: Scenario, robot: Robot, file: str, lines) -> None:
                                            f"'compliant' needs harmonic_drive data; module '{m.name}' has none"))
     from .portmap import resolve
 
-    for key in ("master", "module"):
-        spec = getattr(sc.fmus, key)
-        path = spec.path if isinstance(spec, ForeignFMU) else spec
+    for key, path, spec in (("master", sc.fmus.master_path, sc.fmus.master_spec), ("module", sc.fmus.module, None)):
         if path is not None and not Path(path).exists():
             problems.append(problem_at(file, lines, ("fmus", key), f"FMU file '{path}' not found"))
-        elif isinstance(spec, ForeignFMU):
+        elif spec is not None:
             for text in resolve(spec.path, key, n, spec.mapping)[1]:
                 problems.append(problem_at(file, lines, ("fmus", key, "mapping"), f"{Path(path).name}: {text}"))
     for k, spec in sc.fmus.modules.items():
@@ -397,9 +406,9 @@ def load_scenario(path: str | Path, overrides: list[str] = ()) -> tuple[Scenario
     def here(v):
         return str((path.parent / v).resolve()) if v and not Path(v).is_absolute() else v
 
-    master = sc.fmus.master
-    fmus = {"master": master.model_copy(update={"path": here(master.path)}) if isinstance(master, ForeignFMU)
-            else here(master), "module": here(sc.fmus.module)}
+    foreign = sc.fmus.master_spec
+    fmus = {"master": foreign.model_copy(update={"path": here(foreign.path)}) if foreign
+            else here(sc.fmus.master), "module": here(sc.fmus.module)}
     fmus["modules"] = {k: spec.model_copy(update={"path": here(spec.path)}) for k, spec in sc.fmus.modules.items()}
     sc = sc.model_copy(update={"fmus": sc.fmus.model_copy(update=fmus)})
     robot = resolve_robot(sc, path, lines)

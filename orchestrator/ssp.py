@@ -72,7 +72,7 @@ def export_ssp(sc: Scenario, robot: Robot, out: str | Path, fmu_dir=None) -> Pat
     system = ET.SubElement(root, _q(SSD, "System"), {"name": "controller_network"})
     elements = ET.SubElement(system, _q(SSD, "Elements"))
     connections = ET.SubElement(system, _q(SSD, "Connections"))
-    spec_m = sc.fmus.master if hasattr(sc.fmus.master, "mapping") else None
+    spec_m = sc.fmus.master_spec
     name_m = (resolve(spec_m.path, "master", n, spec_m.mapping)[0] if spec_m
               else {port: port for port in port_table("master", n)})
     master_source = f"resources/{Path(paths['master']).name}"

@@ -1,4 +1,5 @@
-"""The Exudyn model of the arm: a minimal-coordinate kinematic tree, optionally with drive compliance.
+"""The Exudyn model of the arm: a minimal-coordinate kinematic tree, optionally with drive compliance
+(the variant's part: variants.py).
 
 Rigid: one ``NodeGenericODE2`` holds the joint angles q; an ``ObjectKinematicTree`` carries the
 links; an ``ObjectGenericODE2`` on the same node adds the reflected rotor inertia N²J_m; the joint
@@ -27,8 +28,7 @@ with contextlib.redirect_stdout(io.StringIO()):  # it announces itself on stdout
     import exudyn as exu
 from exudyn.advancedUtilities import CreateSymbolicUserFunction  # noqa: E402
 from exudyn.itemInterface import (MarkerNodeCoordinate, NodeGenericODE2, NodePointGround,  # noqa: E402
-                                  ObjectConnectorCoordinateSpringDamperExt, ObjectGenericODE2,
-                                  ObjectKinematicTree)
+                                  ObjectConnectorCoordinateSpringDamperExt, ObjectKinematicTree)
 
 esym = exu.symbolic
 
@@ -111,14 +111,15 @@ class Model:
     SC: object
     mbs: object
     tree: object  # ObjectKinematicTree
-    rotor: object  # ObjectGenericODE2 carrying N²J_m (and, compliant, the motor torque)
-    link_node: object
-    motor_node: object | None
-    springs: list  # compliant: the flexspline connectors
+    rotor: object  # ObjectGenericODE2 carrying N²J_m and the joint torque of the variant's motor side
+    force: tuple  # (object, parameter name) the joint torque command goes into
+    springs: list  # the drives' connectors (compliant: the flexsplines)
     keep_alive: list  # symbolic user functions must outlive the system
 
 
-def build(robot: Robot, variant: str, friction: bool) -> Model:
+def build(robot: Robot, variant, friction: bool) -> Model:
+    """The arm in Exudyn: the kinematic tree on the link angles, and what the variant (variants.py)
+    adds — the motor side the torque acts on, the drives between them."""
     n = robot.n
     td = tree_data(robot)
     joints = [m.joint for m in robot.modules]
@@ -129,22 +130,16 @@ def build(robot: Robot, variant: str, friction: bool) -> Model:
     zeros = [0.0] * n
     link_node = mbs.AddNode(NodeGenericODE2(referenceCoordinates=zeros, initialCoordinates=zeros,
                                             initialCoordinates_t=zeros, numberOfODE2Coordinates=n))
-    rigid = variant == "rigid"
     tree = mbs.AddObject(ObjectKinematicTree(
         nodeNumber=link_node, jointTypes=[exu.JointType.RevoluteZ] * n, linkParents=list(range(-1, n - 1)),
         jointTransformations=exu.Matrix3DList(td.rotations), jointOffsets=exu.Vector3DList(td.offsets),
         linkInertiasCOM=exu.Matrix3DList(td.inertias), linkCOMs=exu.Vector3DList(td.coms), linkMasses=td.masses,
         gravity=list(-robot.g), baseOffset=[0.0, 0.0, 0.0], jointForceVector=zeros,
-        # D-control with zero velocity offset is viscous friction −b q̇ (rigid joints only)
-        jointPControlVector=zeros, jointDControlVector=list(b) if rigid else zeros,
+        # D-control with zero velocity offset is viscous friction −b q̇
+        jointPControlVector=zeros, jointDControlVector=variant.tree_damping(b),
         jointPositionOffsetVector=zeros, jointVelocityOffsetVector=zeros))
-    motor_node = None if rigid else mbs.AddNode(NodeGenericODE2(
-        referenceCoordinates=zeros, initialCoordinates=zeros, initialCoordinates_t=zeros, numberOfODE2Coordinates=n))
-    rotor = mbs.AddObject(ObjectGenericODE2(
-        nodeNumbers=[link_node if rigid else motor_node], massMatrix=np.diag(I_m), stiffnessMatrix=np.zeros((n, n)),
-        dampingMatrix=np.zeros((n, n)) if rigid else np.diag(b), forceVector=zeros))
+    rotor, friction_node, motor_node = variant.add_motor_side(mbs, link_node, I_m, b)
     keep_alive: list = []
-    friction_node = link_node if rigid else motor_node
     if friction and any(j.coulomb > 0 for j in joints):
         ground = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=mbs.AddNode(NodePointGround()), coordinate=0))
         uf = CreateSymbolicUserFunction(mbs, _coulomb, "springForceUserFunction",
@@ -156,24 +151,8 @@ def build(robot: Robot, variant: str, friction: bool) -> Model:
                 mbs.AddObject(ObjectConnectorCoordinateSpringDamperExt(
                     markerNumbers=[ground, mk], dynamicFrictionForce=j.coulomb,
                     frictionProportionalZone=j.coulomb_smoothing, springForceUserFunction=uf))
-    springs = []
-    if not rigid:
-        for k, mod in enumerate(robot.modules):
-            hd = mod.harmonic_drive
-            if hd is None:
-                raise ValueError(f"module '{mod.name}' has no harmonic_drive data; the compliant plant needs it")
-            linear = hd.K1 == hd.K2 == hd.K3
-            extra = {}
-            if not linear:
-                uf = CreateSymbolicUserFunction(mbs, flexspline_torque_function(hd), "springForceUserFunction",
-                                                itemTypeName="ObjectConnectorCoordinateSpringDamperExt")
-                keep_alive.append(uf)
-                extra["springForceUserFunction"] = uf
-            m_link = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=link_node, coordinate=k))
-            m_motor = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=motor_node, coordinate=k))
-            # deflection φ = θ_k − q_k; the connector pulls θ back and drives the link
-            springs.append(mbs.AddObject(ObjectConnectorCoordinateSpringDamperExt(
-                markerNumbers=[m_link, m_motor], stiffness=hd.K1,
-                damping=hd.damping if friction else 0.0, **extra)))
+    springs = variant.add_drives(mbs, link_node, motor_node, keep_alive)
+    # the torque acts where the rotor is: the tree's joints (rigid) or the motor node (compliant)
+    force = (tree, "jointForceVector") if motor_node is None else (rotor, "forceVector")
     mbs.Assemble()
-    return Model(SC, mbs, tree, rotor, link_node, motor_node, springs, keep_alive)
+    return Model(SC, mbs, tree, rotor, force, springs, keep_alive)

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -13,6 +14,8 @@ from controllers.robot import Robot
 from .model import build, exu
 from .sensors import Encoders
 from .settings import PlantSettings
+from .variants import VARIANTS
+
 
 @dataclass(frozen=True)
 class Outputs:
@@ -35,37 +38,44 @@ class Outputs:
         return self.kinetic_energy + self.potential_energy
 
 
-def link_masses(robot: Robot) -> np.ndarray:
-    """(n, 2, 6, 6): the spatial mass matrices M_X of each module's link a and link b (spec §3)."""
-    return np.array([[mass_matrix(link.mass, np.array(link.com), link.inertia.matrix) for link in (m.link_a, m.link_b)]
-                     for m in robot.modules])
+class Snapshot(NamedTuple):
+    """The plant's state and held torque at a time: what its outputs are computed from (it pickles)."""
+
+    t: float
+    q: np.ndarray
+    qdot: np.ndarray
+    theta: np.ndarray
+    theta_dot: np.ndarray
+    tau: np.ndarray
 
 
-def outputs_at(robot: Robot, chain: kin.Chain, masses: np.ndarray, rigid: bool, friction: bool, t: float, q, qdot,
-               theta, theta_dot, tau) -> Outputs:
-    """Outputs of the arm at a state: energies, deflections, flexspline torques, frame poses (from
-    the robot's data alone, so that a log writer can compute them away from the plant; masses from
-    link_masses)."""
-    phi = theta - q
-    if rigid:
-        spring, e_spring = np.zeros_like(q), 0.0
-    else:
-        hds = [m.harmonic_drive for m in robot.modules]
-        phidot = theta_dot - qdot
-        damp = [hd.damping if friction else 0.0 for hd in hds]
-        spring = np.array([hd.spring_torque(p) + c * v for hd, p, c, v in zip(hds, phi, damp, phidot)])
-        e_spring = float(sum(hd.spring_energy(p) for hd, p in zip(hds, phi)))
-    V = kin.velocities(chain, q, qdot)
-    poses = kin.frame_poses(chain, q)
-    I_m = np.array([m.joint.I_m for m in robot.modules])
-    kinetic = 0.5 * float(I_m @ theta_dot**2)
-    potential = e_spring
-    for k, mod in enumerate(robot.modules):
-        for link, M, Vk, R in ((mod.link_a, masses[k, 0], V.A[k], poses.R_A[k]),
-                               (mod.link_b, masses[k, 1], V.C[k], poses.R_C[k])):
-            kinetic += 0.5 * Vk @ M @ Vk
-            potential += link.mass * robot.g @ (poses.p_C[k] + R @ np.array(link.com))
-    return Outputs(t, q, qdot, theta, theta_dot, np.array(tau, dtype=float), phi, spring, kinetic, potential, poses)
+class OutputsModel:
+    """The plant's outputs (energies, deflections, drive torques, frame poses) at a snapshot, from the
+    robot's data and the variant alone: a log writer computes them away from the plant (it pickles)."""
+
+    def __init__(self, robot: Robot, variant):
+        self.robot, self.variant = robot, variant
+        self.chain = kin.Chain.from_robot(robot)
+        self.I_m = np.array([m.joint.I_m for m in robot.modules])
+        # the spatial mass matrices M_X of each module's link a and link b (spec §3), built once
+        self.masses = np.array([[mass_matrix(link.mass, np.array(link.com), link.inertia.matrix)
+                                 for link in (m.link_a, m.link_b)] for m in robot.modules])
+
+    def at(self, s: Snapshot) -> Outputs:
+        robot, q, qdot = self.robot, s.q, s.qdot
+        phi = s.theta - q
+        spring, e_spring = self.variant.drives(phi, s.theta_dot - qdot)
+        V = kin.velocities(self.chain, q, qdot)
+        poses = kin.frame_poses(self.chain, q)
+        kinetic = 0.5 * float(self.I_m @ s.theta_dot**2)
+        potential = e_spring
+        for k, mod in enumerate(robot.modules):
+            for link, M, Vk, R in ((mod.link_a, self.masses[k, 0], V.A[k], poses.R_A[k]),
+                                   (mod.link_b, self.masses[k, 1], V.C[k], poses.R_C[k])):
+                kinetic += 0.5 * Vk @ M @ Vk
+                potential += link.mass * robot.g @ (poses.p_C[k] + R @ np.array(link.com))
+        return Outputs(s.t, q, qdot, s.theta, s.theta_dot, np.array(s.tau, dtype=float), phi, spring, kinetic,
+                       potential, poses)
 
 
 class Plant:
@@ -75,22 +85,20 @@ class Plant:
         settings = settings or PlantSettings()
         self.robot, self.settings = robot, settings
         n = robot.n
-        self.rigid = settings.variant == "rigid"
+        self.variant = VARIANTS[settings.variant](robot, settings.friction)
         self.chain = kin.Chain.from_robot(robot)
-        self._masses = link_masses(robot)
-        self.model = build(robot, settings.variant, settings.friction)
+        self.outputs_model = OutputsModel(robot, self.variant)
+        self.model = build(robot, self.variant, settings.friction)
         joints = [m.joint for m in robot.modules]
         self.d = np.array([j.disturbance for j in joints]) if settings.disturbance else np.zeros(n)
         self.encoders = Encoders(settings.encoder, np.array([j.gear_ratio for j in joints]))
         self._tau = np.zeros(n)
         self._motor_side = settings.encoder.side == "motor"
-        self._force_item, self._force_name = ((self.model.tree, "jointForceVector") if self.rigid
-                                              else (self.model.rotor, "forceVector"))
+        self._force_item, self._force_name = self.model.force
         q0 = np.zeros(n) if q0 is None else np.asarray(q0, dtype=float)
         qdot0 = np.zeros(n) if qdot0 is None else np.asarray(qdot0, dtype=float)
-        # compliant: start with each flexspline wound up to carry the static load at q0
-        theta0 = q0 if self.rigid else q0 + self._deflection(self.static_torque(q0) - self.d)
-        self._set_state(q0, qdot0, theta0, qdot0)
+        theta0 = self.variant.wound_up(q0, self.static_torque(q0) - self.d)  # at rest under the static load
+        self.set_state(q0, qdot0, theta0, qdot0)
         ss = exu.SimulationSettings()
         ss.timeIntegration.solverType = getattr(exu.DynamicSolverType, settings.solver)
         ss.timeIntegration.numberOfSteps = 1
@@ -104,7 +112,7 @@ class Plant:
         # pybind11 makes a new wrapper at every attribute access: hold the ones used per step
         self._mbs, self._sd, self._it = self.model.mbs, self.model.mbs.systemData, self._solver.it
         self._now = None  # the state _state() last read, until the state changes
-        self._set_state(q0, qdot0, theta0, qdot0)
+        self.set_state(q0, qdot0, theta0, qdot0)
         self.t = 0.0
         self._check_step()
 
@@ -132,9 +140,12 @@ class Plant:
         """q, q̇, θ_m/N, θ̇_m/N now: the cheap part of outputs()."""
         return self._state()
 
+    def snapshot(self) -> Snapshot:
+        """The state and the held torque now, for the outputs model (what a log writer is handed)."""
+        return Snapshot(self.t, *self._state(), self._tau.copy())
+
     def outputs(self) -> Outputs:
-        return outputs_at(self.robot, self.chain, self._masses, self.rigid, self.settings.friction, self.t,
-                          *self._state(), self._tau.copy())
+        return self.outputs_model.at(self.snapshot())
 
     @property
     def torque(self) -> np.ndarray:
@@ -148,9 +159,18 @@ class Plant:
         return inverse_dynamics(self.robot, np.asarray(q, dtype=float), np.zeros(n), np.zeros(n), self.chain) + self.d
 
     def accelerations(self, q, qdot, tau, theta=None, theta_dot=None) -> np.ndarray:
-        """Exudyn's ODE2 accelerations at a given state and torque (all coordinates); time unchanged."""
-        self._set_state(q, qdot, q if theta is None else theta, qdot if theta_dot is None else theta_dot)
+        """Exudyn's ODE2 accelerations at a given state and torque (all coordinates); the plant is
+        left in that state, holding that torque."""
+        self.set_state(q, qdot, q if theta is None else theta, qdot if theta_dot is None else theta_dot)
         self.set_torque(tau)
+        return self._ode2_accelerations()
+
+    def link_accelerations(self) -> np.ndarray:
+        """q̈ now, under the held torque: a query that leaves the state as it is."""
+        a = self._ode2_accelerations()
+        return self.variant.split(a, a)[0]
+
+    def _ode2_accelerations(self) -> np.ndarray:
         mbs, solver = self.model.mbs, self._solver
         solver.ComputeMassMatrix(mbs)
         solver.ComputeODE2RHS(mbs)
@@ -165,20 +185,15 @@ class Plant:
         whose smooth sign acts near rest as a damper F_c/ε. The bound solves |R(hλ)| ≤ 1 for every
         eigenvalue λ of the linearisation, R(z) = 1 + z + z²/2 + z³/6 + z⁴/24.
         """
-        n, mods = self.robot.n, self.robot.modules
+        mods = self.robot.modules
         mbs, solver = self.model.mbs, self._solver
         solver.ComputeMassMatrix(mbs)
-        m = n if self.rigid else 2 * n
+        m = self.variant.coordinates
         M = np.array(solver.GetSystemMassMatrix())[:m, :m]
         friction = np.array([(j.coulomb / j.coulomb_smoothing + j.viscous) if self.settings.friction else 0.0
                              for j in (mod.joint for mod in mods)])
-        K, C = np.zeros((m, m)), np.zeros((m, m))
-        C[-n:, -n:] = np.diag(friction)  # on q (rigid) or on θ (compliant)
-        if not self.rigid:
-            k = np.diag([max(x.harmonic_drive.K1, x.harmonic_drive.K2, x.harmonic_drive.K3) for x in mods])
-            c = np.diag([x.harmonic_drive.damping if self.settings.friction else 0.0 for x in mods])
-            K += np.block([[k, -k], [-k, k]])
-            C += np.block([[c, -c], [-c, c]])
+        K, C = self.variant.coupling()
+        C[-len(mods):, -len(mods):] += np.diag(friction)  # on the rotor: q (rigid) or θ (compliant)
         Minv = np.linalg.inv(M)
         lam = np.linalg.eigvals(np.block([[np.zeros((m, m)), np.eye(m)], [-Minv @ K, -Minv @ C]]))
         lam = lam[np.abs(lam) > 1e-9]
@@ -201,25 +216,19 @@ class Plant:
             raise ValueError(f"plant.step = {self.settings.step:g} s is above the RK44 stability limit {h:.3g} s "
                              "of this arm (stiffest drive or Coulomb smoothing); use a smaller step")
 
-    def _deflection(self, torque) -> np.ndarray:
-        return np.array([m.harmonic_drive.deflection(t) for m, t in zip(self.robot.modules, torque)])
-
     def _state(self):
         if self._now is None:  # read once per state: the encoders and the log ask at the same instant
             sd = self._sd
             x, v = sd.GetODE2Coordinates(), sd.GetODE2Coordinates_t()  # fresh arrays, not views
             x.flags.writeable = v.flags.writeable = False  # shared by every caller until the state changes
-            n = self.robot.n
-            self._now = (x, v, x, v) if self.rigid else (x[:n], v[:n], x[n:], v[n:])
+            self._now = self.variant.split(x, v)
         return self._now
 
-    def _set_state(self, q, qdot, theta, theta_dot) -> None:
+    def set_state(self, q, qdot, theta, theta_dot) -> None:
+        """Put the arm in a state (link and reflected motor angles and rates; θ = q when rigid)."""
         self._now = None
         sd = self.model.mbs.systemData
-        if self.rigid:
-            x, v = np.asarray(q, dtype=float), np.asarray(qdot, dtype=float)
-        else:
-            x, v = np.concatenate([q, theta]), np.concatenate([qdot, theta_dot])
+        x, v = self.variant.join(q, qdot, theta, theta_dot)
         for config in (exu.ConfigurationType.Initial, exu.ConfigurationType.Current):
             sd.SetODE2Coordinates(x.tolist(), configuration=config)
             sd.SetODE2Coordinates_t(v.tolist(), configuration=config)

@@ -5,7 +5,7 @@ import subprocess
 
 import numpy as np
 import pytest
-from conftest import rel_err
+from tests.support.checks import rel_err
 
 from controllers import codegen
 from controllers.rigid_body import regressor

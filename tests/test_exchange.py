@@ -6,10 +6,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from conftest import assert_same_logs
+from tests.support.checks import assert_same_logs
 
 from orchestrator import cli
 from orchestrator.runlog import read_topics
+
+pytestmark = pytest.mark.slow  # closed-loop runs and subprocesses: pytest -m 'not slow' skips them
 
 ROOT = Path(__file__).resolve().parent.parent
 PD_BUILD = ROOT / "examples" / "pd_controller" / "build.py"

@@ -1,51 +1,55 @@
-"""The fast path (raw FMI calls through preallocated arrays, one C call per tick, the ideal A–D
-exchange in one C call) gives the same run as fmpy's wrappers and the event handlers."""
+"""The compiled helpers (one C call per tick, the ideal A–D exchange in one C call) give the same
+run as the Python tick and the event handlers, which run where no C compiler is at hand."""
 import numpy as np
 import pytest
-from conftest import assert_same_logs
-from scenario_factory import scenario, write
+from tests.support.checks import assert_same_logs
+from tests.support.scenarios import scenario, write
 
 from orchestrator.cosim import CoSimulation
+from orchestrator.exchange import InstantCycle, Messages
 from orchestrator.runlog import RunLog, read_metadata, read_topics
 from orchestrator.scenario import load_scenario
+
+pytestmark = pytest.mark.slow  # closed-loop runs and subprocesses: pytest -m 'not slow' skips them
 
 
 def both_paths(tmp_path, **changes) -> dict:
     sc, robot = load_scenario(write(tmp_path, scenario(**changes)))
     logs = {}
-    for fast in (True, False):
-        out = tmp_path / f"{fast}.mcap"
+    for compiled in (True, False):
+        out = tmp_path / f"{compiled}.mcap"
         log = RunLog(out, 0.1)
-        sim = CoSimulation(sc, robot, log=log, fmu_dir=tmp_path / "fmus", fast=fast)
-        logs[fast, "compiled cycle"] = sim._cycle_c is not None
+        sim = CoSimulation(sc, robot, log=log, fmu_dir=tmp_path / "fmus", compiled=compiled)
+        logs[compiled, "exchange"] = type(sim.exchange)
         sim.run()
         sim.close()
         log.close()
-        logs[fast] = read_topics(out)
+        logs[compiled] = read_topics(out)
     return logs
 
 
 @pytest.mark.parametrize("fmi", [2, 3])
-def test_fast_and_straightforward_paths_log_the_same_run(tmp_path, fmi):
+def test_the_compiled_tick_logs_the_same_run_as_the_python_tick(tmp_path, fmi):
     logs = both_paths(tmp_path, duration=0.05, fmus={"fmi_version": fmi},
                       network={"latency": {"type": "uniform", "low": 0.0, "high": 2e-4}, "loss": 0.02})
+    assert logs[True, "exchange"] is logs[False, "exchange"] is Messages
     assert_same_logs(logs[True], logs[False])
 
 
 @pytest.mark.parametrize("fmi", [2, 3])
 def test_the_compiled_ideal_cycle_logs_the_same_run_as_the_event_handlers(tmp_path, fmi):
     logs = both_paths(tmp_path, duration=0.1, fmus={"fmi_version": fmi}, logging={"power_flow_rate": 100.0})
-    assert logs[True, "compiled cycle"] and not logs[False, "compiled cycle"]
+    assert logs[True, "exchange"] is InstantCycle and logs[False, "exchange"] is Messages
     assert_same_logs(logs[True], logs[False])
 
 
 def test_without_a_log_the_compiled_cycle_gives_the_event_handlers_summary(tmp_path):
     sc, robot = load_scenario(write(tmp_path, scenario(duration=0.1)))
     summaries = {}
-    for fast in (True, False):
-        sim = CoSimulation(sc, robot, fmu_dir=tmp_path / "fmus", fast=fast)
-        assert (sim._cycle_c is not None) == fast  # no diagnostics read: the cycle has no log to feed
-        summaries[fast] = sim.run()
+    for compiled in (True, False):
+        sim = CoSimulation(sc, robot, fmu_dir=tmp_path / "fmus", compiled=compiled)
+        assert isinstance(sim.exchange, InstantCycle) == compiled  # no diagnostics read: no log to feed
+        summaries[compiled] = sim.run()
         sim.close()
     for field in ("max_error", "rms_error", "peak_torque"):
         assert np.array_equal(getattr(summaries[True], field), getattr(summaries[False], field)), field
@@ -60,7 +64,7 @@ def test_the_forked_log_writer_writes_the_same_file_as_one_in_the_runs_process(t
     for background in (True, False):
         out = tmp_path / f"{background}.mcap"
         log = RunLog(out, sc.logging.flush_interval, background=background)
-        assert (log._pid is not None) == background
+        assert log.background == background
         sim = CoSimulation(sc, robot, log=log, fmu_dir=tmp_path / "fmus")
         sim.run()
         sim.close()

@@ -8,7 +8,7 @@ says q̇) fails here. Along a smooth motion that does not follow the desired one
 """
 import numpy as np
 import pytest
-from module_settings import random_settings
+from tests.support.modules import random_settings
 
 from controllers.rigid_body import regressor
 from controllers.robot import generated_robot

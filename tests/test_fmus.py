@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import PAPER_ROBOT
-from module_settings import random_settings
+from tests.support.checks import PAPER_ROBOT
+from tests.support.modules import random_settings
 
 from controllers import kinematics as kin
 from controllers import module_control as mc

@@ -10,12 +10,15 @@ import tempfile
 from collections import Counter
 from pathlib import Path
 
+import pytest
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from scenario_factory import scenario
+from tests.support.scenarios import scenario
 
 from orchestrator import cli
+
+pytestmark = pytest.mark.slow  # closed-loop runs and subprocesses: pytest -m 'not slow' skips them
 
 BASE = scenario(network={"latency": {"type": "normal", "mean": 1e-5, "std": 1e-6}, "loss": 0.01},
                 controller={"lambda": 40.0, "K_A": [200, 200, 200, 2, 2, 2], "adaptation": {"rho_link": 100.0}})

@@ -2,8 +2,8 @@
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import PAPER_ROBOT, rel_err
-from pinocchio_model import build
+from tests.support.checks import PAPER_ROBOT, rel_err
+from tests.support.pinocchio_model import build
 
 from controllers import kinematics as kin
 from controllers.spatial import Rz
@@ -52,7 +52,7 @@ def test_true_interface_forces_equal_pinocchios_joint_forces(n, rng):
     A_kF is the force the joint transmits to the rest of the arm (data.f, in the joint's frame {A_k}),
     B_kF what module k takes at its input: link b's net force plus A_kF, carried to {B_k}."""
     from controllers.stability import interface_forces
-    from pinocchio_model import _se3
+    from tests.support.pinocchio_model import se3
 
     robot = generated_robot(n, seed=40 + n, twisted=True)
     chain = kin.Chain.from_robot(robot)
@@ -68,8 +68,8 @@ def test_true_interface_forces_equal_pinocchios_joint_forces(n, rng):
             assert np.abs(F.A[k] - f_A.vector).max() <= 1e-10 * scale, k
             assert F.A[k] @ np.array([0, 0, 0, 0, 0, 1.0]) == pytest.approx(data.tau[k], abs=1e-10 * scale)
             # link b rides on the parent joint (the base for module 1): its net force there
-            to_B = _se3(robot.base) if k == 0 else _se3(robot.modules[k - 1].A_U_T) * _se3(robot.modules[k - 1].T_U_Bnext)
-            to_C = to_B * _se3(mod.B_U_C)
+            to_B = se3(robot.base) if k == 0 else se3(robot.modules[k - 1].A_U_T) * se3(robot.modules[k - 1].T_U_Bnext)
+            to_C = to_B * se3(mod.B_U_C)
             b = mod.link_b
             inertia = to_C.act(pin.Inertia(b.mass, np.array(b.com, dtype=float), b.inertia.matrix))
             v, a = data.v[k], data.a_gf[k]  # a_gf: with gravity as an upward acceleration of the frame

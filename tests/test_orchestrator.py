@@ -5,8 +5,8 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import assert_same_logs
-from scenario_factory import scenario, write
+from tests.support.checks import assert_same_logs
+from tests.support.scenarios import scenario, write
 
 from controllers import reference as ref
 from controllers import kinematics as kin
@@ -36,10 +36,11 @@ def test_timeline_messages_reach_the_fmus_at_their_arrival_and_tau_changes_at_D(
                                                         "compute_slave": {"type": "fixed", "value": cs}})
     sim = CoSimulation(sc, robot, fmu_dir=fmu_cache)
     seen = []  # (who, message, FMU time) at every set of a message's variables
-    for who, fmu in [("master", sim.master), *[(k, m) for k, m in enumerate(sim.modules)]]:
+    nodes = sim.nodes
+    for who, fmu in [("master", nodes.master), *[(k, m) for k, m in enumerate(nodes.modules)]]:
         def spy(port, values, fmu=fmu, who=who, original=fmu.write):
             for kind in KINDS:
-                table = sim.vr_m[kind] if who == "master" else [getattr(sim.ports[who], kind)[1].vrs]
+                table = nodes.master_vrs[kind] if who == "master" else [getattr(nodes.ports[who], kind)[1].vrs]
                 if port.vrs in table:
                     seen.append((who, kind, fmu.time if who != "master" else None))
             original(port, values)
@@ -62,9 +63,10 @@ def test_timeline_messages_reach_the_fmus_at_their_arrival_and_tau_changes_at_D(
         before = [tau for t, tau in torques if t < t_D - 1e-15][-1]
         at_D = [tau for t, tau in torques if abs(t - t_D) < 1e-15][-1]
         assert np.all(at_D != before)
-    ticks = {round(t / sim.h, 9) for t, _ in torques}
+    h = sim.timeline.h
+    ticks = {round(t / h, 9) for t, _ in torques}
     for t, _ in torques:
-        on_tick = abs(t / sim.h - round(t / sim.h)) < 1e-9
+        on_tick = abs(t / h - round(t / h)) < 1e-9
         on_D = any(abs(t - (p * T + 2 * L + cm + cs + 2 * L + cm)) < 1e-15 for p in range(6))
         assert on_tick or on_D, f"torque changed at {t}, neither a tick nor a D arrival"
     assert len(ticks) > 0
@@ -110,6 +112,7 @@ def python_closed_loop(sc, robot):
     return np.array(q_log)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("slave_rate", [1000, 10000])
 def test_ideal_network_matches_an_all_python_run(tmp_path, fmu_cache, slave_rate):
     sc, robot = load(tmp_path, duration=0.3, rates={"master": 1000, "slave": slave_rate})
@@ -198,6 +201,7 @@ def test_malformed_scenarios_exit_2_with_a_clear_message(tmp_path, capsys, chang
     assert "Traceback" not in err
 
 
+@pytest.mark.slow
 def test_bad_scenario_from_the_shell_has_no_traceback(tmp_path):
     path = write(tmp_path, {**scenario(), "duraton": 1.0})
     res = subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(path)], capture_output=True, text=True)
@@ -253,6 +257,7 @@ def test_run_writes_an_mcap_that_reads_back_completely_with_the_declared_schemas
     assert {"scenario", "versions", "summary"} <= meta and attachments == ["scenario.yaml"]
 
 
+@pytest.mark.slow
 def test_cli_run_inspect_and_plot(tmp_path, fmu_cache, monkeypatch, capsys):
     monkeypatch.setattr("orchestrator.fmu_cache.DEFAULT_OUT", fmu_cache)
     path = write(tmp_path, scenario(duration=0.02))
@@ -274,13 +279,18 @@ def test_cli_run_with_its_progress_bar_writes_the_log_in_a_writer_process(tmp_pa
 
     monkeypatch.setattr("orchestrator.fmu_cache.DEFAULT_OUT", fmu_cache)
     forked = []
-    start = RunLog._start_writer
-    monkeypatch.setattr(RunLog, "_start_writer", lambda self: (forked.append(self.path), start(self)))
+
+    class Watched(RunLog):
+        def __init__(self, *args, **kwargs):
+            super().__init__(*args, **kwargs)
+            forked.append((self.path, self.background))
+
+    monkeypatch.setattr("orchestrator.run.RunLog", Watched)
     out = tmp_path / "bar.mcap"
     progress = []
     monkeypatch.setattr("orchestrator.cli.Progress.update", lambda self, task, **kw: progress.append(kw))
     assert cli.main(["run", str(write(tmp_path, scenario(duration=0.05))), "-o", str(out)]) == 0
-    assert forked == [out]
+    assert forked == [(out, True)]
     assert progress and progress[-1]["completed"] == pytest.approx(0.05)  # the bar ends at the end
 
 

@@ -11,6 +11,8 @@ from orchestrator.runlog import read_topics
 from orchestrator.scenario import load_scenario
 from orchestrator.setup import module_settings
 
+pytestmark = pytest.mark.slow  # closed-loop runs and subprocesses: pytest -m 'not slow' skips them
+
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 _cache = {}
 

@@ -2,8 +2,8 @@
 import numpy as np
 import pinocchio as pin
 import pytest
-from conftest import PAPER_ROBOT
-from pinocchio_model import build
+from tests.support.checks import PAPER_ROBOT
+from tests.support.pinocchio_model import build
 
 from controllers.robot import Robot, generated_robot, load_robot
 from plant_exudyn.plant import Plant
@@ -54,6 +54,7 @@ def free_motion_energy_drift(variant, step, duration=2.0):
     return drift / abs(E0), plant.outputs()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("variant, steps", [("rigid", (1e-3, 5e-4, 2.5e-4)), ("compliant", (4e-4, 2e-4, 1e-4))])
 def test_free_motion_conserves_energy(variant, steps):
     drifts = [free_motion_energy_drift(variant, h)[0] for h in steps]
@@ -69,6 +70,7 @@ def linear_drives(robot: Robot, K: float) -> Robot:
     return Robot.model_validate(data)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("variant, steps", [("rigid", (4e-3, 2e-3, 1e-3)), ("compliant", (2e-4, 1e-4, 5e-5))])
 def test_the_integrator_is_fourth_order(variant, steps):
     """RK44: each halving of the step divides the error by 2⁴. Free motion of the paper arm (compliant:
@@ -95,6 +97,7 @@ def test_the_integrator_is_fourth_order(variant, steps):
     assert all(14 < r < 18.5 for r in ratios)  # order 3.8–4.2; a second-order scheme gives 4
 
 
+@pytest.mark.slow
 def test_compliant_trajectory_converges_to_rigid_as_stiffness_grows():
     base = load_robot(PAPER_ROBOT)
     duration, T = 0.3, 1e-3
@@ -154,7 +157,7 @@ def test_compliant_steady_deflection_follows_the_piecewise_stiffness(load_kg):
     robot = heavy_pendulum(load_kg, q0[0])
     plant = Plant(robot, PlantSettings(variant="compliant", step=1e-4, friction=True), q0=q0)
     # start unwound (θ = q0): under the held static torque the arm swings into its equilibrium
-    plant._set_state(q0, [0.0], q0, [0.0])
+    plant.set_state(q0, [0.0], q0, [0.0])
     plant.set_torque(plant.static_torque(q0))
     plant.advance(4.0)
     out = plant.outputs()
@@ -264,7 +267,7 @@ def test_the_exudyn_flexspline_transmits_the_catalog_torque(torque, phi, energy)
         assert -I_m * acc[1] == pytest.approx(sign * torque, rel=1e-9)
     # and the plant's potential energy holds the flexspline's: the same pose, wound up or not
     q = np.array([0.1])
-    plant._set_state(q, [0.0], q + phi, [0.0])
+    plant.set_state(q, [0.0], q + phi, [0.0])
     wound = plant.outputs().potential_energy
-    plant._set_state(q, [0.0], q, [0.0])
+    plant.set_state(q, [0.0], q, [0.0])
     assert wound - plant.outputs().potential_energy == pytest.approx(energy, rel=1e-9)

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
-from conftest import assert_same_logs
-from scenario_factory import scenario, write
+from tests.support.checks import assert_same_logs
+from tests.support.scenarios import scenario, write
 
 from fmus import variables
 from fmus.build import HERE, build_all, build_fmu
@@ -20,6 +20,8 @@ from orchestrator.cosim import RunFailed
 from orchestrator.run import execute
 from orchestrator.runlog import read_metadata, read_topics, recover, summary_of
 from orchestrator.scenario import load_scenario
+
+pytestmark = pytest.mark.slow  # closed-loop runs and subprocesses: pytest -m 'not slow' skips them
 
 MODEL_C = HERE / "module" / "model.c"
 

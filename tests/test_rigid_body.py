@@ -1,7 +1,7 @@
 """The link dynamics and the closed-form 13-parameter regressor (spec §3)."""
 import numpy as np
 import pytest
-from conftest import rel_err
+from tests.support.checks import rel_err
 
 from controllers.rigid_body import (coriolis_matrix, link_dynamics, mass_matrix, physical_from_theta, regressor,
                                     theta_from_physical)

@@ -4,7 +4,7 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import PAPER_ROBOT
+from tests.support.checks import PAPER_ROBOT
 
 from controllers.robot import load_robot
 from controllers.yamlio import InputError

@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from scenario_factory import scenario, write
+from tests.support.scenarios import scenario, write
 
 from orchestrator.network import DELIVERED, FATES, KINDS, LOST, NOT_SENT
 from orchestrator.run import execute

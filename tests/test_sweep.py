@@ -14,8 +14,9 @@ import yaml
 from orchestrator.run import execute
 from orchestrator.scenario import load_scenario
 from orchestrator.sweep import plan, load_sweep, run_id
-from scenario_factory import scenario, write
+from tests.support.scenarios import scenario, write
 
+pytestmark = pytest.mark.slow  # closed-loop runs and subprocesses: pytest -m 'not slow' skips them
 
 CHILD = """
 import json, sys

@@ -1,7 +1,7 @@
 """Desired trajectories: derivatives by central differences, the paper's profile, continuity."""
 import numpy as np
 import pytest
-from scenario_factory import scenario, write
+from tests.support.scenarios import scenario, write
 
 from controllers import trajectory as tj
 from orchestrator.run import execute

@@ -72,8 +72,6 @@ class BatchTick:
                                          times.ctypes.data_as(_DOUBLES), vr_sensors, sensors.ctypes.data_as(_DOUBLES),
                                          vr_tau, tau.ctypes.data_as(_DOUBLES)))
         self.fn = fn
-        for k, f in enumerate(fmus):
-            f.clock = (times, k)  # their time is the array's, which the C side advances
 
     def __call__(self, t: float) -> None:
         """Writes τ into the array given at construction."""

@@ -3,7 +3,7 @@ from pathlib import Path
 
 import yaml
 
-ROBOT = str(Path(__file__).resolve().parent.parent / "scenarios" / "robots" / "paper_3module.yaml")
+ROBOT = str(Path(__file__).resolve().parent.parent.parent / "scenarios" / "robots" / "paper_3module.yaml")
 
 
 def scenario(**changes) -> dict:

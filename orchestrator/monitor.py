@@ -1,0 +1,79 @@
+"""What the run watches once per period: the tracking error's and the torques' running statistics
+(memory stays flat however long the run), the bounds beyond which it is declared diverged, and the
+summary that the CLI's table, the sweep's rows and the log's metadata report."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from controllers.robot import Robot
+
+from .network import FATES, KINDS
+
+
+class RunFailed(RuntimeError):
+    """The run stopped: an FMU error, a diverging state, an interruption."""
+
+
+@dataclass
+class Summary:
+    duration: float
+    wall_time: float
+    max_error: np.ndarray
+    rms_error: np.ndarray
+    peak_torque: np.ndarray
+    messages: dict  # kind -> {fate: count}
+    stopped: str | None = None
+
+    @property
+    def real_time_factor(self) -> float:
+        return self.duration / self.wall_time if self.wall_time > 0 else float("inf")
+
+    def as_dict(self) -> dict:
+        return {"duration": self.duration, "wall_time": self.wall_time, "real_time_factor": self.real_time_factor,
+                "max_error": self.max_error.tolist(), "rms_error": self.rms_error.tolist(),
+                "peak_torque": self.peak_torque.tolist(), "messages": self.messages, "stopped": self.stopped}
+
+
+class Monitor:
+    def __init__(self, robot: Robot, max_error: float, T: float):
+        n = robot.n
+        self.T, self.max_error_bound = T, max_error
+        self.periods, self.max_error, self.sq_error, self.peak = 0, np.zeros(n), np.zeros(n), np.zeros(n)
+        joints = [m.joint for m in robot.modules]
+        self.q_lo = np.array([j.position_limits[0] for j in joints])
+        self.q_hi = np.array([j.position_limits[1] for j in joints])
+        self.qdot_max = np.array([j.velocity_limit for j in joints])
+        # the same bounds on (q, q̇, e) stacked: one comparison pair per period while they hold
+        e_max = np.full(n, max_error)
+        self._lo = np.concatenate([self.q_lo, -self.qdot_max, -e_max])
+        self._hi = np.concatenate([self.q_hi, self.qdot_max, e_max])
+
+    def period(self, q, e, tau) -> None:
+        """One period's start: the error e = q_d − q and the torques applied."""
+        self.periods += 1
+        np.maximum(self.max_error, np.abs(e), out=self.max_error)
+        self.sq_error += e * e
+        np.maximum(self.peak, np.abs(tau), out=self.peak)
+
+    def check(self, t: float, q, qdot, e) -> None:
+        """Stop at the first declared bound a joint crosses, naming it (the log keeps the way there)."""
+        x = np.concatenate((q, qdot, e))
+        if ((self._lo <= x) & (x <= self._hi)).all():
+            return  # every bound holds (a NaN fails every comparison)
+        checks = [(~np.isfinite(q) | ~np.isfinite(qdot), "has a non-finite state"),
+                  ((q < self.q_lo) | (q > self.q_hi), "left its position limits"),
+                  (np.abs(qdot) > self.qdot_max, "exceeded its velocity limit"),
+                  (np.abs(e) > self.max_error_bound, "exceeded divergence.max_error")]
+        for bad, what in checks:
+            if np.any(bad):
+                k = int(np.argmax(bad))
+                raise RunFailed(f"diverged: joint {k + 1} {what} at t = {t:.6g} s "
+                                f"(q = {q[k]:.6g} rad, q̇ = {qdot[k]:.6g} rad/s, error = {e[k]:.6g} rad)")
+
+    def summary(self, wall: float, stopped: str | None, counts: dict) -> Summary:
+        """counts: the network model's messages, kind → count per fate."""
+        msgs = {kind: {FATES[f]: int(c) for f, c in enumerate(counts[kind])} for kind in KINDS}
+        rms = np.sqrt(self.sq_error / max(self.periods, 1))
+        return Summary(self.periods * self.T, wall, self.max_error.copy(), rms, self.peak.copy(), msgs, stopped)

@@ -1,0 +1,1 @@
+"""vdcsim's test suite (run from the repository root: pytest)."""

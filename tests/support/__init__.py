@@ -1,0 +1,1 @@
+"""What the tests share: small scenarios, random module settings, the Pinocchio oracle, log checks."""
