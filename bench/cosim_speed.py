@@ -8,7 +8,8 @@ machine, best of a few repeats where cheap).
    paper's gains do not keep the generated compliant arms stable);
 3. the plant alone at the same steps with the torques replayed from a recorded run, and the ratio
    (and the same steps in one Exudyn call, no exchange: the floor of a loop that exchanges per tick);
-4. the controller FMUs alone through our orchestrator's calls versus libcosim for the same steps;
+4. the controller FMUs alone through the run's own calls (the compiled tick and ideal cycle) versus
+   libcosim for the same steps;
 5. one run's loop split by part, each measured alone: plant, FMU calls, Python bookkeeping,
    logging (the run's side and the writer process), with the largest own times of a profile.
 """
@@ -24,7 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
-from controllers.robot import generated_robot
+from controllers.description.robot import generated_robot
 from orchestrator.cosim import CoSimulation
 from orchestrator.fmu_cache import fmu_paths
 from orchestrator.run import execute
@@ -133,22 +134,15 @@ def part4(duration):
     sim = CoSimulation(sc, robot, fmu_dir=TMP / "fmus")
     steps = int(round(duration * sc.rates.slave))
     h = 1.0 / sc.rates.slave
+    nodes, cycle, ticks = sim.nodes, sim.exchange.cycle, sim.timeline.ticks  # the run's own calls (ideal network)
+    desired = sim.timeline.desired_at(0)
+    nodes.sensors[:] = np.tile([0.01, 0.0], (sim.n, 1))
     start = time.perf_counter()
-    sim.sensors[:] = np.tile([0.01, 0.0], (sim.n, 1))
-    for i in range(steps):  # per tick what the orchestrator does with the FMUs; per period A–D
+    for i in range(steps):  # per tick the modules' part, per period the whole A–D exchange
         t = i * h
-        sim._modules_tick(t)
-        if i % sim.ticks == 0:
-            sim.calls_m.set(sim.port_m_cycle, np.zeros(sim.port_m_cycle.n))
-            for k, node in enumerate(sim.ports):
-                sim.calls_m.set(sim.port_m["A"][k], node.take(node.A, 2))
-            B = sim.calls_m.get(sim.port_m_B_all).reshape(sim.n, -1)
-            for k, node in enumerate(sim.ports):
-                node.put(node.B, B[k])
-                sim.calls_m.set(sim.port_m["C"][k], node.take(node.C, 12))
-            D = sim.calls_m.get(sim.port_m_D_all)
-            for k, node in enumerate(sim.ports):
-                node.put(node.D, D[k:k + 1])
+        nodes.tick(t)
+        if i % ticks == 0:
+            cycle(i // ticks, t, *desired)
     ours = time.perf_counter() - start
     sim.close()
     log_output_level(CosimLogLevel.ERROR)
@@ -173,13 +167,14 @@ def part5(duration, results, plant_alone):
     sim = CoSimulation(sc, robot, fmu_dir=TMP / "fmus")
     no_log = sim.run().wall_time / duration
     # the controller FMUs' share: the same C calls again, per tick and per period, on the finished run
+    tl, nodes, cycle = sim.timeline, sim.nodes, sim.exchange.cycle
     ticks, t_end = int(round(duration * sc.rates.slave)), sim.plant.t
-    desired = sim._desired_at(0)
+    desired = tl.desired_at(0)
     start = time.perf_counter()
     for i in range(1, ticks + 1):
-        sim._modules_tick(t_end + i * sim.h)
-        if i % sim.ticks == 0:
-            sim._cycle_c(i // sim.ticks, t_end + i * sim.h, *desired)
+        nodes.tick(t_end + i * tl.h)
+        if i % tl.ticks == 0:
+            cycle(i // tl.ticks, t_end + i * tl.h, *desired)
     fmus = (time.perf_counter() - start) / duration
     sim.close()
     sim, prof = CoSimulation(sc, robot, fmu_dir=TMP / "fmus"), cProfile.Profile()

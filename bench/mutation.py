@@ -39,8 +39,11 @@ TESTS = {
                     "test_fmu_oracles", "test_fmus", "test_plant", "test_paper"],
     "network": ["test_network_statistics", "test_run_oracles", "test_orchestrator", "test_fast_path",
                 "test_exchange", "test_paper"],
-    "c": ["test_fmu_oracles", "test_fmus", "test_run_oracles", "test_orchestrator", "test_fast_path",
-          "test_exchange", "test_paper"],
+    # the hand mutants span the packages: the whole suite
+    "hand": ["test_network_statistics", "test_rigid_body", "test_pfunction", "test_required_acceleration",
+             "test_power_flows", "test_inverse_dynamics", "test_trajectory", "test_robot_yaml", "test_codegen",
+             "test_fmu_oracles", "test_run_oracles", "test_fmus", "test_plant", "test_orchestrator", "test_fast_path",
+             "test_exchange", "test_paper", "test_reliability", "test_fuzz_scenarios", "test_sweep"],
 }
 PATHS = {"controllers": ["controllers"], "network": ["orchestrator/network.py", "orchestrator/cosim.py"]}
 
@@ -125,7 +128,7 @@ HAND = [
     ("a stop at once, not at the period end", [("orchestrator/run.py", "        if self.requested:\n            raise KeyboardInterrupt\n"
                                                 "        self.requested = True", "        raise KeyboardInterrupt")]),
     ("true forces without link b's gravity", [("controllers/stability.py", "V.C[k][3:], C_g[k]))", "V.C[k][3:], 0 * C_g[k]))")]),
-    ("catalog deflection: K3 on the second segment", [("controllers/robot.py", "self.phi1 + (T - self.T1) / self.K2",
+    ("catalog deflection: K3 on the second segment", [("controllers/description/robot.py", "self.phi1 + (T - self.T1) / self.K2",
                                                        "self.phi1 + (T - self.T1) / self.K3")]),
     ("Exudyn flexspline: K3 on the second segment", [("plant_exudyn/model.py", "T1 + K2 * (a - phi1)", "T1 + K3 * (a - phi1)")]),
 ]
@@ -167,7 +170,7 @@ def hand_mutants(where: Path, timeout: float, log) -> list[tuple[str, str]]:
             assert current.count(text) == 1, f"{file}: {text!r} occurs {current.count(text)} times"
             path.write_text(current.replace(text, new))
         try:
-            fate = run_tests(where, "c", timeout)
+            fate = run_tests(where, "hand", timeout)
         finally:
             for path, source in originals.items():
                 path.write_text(source)
@@ -238,7 +241,7 @@ def main(argv=None) -> int:
     def job(package):
         with tempfile.TemporaryDirectory(prefix=f"vdcsim-mutants-{package}-") as tmp:
             where = scratch_copy(Path(tmp))
-            assert run_tests(where, "c" if package == "c" else package, args.timeout) == "survived", \
+            assert run_tests(where, "hand" if package == "c" else package, args.timeout) == "survived", \
                 f"{package}: the unmutated code fails its tests"
             if package == "c":
                 return package, hand_mutants(where, args.timeout, log)

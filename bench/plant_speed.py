@@ -2,7 +2,7 @@
 
     .venv/bin/python bench/plant_speed.py [--duration 1.0]
 
-Robots are generated (controllers.robot.generated_robot, alternating axes) for n = 3, 6, 12, 24;
+Robots are generated (controllers.description.robot.generated_robot, alternating axes) for n = 3, 6, 12, 24;
 the held torque is the static torque plus a 1 kHz sampled sinusoid. Two step sizes: 1 ms without
 friction (the friction's smooth sign makes h = 1 ms unstable) and the default 0.1 ms with it.
 """
@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from controllers.robot import generated_robot
+from controllers.description.robot import generated_robot
 from plant_exudyn.plant import Plant
 from plant_exudyn.settings import PlantSettings
 

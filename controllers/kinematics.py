@@ -9,8 +9,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .robot import Robot
-from .spatial import Rz, U_joint, dU_joint_T_times, z_tau
+from .description.robot import Robot
+from .description.spatial import Rz, U_joint, dU_joint_T_times, z_tau
 
 
 @dataclass(frozen=True)

@@ -11,8 +11,8 @@ import numpy as np
 
 from .kinematics import link_required_acceleration, required_joint_acceleration, required_joint_velocity
 from .pfunction import p_update
-from .rigid_body import regressor
-from .spatial import Rz, U_joint, z_tau
+from .description.rigid_body import regressor
+from .description.spatial import Rz, U_joint, z_tau
 
 
 @dataclass(frozen=True)

@@ -7,8 +7,8 @@ import numpy as np
 
 from . import kinematics as kin
 from . import module_control as mc
-from .rigid_body import mass_matrix_from_theta
-from .robot import Robot
+from .description.rigid_body import mass_matrix_from_theta
+from .description.robot import Robot
 from .stability import nu_joint, nu_link
 
 

@@ -24,8 +24,8 @@ def interface_forces(chain, robot, q, qdot, qddot):
     """The true interface forces (23)–(25) of the motion (q, q̇, q̈), from the links' true net forces
     (14), (15) with the measured ω."""
     from . import kinematics as kin
-    from .rigid_body import link_dynamics
-    from .spatial import Rz
+    from .description.rigid_body import link_dynamics
+    from .description.spatial import Rz
 
     V = kin.velocities(chain, q, qdot)
     dC, dA = kin.required_accelerations(chain, q, qdot, qddot, V.C)  # with q̈, the true accelerations

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from controllers.reference import ModuleSettings
-from controllers.robot import Robot, Transform
+from controllers.description.robot import Robot, Transform
 
 
 def _vector(name: str, values) -> dict[str, float]:

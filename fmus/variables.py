@@ -36,6 +36,7 @@ class Row:
     unit: str | list | None = None
     description: str = ""
     per_module: bool = False  # master FMU: one block per module
+    logged: bool = False  # module FMU: a diagnostic the run logs every period
 
 
 @dataclass(frozen=True)
@@ -48,6 +49,7 @@ class Scalar:
     start: float
     unit: str | None
     description: str
+    logged: bool = False
 
 
 @dataclass
@@ -71,7 +73,7 @@ class Table:
                     unit = row.unit[i] if isinstance(row.unit, list) else row.unit
                     flat = (k or 0) * row.size + i
                     self.scalars.append(Scalar(vr, name, row.member, flat, row.causality, float(start), unit,
-                                               row.description))
+                                               row.description, row.logged))
                     vr += 1
 
     def members(self):
@@ -177,20 +179,20 @@ def module() -> Table:
         Row("C.A_Fstar_r", "A_Fs_r", "output", 6, 0.0, F6, "Communication C: A_kF*_r (10)"),
         Row("C.C_Fstar_r", "C_Fs_r", "output", 6, 0.0, F6, "Communication C: C_kF*_r (11)"),
         Row("tau", "tau", "output", 1, 0.0, "N.m", "joint torque command τ_k = τ*_k + τ_ak (28)"),
-        Row("tau_star", "tau_star", "output", 1, 0.0, "N.m", "τ*_k (29)"),
+        Row("tau_star", "tau_star", "output", 1, 0.0, "N.m", "τ*_k (29)", logged=True),
         Row("qdot_r", "qdot_r", "output", 1, 0.0, "rad/s", "q̇_kr of the local loop (1)"),
         Row("qddot_r", "qddot_r", "output", 1, 0.0, "rad/s2", "q̈_kr of the local loop"),
-        Row("theta_hat_A", "theta_hat_A", "output", 13, 0.0, THETA, "θ̂_A (18)"),
-        Row("theta_hat_C", "theta_hat_C", "output", 13, 0.0, THETA, "θ̂_C (19)"),
-        Row("I_m_hat", "I_m_hat", "output", 1, 0.0, "kg.m2", "Î_m (32)"),
-        Row("d_hat", "d_hat", "output", 1, 0.0, "N.m", "d̂ (33)"),
+        Row("theta_hat_A", "theta_hat_A", "output", 13, 0.0, THETA, "θ̂_A (18)", logged=True),
+        Row("theta_hat_C", "theta_hat_C", "output", 13, 0.0, THETA, "θ̂_C (19)", logged=True),
+        Row("I_m_hat", "I_m_hat", "output", 1, 0.0, "kg.m2", "Î_m (32)", logged=True),
+        Row("d_hat", "d_hat", "output", 1, 0.0, "N.m", "d̂ (33)", logged=True),
         Row("s_A", "s_A", "output", 13, 0.0, None, "s_A (16)"),
         Row("s_C", "s_C", "output", 13, 0.0, None, "s_C (17)"),
         Row("dV_A", "dV_A", "output", 6, 0.0, V6, "A_kVr − A_kV at the last B"),
         Row("dV_C", "dV_C", "output", 6, 0.0, V6, "C_kVr − C_kV at the last B"),
         Row("dqdot", "dqdot", "output", 1, 0.0, "rad/s", "q̇_kr − q̇_k of the local loop"),
-        Row("nu_A", "nu_A", "output", 1, 0.0, "J", "ν_Ak (37), with the truth parameters"),
-        Row("nu_C", "nu_C", "output", 1, 0.0, "J", "ν_Ck (38), with the truth parameters"),
-        Row("nu_joint", "nu_joint", "output", 1, 0.0, "J", "ν_k (39), with the truth parameters"),
-        Row("nu_m", "nu_m", "output", 1, 0.0, "J", "ν_mk = ν_Ak + ν_Ck + ν_k (36)"),
+        Row("nu_A", "nu_A", "output", 1, 0.0, "J", "ν_Ak (37), with the truth parameters", logged=True),
+        Row("nu_C", "nu_C", "output", 1, 0.0, "J", "ν_Ck (38), with the truth parameters", logged=True),
+        Row("nu_joint", "nu_joint", "output", 1, 0.0, "J", "ν_k (39), with the truth parameters", logged=True),
+        Row("nu_m", "nu_m", "output", 1, 0.0, "J", "ν_mk = ν_Ak + ν_Ck + ν_k (36)", logged=True),
     ])

@@ -11,11 +11,11 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from controllers import codegen
+from fmus import codegen
 from controllers.reference import inverse_dynamics
-from controllers.robot import load_robot
+from controllers.description.robot import load_robot
 from controllers.trajectory import paper_experiment
-from controllers.yamlio import InputError
+from controllers.description.yamlio import InputError
 from fmus import build as fmu_build
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2

@@ -14,7 +14,8 @@ import time as wallclock
 import numpy as np
 
 from controllers import kinematics as kin
-from controllers.robot import Robot
+from controllers.description.robot import Robot
+from controllers.settings import module_settings
 from plant_exudyn.plant import Plant
 
 from .exchange import choose
@@ -24,7 +25,6 @@ from .network import NetworkModel
 from .nodes import ControllerNetwork
 from .recording import Recorder
 from .scenario import Scenario, desired
-from .setup import module_settings
 from .timeline import Timeline
 
 PROGRESS_INTERVAL = 0.2  # s of wall time between progress reports
@@ -45,7 +45,7 @@ class CoSimulation:
         qd0, qd_dot0, _ = trajectory(0.0)
         self.plant = Plant(robot, sc.plant, q0=qd0, qdot0=qd_dot0)
         self.fmu_files = fmu_paths(sc, n, fmu_dir)
-        self.settings = module_settings(sc, robot)
+        self.settings = module_settings(sc.controller, robot, sc.T)
         self.nodes = ControllerNetwork(sc, robot, self.settings, self.fmu_files, fmu_dir, compiled)
         self.net = NetworkModel(sc.network, n, np.random.default_rng(sc.seed))
         self.monitor = Monitor(robot, sc.divergence.max_error, sc.T)

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import ports
-from .network import DELIVERED, KINDS, Message
+from .network import DELIVERED, Message
 from .timeline import PRIO_A, PRIO_B, PRIO_C, PRIO_D
 
 

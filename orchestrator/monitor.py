@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from controllers.robot import Robot
+from controllers.description.robot import Robot
 
 from .network import FATES, KINDS
 

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from controllers.robot import Robot
+from controllers.description.robot import Robot
 from fmus.build import DEFAULT_OUT
 from fmus.parameters import master_parameters, module_parameters
 

@@ -1,4 +1,6 @@
-"""The fields each communication carries, and the FMU variable names they travel in.
+"""The fields each communication carries, and the FMU variable names they travel in: read off the
+module FMU's variable table (fmus/variables.py), which also makes config.h and both model
+descriptions.
 
 Master FMU: ``A[k].f`` and ``C[k].f`` are inputs, ``B[k].f`` and ``D[k].f`` outputs. Module FMU:
 ``A.f`` and ``C.f`` are outputs, ``B.f`` and ``D.f`` inputs; its sensors are ``q`` and ``qdot``
@@ -6,23 +8,21 @@ and its torque command is ``tau``. The wiring between them is this table, not co
 """
 from __future__ import annotations
 
+from fmus import variables
 
-def _vec(name: str, size: int) -> list[str]:
-    return [f"{name}[{i}]" for i in range(1, size + 1)]
+_MODULE = variables.module()
 
 
-FIELDS = {
-    "A": ["q", "qdot"],
-    "B": ["seq", "t0", "qdot_r", *_vec("C_V", 6), *_vec("C_Vr", 6), *_vec("dC_Vr", 6), *_vec("C_g", 3),
-          "qd", "qd_dot", "qd_ddot"],
-    "C": [*_vec("A_Fstar_r", 6), *_vec("C_Fstar_r", 6)],
-    "D": ["tau_a"],
-}
-SENSORS = ["q", "qdot"]
+def _fields(message: str) -> list[str]:
+    """The module FMU's variables of one message ('B.seq', 'B.C_V[1]', …), in table order, unprefixed."""
+    return [s.name[len(message) + 1:] for s in _MODULE.scalars if s.name.startswith(message + ".")]
+
+
+FIELDS = {message: _fields(message) for message in "ABCD"}
+SENSORS = [s.name for s in _MODULE.scalars if s.causality == "input" and "." not in s.name]  # q, q̇
 TORQUE = "tau"
 # logged from every module controller once per period
-DIAGNOSTICS = ["tau_star", *_vec("theta_hat_A", 13), *_vec("theta_hat_C", 13), "I_m_hat", "d_hat",
-               "nu_A", "nu_C", "nu_joint", "nu_m"]
+DIAGNOSTICS = [s.name for s in _MODULE.scalars if s.logged]
 
 
 def master_names(message: str, k: int) -> list[str]:

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import yaml
 
-from controllers.robot import Robot
+from controllers.description.robot import Robot
 
 from .cosim import CoSimulation, RunFailed, Summary
 from .fmu import FMUError

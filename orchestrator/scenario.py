@@ -8,24 +8,15 @@ import copy
 from pathlib import Path
 from typing import Annotated, Literal, Optional, Union
 
-import numpy as np
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
 
 from controllers import trajectory as traj
-from controllers.robot import Robot, load_robot
-from controllers.yamlio import InputError, Problem, parse_value, problem_at, read_yaml, validate
+from controllers.description.robot import Robot, load_robot
+from controllers.description.schema import Finite, NonNegative, PerJoint, Positive, Strict, per_joint
+from controllers.description.yamlio import InputError, Problem, parse_value, problem_at, read_yaml, validate
+from controllers.settings import Controller
 from plant_exudyn.settings import PlantSettings
-
-Finite = Annotated[float, Field(allow_inf_nan=False)]
-Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
-NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
-PerJoint = Union[Finite, list[Finite]]  # a scalar for every joint, or one value per joint
-
-
-class Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True, frozen=True, allow_inf_nan=False)  # keys by their YAML names only
-
 
 # -- delays -----------------------------------------------------------------------------------
 class Fixed(Strict):
@@ -109,47 +100,6 @@ class Rates(Strict):
         if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
             raise ValueError(f"slave rate {self.slave:g} Hz must be a whole multiple of master rate {self.master:g} Hz")
         return self
-
-
-# -- controller -------------------------------------------------------------------------------
-class Adaptation(Strict):
-    enabled: bool = True
-    rho_link: Union[Positive, Annotated[list[Positive], Field(min_length=13, max_length=13)]] = Field(
-        100.0, description="ρ of (18), (19): one value or 13")
-    rho_m: Positive = Field(1000.0, description="ρ_m of (32)")
-    rho_d: Positive = Field(1e4, description="ρ_d of (33)")
-    initial_error: Annotated[float, Field(gt=-1, allow_inf_nan=False)] = Field(
-        0.3, description="θ̂ and Î_m start at (1 + initial_error) × truth; d̂ at 0")
-    bound_width: Positive = Field(1.0, description="bounds are truth ± bound_width·|truth| ± bound_floor")
-    bound_floor: NonNegative = Field(0.05, description="absolute margin of every bound, SI units of the parameter")
-    step: Positive = Field(1e-4, description="internal step of the adaptation laws, s")
-
-    @model_validator(mode="after")
-    def _start_inside(self):
-        if abs(self.initial_error) > self.bound_width:
-            raise ValueError(f"initial_error = {self.initial_error} puts the estimates outside bound_width = "
-                             f"{self.bound_width}")
-        return self
-
-
-class FrictionCompensation(Strict):
-    coulomb_scale: NonNegative = Field(1.0, description="F_c of §5.3 as a fraction of the robot's")
-    viscous_scale: NonNegative = Field(1.0, description="b of §5.3 as a fraction of the robot's")
-    eps: Positive = Field(1e-3, description="ε of tanh(q̇_r/ε), rad/s")
-
-
-Gain6 = Union[Annotated[list[Positive], Field(min_length=6, max_length=6)],
-              Annotated[list[Finite], Field(min_length=36, max_length=36)]]
-
-
-class Controller(Strict):
-    lambda_: Positive = Field(50.0, alias="lambda", description="λ of (1), 1/s")
-    K_A: Gain6 = Field([200.0, 200.0, 200.0, 2.0, 2.0, 2.0], description="K_A of (10): a diagonal (6) or 6×6 rows (36)")
-    K_C: Gain6 = Field([200.0, 200.0, 200.0, 2.0, 2.0, 2.0], description="K_C of (11)")
-    k: Optional[PerJoint] = Field(None, description="k_k of (29), N m s/rad; default k_ratio × I_m")
-    k_ratio: Positive = Field(300.0, description="k_k / I_mk when k is not given, 1/s")
-    adaptation: Adaptation = Adaptation()
-    friction_compensation: FrictionCompensation = FrictionCompensation()
 
 
 # -- trajectory -------------------------------------------------------------------------------
@@ -344,8 +294,23 @@ def check_against_robot(sc: Scenario, robot: Robot, file: str, lines) -> None:
             for text in resolve(spec.path, "module", n, spec.mapping)[1]:
                 problems.append(problem_at(file, lines, ("fmus", "modules", k, "mapping"),
                                            f"{Path(spec.path).name}: {text}"))
+    if not problems:
+        problems += _integration_problems(sc, robot, file, lines)
     if problems:
         raise InputError(problems)
+
+
+def _integration_problems(sc: Scenario, robot: Robot, file: str, lines) -> list:
+    """The plant step against the arm's stability limit, where the run starts (the plant is built,
+    as the run builds it; a validate finds what the run would)."""
+    from plant_exudyn.plant import Plant
+
+    qd0, qd_dot0, _ = desired(sc, robot.n)(0.0)
+    try:
+        Plant(robot, sc.plant, q0=qd0, qdot0=qd_dot0)
+    except ValueError as exc:
+        return [problem_at(file, lines, ("plant", "step"), str(exc))]
+    return []
 
 
 def _merge(base, child):
@@ -424,10 +389,6 @@ def resolved(sc: Scenario, robot: Robot) -> dict:
 
 
 # -- what the scenario implies ----------------------------------------------------------------
-def per_joint(value, n: int) -> np.ndarray:
-    return np.full(n, float(value)) if not isinstance(value, list) else np.array(value, dtype=float)
-
-
 def desired(sc: Scenario, n: int):
     """t → (q_d, q̇_d, q̈_d) for the scenario's trajectory."""
     tj = sc.trajectory

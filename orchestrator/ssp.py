@@ -14,7 +14,8 @@ import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
-from controllers.robot import Robot
+from controllers.description.robot import Robot
+from controllers.settings import module_settings
 from fmus.parameters import master_parameters, module_parameters
 
 from . import ports
@@ -22,7 +23,6 @@ from .fmu_cache import fmu_paths
 from .network import KINDS
 from .portmap import port_table, resolve
 from .scenario import Scenario
-from .setup import module_settings
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
@@ -65,7 +65,7 @@ def _connect(parent, start, start_connector, end, end_connector):
 def export_ssp(sc: Scenario, robot: Robot, out: str | Path, fmu_dir=None) -> Path:
     n = robot.n
     paths = fmu_paths(sc, n, fmu_dir)
-    settings = module_settings(sc, robot)
+    settings = module_settings(sc.controller, robot, sc.T)
     out = Path(out)
     root = ET.Element(_q(SSD, "SystemStructureDescription"), {"version": "1.0", "name": sc.name,
                                                               "description": sc.description or sc.name})

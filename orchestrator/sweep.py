@@ -14,15 +14,12 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, Optional
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import Field, model_validator
 
-from controllers.yamlio import InputError, Problem, load
+from controllers.description.schema import Strict
+from controllers.description.yamlio import InputError, Problem, load
 
 METRICS = ("max_error", "rms_error", "peak_torque", "messages_lost", "messages_late", "stable", "precise")
-
-
-class Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True, frozen=True, allow_inf_nan=False)
 
 
 class Range(Strict):

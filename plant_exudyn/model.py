@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from controllers.robot import HarmonicDrive, Robot, Transform
+from controllers.description.robot import HarmonicDrive, Robot, Transform
 
 sys.exudynFast = True  # the build without range checks: 18–27 % faster (field notes)
 with contextlib.redirect_stdout(io.StringIO()):  # it announces itself on stdout

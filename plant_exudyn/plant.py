@@ -8,8 +8,8 @@ import numpy as np
 
 from controllers import kinematics as kin
 from controllers.reference import inverse_dynamics
-from controllers.rigid_body import mass_matrix
-from controllers.robot import Robot
+from controllers.description.rigid_body import mass_matrix
+from controllers.description.robot import Robot
 
 from .model import build, exu
 from .sensors import Encoders
@@ -213,7 +213,7 @@ class Plant:
 
     def _check_step(self) -> None:
         if self.settings.solver == "RK44" and self.settings.step > (h := self.max_stable_step()):
-            raise ValueError(f"plant.step = {self.settings.step:g} s is above the RK44 stability limit {h:.3g} s "
+            raise ValueError(f"the step {self.settings.step:g} s is above the RK44 stability limit {h:.3g} s "
                              "of this arm (stiffest drive or Coulomb smoothing); use a smaller step")
 
     def _state(self):

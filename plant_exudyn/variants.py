@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from controllers.robot import Robot
+from controllers.description.robot import Robot
 
 from .model import flexspline_torque_function  # first: it loads Exudyn's fast build, quietly
 from exudyn.advancedUtilities import CreateSymbolicUserFunction  # noqa: E402

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from tests.support.checks import rel_err
 
-from controllers import codegen
-from controllers.rigid_body import regressor
+from fmus import codegen
+from controllers.description.rigid_body import regressor
 
 CC = shutil.which("cc") or shutil.which("gcc")
 

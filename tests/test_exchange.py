@@ -80,12 +80,12 @@ def controller_fmus(sc, robot, fmu_dir):
     from fmus.parameters import master_parameters, module_parameters
     from orchestrator.fmu import FMUInstance
     from orchestrator.fmu_cache import fmu_paths
-    from orchestrator.setup import module_settings
+    from controllers.settings import module_settings
 
     paths = fmu_paths(sc, 3, fmu_dir)
     fm = {"master": FMUInstance(paths["master"], "master")}
     fm["master"].initialize(master_parameters(robot, sc.controller.lambda_))
-    for k, s in enumerate(module_settings(sc, robot), start=1):
+    for k, s in enumerate(module_settings(sc.controller, robot, sc.T), start=1):
         fm[f"module{k}"] = FMUInstance(paths["module"], f"module{k}")
         fm[f"module{k}"].initialize(module_parameters(s))
     return fm
@@ -291,7 +291,7 @@ def test_a_foreign_master_with_other_names_runs_through_its_mapping_like_ours(tm
     assert_same_runs(sc0, load_scenario(path)[0], robot, tmp_path)
     bad = {**data, "fmus": {"master": {"path": str(foreign), "mapping": {"A[1].q": "other.A[1].q"}}}}
     path.write_text(yaml.safe_dump(bad))
-    from controllers.yamlio import InputError
+    from controllers.description.yamlio import InputError
 
     with pytest.raises(InputError, match=r"port 'A\[2\]\.q' is required"):
         load_scenario(path)
@@ -303,12 +303,12 @@ def test_an_fmi3_module_controller_imported_as_foreign_runs_like_ours(tmp_path):
     from fmus.parameters import module_parameters
     from orchestrator.fmu_cache import default_fmu
     from orchestrator.scenario import load_scenario
-    from orchestrator.setup import module_settings
+    from controllers.settings import module_settings
 
     base = ["duration=0.05", "fmus.fmi_version=3"]
     sc0, robot = load_scenario(ROOT / "scenarios" / "paper_3module.yaml", base)
     fmu = default_fmu("module", 3, 3, tmp_path / "fmus")
-    params = module_parameters(module_settings(sc0, robot)[1])
+    params = module_parameters(module_settings(sc0.controller, robot, sc0.T)[1])
     data = {"extends": str(ROOT / "scenarios" / "paper_3module.yaml"), "duration": 0.05,
             "fmus": {"fmi_version": 3, "modules": {2: {"path": str(fmu), "parameters": params}}}}
     path = tmp_path / "fmi3_foreign.yaml"

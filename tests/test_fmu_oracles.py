@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from tests.support.modules import random_settings
 
-from controllers.rigid_body import regressor
-from controllers.robot import generated_robot
+from controllers.description.rigid_body import regressor
+from controllers.description.robot import generated_robot
 from fmus.parameters import master_parameters, module_parameters
 from orchestrator.fmu import FMUInstance
 

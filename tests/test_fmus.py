@@ -14,7 +14,7 @@ from tests.support.modules import random_settings
 from controllers import kinematics as kin
 from controllers import module_control as mc
 from controllers.reference import ModuleNode, communication_B, communication_D
-from controllers.robot import generated_robot, load_robot
+from controllers.description.robot import generated_robot, load_robot
 from fmus import variables
 from fmus.parameters import master_parameters, module_parameters
 from orchestrator.fmu import FMUError, FMUInstance
@@ -265,10 +265,31 @@ def test_fmu_readme_lists_every_variable_and_is_current(ident):
         assert row.name.format(k="k") in text
 
 
+def test_the_messages_are_declared_once_in_the_variable_tables():
+    """The orchestrator's ports, the master's and the module's variables, and the reference's B carry
+    the same fields: each is read off fmus/variables.py or checked against it here."""
+    from dataclasses import fields
+
+    from orchestrator import ports
+
+    master = {s.name for s in variables.master(N).scalars}
+    module = {s.name: s for s in variables.module().scalars}
+    for kind in "ABCD":
+        assert ports.FIELDS[kind], kind
+        for k in range(1, N + 1):
+            assert set(ports.master_names(kind, k)) <= master, kind
+        assert all(module[name].causality == ("output" if kind in "AC" else "input")
+                   for name in ports.module_names(kind))
+    assert ports.SENSORS == ports.FIELDS["A"] == ["q", "qdot"] and module[ports.TORQUE].causality == "output"
+    assert {name.split("[")[0] for name in ports.FIELDS["B"]} == {f.name for f in fields(mc.BMessage)}
+    assert ports.DIAGNOSTICS[0] == "tau_star" and all(module[d].causality == "output" for d in ports.DIAGNOSTICS)
+
+
 # -- bad parameters and call sequences ---------------------------------------------------------
 @pytest.mark.parametrize("fmi", FMIS)
 @pytest.mark.parametrize("change, message", [
     ({"k": -5.0}, "k = -5 must be > 0"),
+    ({"k": 0.0}, "k = 0 must be > 0"),  # the boundary: a joint gain of zero is no gain
     ({"theta_A_lo[3]": 2.0, "theta_A_hi[3]": 1.0, "theta_A0[3]": 1.5}, "theta_A[3]: lower bound 2 is above upper bound 1"),
     ({"I_m0": 20.0}, "I_m: initial estimate 20 is outside [0, 10]"),
     ({"adaptation_step": 0.0}, "adaptation_step = 0 must be > 0"),

@@ -6,9 +6,9 @@ from tests.support.checks import PAPER_ROBOT, rel_err
 from tests.support.pinocchio_model import build
 
 from controllers import kinematics as kin
-from controllers.spatial import Rz
+from controllers.description.spatial import Rz
 from controllers.reference import inverse_dynamics
-from controllers.robot import generated_robot, load_robot
+from controllers.description.robot import generated_robot, load_robot
 
 
 @pytest.mark.parametrize("n", [1, 3, 7])

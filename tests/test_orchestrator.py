@@ -16,7 +16,7 @@ from orchestrator.network import KINDS
 from orchestrator.run import execute
 from orchestrator.runlog import messages, read_topics
 from orchestrator.scenario import desired, load_scenario
-from orchestrator.setup import module_settings
+from controllers.settings import module_settings
 from plant_exudyn.plant import Plant
 
 
@@ -83,7 +83,7 @@ def python_closed_loop(sc, robot):
     qd0, qd_dot0, _ = des(0.0)
     plant = Plant(robot, sc.plant, q0=qd0, qdot0=qd_dot0)
     chain = kin.Chain.from_robot(robot)
-    nodes = [ref.ModuleNode(s) for s in module_settings(sc, robot)]
+    nodes = [ref.ModuleNode(s) for s in module_settings(sc.controller, robot, sc.T)]
     q_log = []
     for p in range(int(round(sc.duration / T))):
         t0 = p * T
@@ -187,6 +187,8 @@ MALFORMED = [
     ({"network": {"latency": {"type": "gaussian", "mean": 1e-4}}}, "network.latency"),
     ({"robot": "missing_robot.yaml"}, "robot: robot file 'missing_robot.yaml' not found"),
     ({"controller": {"adaptation": {"initial_error": 2.0}}}, "controller.adaptation: initial_error"),
+    ({"plant": {"variant": "compliant", "step": 1e-3}, "rates": {"master": 1000, "slave": 1000}},
+     "plant.step: the step 0.001 s is above the RK44 stability limit 0.000"),  # found before any run
 ]
 
 

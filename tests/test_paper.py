@@ -9,7 +9,7 @@ from orchestrator.cosim import RunFailed
 from orchestrator.run import execute
 from orchestrator.runlog import read_topics
 from orchestrator.scenario import load_scenario
-from orchestrator.setup import module_settings
+from controllers.settings import module_settings
 
 pytestmark = pytest.mark.slow  # closed-loop runs and subprocesses: pytest -m 'not slow' skips them
 
@@ -122,7 +122,7 @@ def test_link_side_sensing_at_the_papers_gains_diverges_and_is_stopped_by_a_decl
 def test_adaptation_keeps_its_bounds_and_shrinks_the_error(run):
     adaptive, d, sc, robot = run("paper_3module")
     fixed, _, _, _ = run("paper_3module", "controller.adaptation.enabled=false")
-    settings = module_settings(sc, robot)
+    settings = module_settings(sc.controller, robot, sc.T)
     for k, s in enumerate(settings):
         est = d[f"/module{k + 1}/estimates"]
         ad = s.adaptation

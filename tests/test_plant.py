@@ -5,7 +5,7 @@ import pytest
 from tests.support.checks import PAPER_ROBOT
 from tests.support.pinocchio_model import build
 
-from controllers.robot import Robot, generated_robot, load_robot
+from controllers.description.robot import Robot, generated_robot, load_robot
 from plant_exudyn.plant import Plant
 from plant_exudyn.settings import Encoder, PlantSettings
 
@@ -224,7 +224,7 @@ CATALOG = [  # (torque N m, wind-up rad, energy J)
 
 
 def catalog_drive():
-    from controllers.robot import HarmonicDrive
+    from controllers.description.robot import HarmonicDrive
 
     return HarmonicDrive(K1=1.3e4, K2=1.8e4, K3=2.3e4, T1=3.9, T2=12.0, damping=0.0)
 

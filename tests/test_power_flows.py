@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from controllers import kinematics as kin
-from controllers.robot import generated_robot
+from controllers.description.robot import generated_robot
 from controllers.stability import virtual_power
 
 

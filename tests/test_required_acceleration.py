@@ -4,7 +4,7 @@ import pytest
 
 from controllers import kinematics as kin
 from controllers import module_control as mc
-from controllers.robot import generated_robot
+from controllers.description.robot import generated_robot
 
 LAM = 30.0
 

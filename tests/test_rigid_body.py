@@ -3,9 +3,9 @@ import numpy as np
 import pytest
 from tests.support.checks import rel_err
 
-from controllers.rigid_body import (coriolis_matrix, link_dynamics, mass_matrix, physical_from_theta, regressor,
+from controllers.description.rigid_body import (coriolis_matrix, link_dynamics, mass_matrix, physical_from_theta, regressor,
                                     theta_from_physical)
-from controllers.spatial import U, rotation_from_rpy
+from controllers.description.spatial import U, rotation_from_rpy
 
 
 def random_link(rng):

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from tests.support.checks import PAPER_ROBOT
 
-from controllers.robot import load_robot
-from controllers.yamlio import InputError
+from controllers.description.robot import load_robot
+from controllers.description.yamlio import InputError
 
 TEXT = PAPER_ROBOT.read_text()
 

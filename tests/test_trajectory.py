@@ -6,7 +6,7 @@ from tests.support.scenarios import scenario, write
 from controllers import trajectory as tj
 from orchestrator.run import execute
 from orchestrator.runlog import read_topics
-from orchestrator.scenario import desired, load_scenario
+from orchestrator.scenario import load_scenario
 
 CASES = {
     "quintic": lambda t: tj.quintic_blend(t, [0.1, -0.2], [0.5, 0.3], 1.3),

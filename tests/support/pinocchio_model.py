@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from controllers.robot import Robot, Transform
+from controllers.description.robot import Robot, Transform
 
 
 def se3(tf: Transform) -> pin.SE3:

@@ -12,21 +12,15 @@ from pathlib import Path
 from typing import Annotated, Optional
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from . import yamlio
+from .schema import Finite, NonNegative, Positive, Strict
 from .rigid_body import theta_from_physical
 from .spatial import U, rotation_from_rpy
 
-Finite = Annotated[float, Field(allow_inf_nan=False)]
-Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
-NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 Vec3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
 Row3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
-
-
-class Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True, frozen=True, allow_inf_nan=False)
 
 
 class Rotation(Strict):

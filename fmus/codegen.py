@@ -18,7 +18,7 @@ import casadi as ca
 import numpy as np
 
 NAME = "vdc_regressor"
-OUT_DIR = Path(__file__).resolve().parent.parent / "fmus" / "generated"
+OUT_DIR = Path(__file__).resolve().parent / "generated"
 FILES = (f"{NAME}.c", f"{NAME}.h")
 
 

@@ -1,0 +1,95 @@
+"""The controller's settings: the scenario's ``controller`` section (λ, gains, adaptation, friction
+compensation) and what it implies for each module's controller, from the robot's truth."""
+from __future__ import annotations
+
+from typing import Annotated, Optional, Union
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from . import module_control as mc
+from .description.robot import Robot
+from .description.schema import Finite, NonNegative, PerJoint, Positive, Strict, per_joint
+from .reference import ModuleSettings
+
+
+class Adaptation(Strict):
+    enabled: bool = True
+    rho_link: Union[Positive, Annotated[list[Positive], Field(min_length=13, max_length=13)]] = Field(
+        100.0, description="ρ of (18), (19): one value or 13")
+    rho_m: Positive = Field(1000.0, description="ρ_m of (32)")
+    rho_d: Positive = Field(1e4, description="ρ_d of (33)")
+    initial_error: Annotated[float, Field(gt=-1, allow_inf_nan=False)] = Field(
+        0.3, description="θ̂ and Î_m start at (1 + initial_error) × truth; d̂ at 0")
+    bound_width: Positive = Field(1.0, description="bounds are truth ± bound_width·|truth| ± bound_floor")
+    bound_floor: NonNegative = Field(0.05, description="absolute margin of every bound, SI units of the parameter")
+    step: Positive = Field(1e-4, description="internal step of the adaptation laws, s")
+
+    @model_validator(mode="after")
+    def _start_inside(self):
+        if abs(self.initial_error) > self.bound_width:
+            raise ValueError(f"initial_error = {self.initial_error} puts the estimates outside bound_width = "
+                             f"{self.bound_width}")
+        return self
+
+
+class FrictionCompensation(Strict):
+    coulomb_scale: NonNegative = Field(1.0, description="F_c of §5.3 as a fraction of the robot's")
+    viscous_scale: NonNegative = Field(1.0, description="b of §5.3 as a fraction of the robot's")
+    eps: Positive = Field(1e-3, description="ε of tanh(q̇_r/ε), rad/s")
+
+
+Gain6 = Union[Annotated[list[Positive], Field(min_length=6, max_length=6)],
+              Annotated[list[Finite], Field(min_length=36, max_length=36)]]
+
+
+class Controller(Strict):
+    lambda_: Positive = Field(50.0, alias="lambda", description="λ of (1), 1/s")
+    K_A: Gain6 = Field([200.0, 200.0, 200.0, 2.0, 2.0, 2.0], description="K_A of (10): a diagonal (6) or 6×6 rows (36)")
+    K_C: Gain6 = Field([200.0, 200.0, 200.0, 2.0, 2.0, 2.0], description="K_C of (11)")
+    k: Optional[PerJoint] = Field(None, description="k_k of (29), N m s/rad; default k_ratio × I_m")
+    k_ratio: Positive = Field(300.0, description="k_k / I_mk when k is not given, 1/s")
+    adaptation: Adaptation = Adaptation()
+    friction_compensation: FrictionCompensation = FrictionCompensation()
+
+
+def _gain(values) -> np.ndarray:
+    v = np.array(values, dtype=float)
+    return np.diag(v) if v.size == 6 else v.reshape(6, 6)
+
+
+def _bounds(truth, width, floor):
+    truth = np.asarray(truth, dtype=float)
+    return truth - width * np.abs(truth) - floor, truth + width * np.abs(truth) + floor
+
+
+def module_settings(c: Controller, robot: Robot, T: float) -> list[ModuleSettings]:
+    """One ModuleSettings per module for the master period T: gains, adaptation bounds around the
+    truth, initial estimates (1 + initial_error) × truth, friction compensation from the robot's
+    friction data."""
+    ad = c.adaptation
+    I_m = np.array([m.joint.I_m for m in robot.modules])
+    k_gain = per_joint(c.k, robot.n) if c.k is not None else c.k_ratio * I_m
+    rho = np.full(13, ad.rho_link) if not isinstance(ad.rho_link, list) else np.array(ad.rho_link)
+    out = []
+    for j, mod in enumerate(robot.modules):
+        truth = mc.Estimates(mod.link_a.theta, mod.link_b.theta, mod.joint.I_m, mod.joint.disturbance)
+        e = ad.initial_error
+        initial = mc.Estimates((1 + e) * truth.theta_A, (1 + e) * truth.theta_C, (1 + e) * truth.I_m, 0.0)
+        if ad.enabled:
+            (A_lo, A_hi), (C_lo, C_hi) = (_bounds(truth.theta_A, ad.bound_width, ad.bound_floor),
+                                          _bounds(truth.theta_C, ad.bound_width, ad.bound_floor))
+            I_lo, I_hi = max(truth.I_m * (1 - ad.bound_width), 1e-3 * truth.I_m), truth.I_m * (1 + ad.bound_width)
+            d_lo, d_hi = _bounds(truth.d, ad.bound_width, ad.bound_floor)
+        else:  # bounds closed on the initial estimates: the P function holds them
+            A_lo = A_hi = initial.theta_A
+            C_lo = C_hi = initial.theta_C
+            I_lo = I_hi = initial.I_m
+            d_lo = d_hi = initial.d
+        adaptation = mc.Adaptation(rho, rho, ad.rho_m, ad.rho_d, A_lo, A_hi, C_lo, C_hi, I_lo, I_hi,
+                                   float(d_lo), float(d_hi))
+        fc = c.friction_compensation
+        friction = mc.Friction(fc.coulomb_scale * mod.joint.coulomb, fc.viscous_scale * mod.joint.viscous, fc.eps)
+        gains = mc.Gains(_gain(c.K_A), _gain(c.K_C), float(k_gain[j]), c.lambda_)
+        out.append(ModuleSettings(gains, adaptation, friction, initial, T, ad.step, truth))
+    return out
