@@ -10,14 +10,17 @@ and the tests that cover that code run for each; a mistake no test notices is a 
   reference alike (the ones a comparison of the two cannot see).
 
     .venv/bin/pip install -e '.[test,mutation]'
-    .venv/bin/python bench/mutation.py [--sample 150] [--seed 1] [--only c,controllers,network]
+    .venv/bin/python bench/mutation.py [--sample 150] [--seed 1] [--only hand,controllers,network]
+                                       [--report mutation.json]
 
-Prints per package the mutants killed / tried with a 95 % interval, and every survivor. The
-scratch copies are made from the working tree (tracked and untracked, not ignored files).
+Prints per package the mutants killed / tried with a 95 % interval, and every survivor (each
+package as it finishes, all of them at the end). The scratch copies are made from the working
+tree (tracked and untracked, not ignored files).
 """
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import os
 import random
@@ -45,7 +48,8 @@ TESTS = {
              "test_fmu_oracles", "test_run_oracles", "test_fmus", "test_plant", "test_orchestrator", "test_fast_path",
              "test_exchange", "test_paper", "test_reliability", "test_fuzz_scenarios", "test_sweep"],
 }
-PATHS = {"controllers": ["controllers"], "network": ["orchestrator/network.py", "orchestrator/cosim.py"]}
+PATHS = {"controllers": ["controllers"],
+         "network": [f"orchestrator/{m}.py" for m in ("network", "timeline", "exchange", "nodes", "monitor", "cosim")]}
 
 EXCLUDED_OPERATORS = [
     r"core/ReplaceBinaryOperator_.*_(FloorDiv|Mod|Pow|RShift|LShift|BitOr|BitAnd|BitXor)$",
@@ -225,11 +229,23 @@ def interval(k: int, n: int) -> tuple[float, float]:
     return mid - half, mid + half
 
 
+def report(package: str, fates: list[tuple[str, str]]) -> str:
+    killed = sum(f != "survived" for _, f in fates)
+    lo, hi = interval(killed, len(fates))
+    timeouts = sum(f == "timeout" for _, f in fates)
+    lines = [f"  {package:12s} {killed:4d} / {len(fates):4d} killed = {killed / max(len(fates), 1):6.1%} "
+             f"(95 % interval {lo:.1%}–{hi:.1%}; {timeouts} by timeout)  goal ≥ 90 %: "
+             f"{'met' if killed >= 0.9 * len(fates) else 'NOT met'}"]
+    lines += [f"      survived: {where_}" for where_, fate in fates if fate == "survived"]
+    return "\n".join(lines)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--sample", type=int, default=150, help="cosmic-ray mutants per package (0: all)")
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--only", default="c,controllers,network", help="comma-separated: c, controllers, network")
+    ap.add_argument("--only", default="hand,controllers,network", help="comma-separated: hand, controllers, network")
+    ap.add_argument("--report", type=Path, help="write every mutant's fate here (JSON)")
     ap.add_argument("--timeout", type=float, default=300.0, help="s per mutant's test run")
     args = ap.parse_args(argv)
     wanted = args.only.split(",")
@@ -241,25 +257,21 @@ def main(argv=None) -> int:
     def job(package):
         with tempfile.TemporaryDirectory(prefix=f"vdcsim-mutants-{package}-") as tmp:
             where = scratch_copy(Path(tmp))
-            assert run_tests(where, "hand" if package == "c" else package, args.timeout) == "survived", \
-                f"{package}: the unmutated code fails its tests"
-            if package == "c":
-                return package, hand_mutants(where, args.timeout, log)
-            return package, cosmic_ray(where, package, args.sample, args.seed, args.timeout, log)
+            assert run_tests(where, package, args.timeout) == "survived", f"{package}: the unmutated code fails its tests"
+            if package == "hand":
+                fates = hand_mutants(where, args.timeout, log)
+            else:
+                fates = cosmic_ray(where, package, args.sample, args.seed, args.timeout, log)
+        log(report(package, fates))
+        return package, fates
 
     with ThreadPoolExecutor(max_workers=2) as pool:  # a scratch copy each: two at a time on 2 cores
         results = dict(pool.map(job, wanted))
     print(f"\nmutation testing, {time.time() - start:.0f} s (sample {args.sample or 'all'}, seed {args.seed}):")
     for package, fates in results.items():
-        killed = sum(f != "survived" for _, f in fates)
-        lo, hi = interval(killed, len(fates))
-        timeouts = sum(f == "timeout" for _, f in fates)
-        print(f"  {package:12s} {killed:4d} / {len(fates):4d} killed = {killed / max(len(fates), 1):6.1%} "
-              f"(95 % interval {lo:.1%}–{hi:.1%}; {timeouts} by timeout)  goal ≥ 90 %: "
-              f"{'met' if killed >= 0.9 * len(fates) else 'NOT met'}")
-        for where_, fate in fates:
-            if fate == "survived":
-                print(f"      survived: {where_}")
+        print(report(package, fates))
+    if args.report:
+        args.report.write_text(json.dumps({p: dict(f) for p, f in results.items()}, indent=1, ensure_ascii=False))
     return 0
 
 

@@ -80,9 +80,14 @@ class Messages(Exchange):
         c = self.cycle = Cycle(p, t0, deadline, pending=self.n, desired=self.timeline.desired_at(p))
         c.A_values = [self.nodes.A(k) for k in range(self.n)]
         self.sim.record_period(t0, np.array(c.A_values), c.desired)
-        for msg in self.net.uplink("A", p, [t0] * self.n, deadline):
-            msg.values = c.A_values[msg.k]
-            self.timeline.push(min(msg.t_arrival, deadline), PRIO_A, self._on_A, msg)
+        self._send(self.net.uplink("A", p, [t0] * self.n, deadline), c.A_values, PRIO_A, self._on_A)
+
+    def _send(self, messages: list[Message], values, prio: int, handler) -> None:
+        """Each message carries its module's values and is handled at its arrival, or at the deadline."""
+        deadline = self.cycle.deadline
+        for msg in messages:
+            msg.values = values[msg.k]
+            self.timeline.push(min(msg.t_arrival, deadline), prio, handler, msg)
 
     def _skip(self, kinds: str, t: float) -> bool:
         """Under 'skip', a cycle with a lost or late message does not go on: its remaining messages
@@ -95,20 +100,24 @@ class Messages(Exchange):
             return True
         return False
 
-    def _on_A(self, t: float, msg: Message) -> None:
-        c, nodes = self._receive(msg), self.nodes
+    def _at_master(self, msg: Message, inputs: list, rest: str, t: float) -> Cycle | None:
+        """An A or C at the master: into its inputs where delivered; the cycle, once the last one is in
+        and the cycle goes on (not skipped: the rest of it, kinds rest, is sent)."""
+        c = self._receive(msg)
         if msg.fate == DELIVERED:
-            nodes.master.write(nodes.master_A[msg.k], msg.values)
+            self.nodes.master.write(inputs[msg.k], msg.values)
         c.pending -= 1
-        if c.pending or self._skip("BCD", t):
+        return None if c.pending or self._skip(rest, t) else c
+
+    def _on_A(self, t: float, msg: Message) -> None:
+        nodes = self.nodes
+        if (c := self._at_master(msg, nodes.master_A, "BCD", t)) is None:
             return
         nodes.set_cycle(c.period, c.t0, c.desired)  # step 2
         B = nodes.master.read(nodes.master_B).reshape(self.n, -1)
         c.pending = self.n
         c.C_ready, c.C_values = [None] * self.n, [None] * self.n
-        for out in self.net.downlink("B", c.period, t + self.net.compute_master(), c.deadline):
-            out.values = B[out.k]
-            self.timeline.push(min(out.t_arrival, c.deadline), PRIO_B, self._on_B, out)
+        self._send(self.net.downlink("B", c.period, t + self.net.compute_master(), c.deadline), B, PRIO_B, self._on_B)
 
     def _on_B(self, t: float, msg: Message) -> None:
         c = self._receive(msg)
@@ -122,24 +131,18 @@ class Messages(Exchange):
         if c.pending:
             return
         c.pending = self.n
-        for out in self.net.uplink("C", c.period, c.C_ready, c.deadline):
-            out.values = c.C_values[out.k]
-            self.timeline.push(min(out.t_arrival, c.deadline), PRIO_C, self._on_C, out)
+        self._send(self.net.uplink("C", c.period, c.C_ready, c.deadline), c.C_values, PRIO_C, self._on_C)
 
     def _on_C(self, t: float, msg: Message) -> None:
-        c, nodes = self._receive(msg), self.nodes
-        if msg.fate == DELIVERED:
-            nodes.master.write(nodes.master_C[msg.k], msg.values)
-        c.pending -= 1
-        if c.pending or self._skip("D", t):
+        nodes = self.nodes
+        if (c := self._at_master(msg, nodes.master_C, "D", t)) is None:
             return
         D = nodes.master.read(nodes.master_D)  # step 6 from the tip
         if self.recorder and self.recorder.power_due(c.t0):
             C = np.array([v if v is not None else np.zeros(ports.words("C")) for v in c.C_values])
             self.power(t, np.array(c.A_values)[:, 0], c.desired, C)
-        for out in self.net.downlink("D", c.period, t + self.net.compute_master(), c.deadline):
-            out.values = D[out.k:out.k + 1]
-            self.timeline.push(min(out.t_arrival, c.deadline), PRIO_D, self._on_D, out)
+        self._send(self.net.downlink("D", c.period, t + self.net.compute_master(), c.deadline), D[:, None],
+                   PRIO_D, self._on_D)
 
     def _on_D(self, t: float, msg: Message) -> None:
         self._receive(msg)
