@@ -1,6 +1,6 @@
 # Two entry points, each doing all the set-up it needs on a fresh machine (Python 3.11 + a C compiler):
 #   make run    the paper's experiment: runs/paper_3module.mcap and its figures
-#   make test   the whole test suite
+#   make test   the whole test suite (two processes, in a random order: see README "Testing")
 PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
 BIN := $(VENV)/bin
@@ -13,7 +13,7 @@ run: $(STAMP)
 	$(BIN)/vdcsim plot runs/paper_3module.mcap
 
 test: $(STAMP)
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n 2
 
 codegen: $(STAMP)
 	$(BIN)/vdcsim codegen

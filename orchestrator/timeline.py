@@ -26,7 +26,7 @@ class Timeline:
         self.periods = int(round(duration / T))
         self._events: list = []
         self._counter = 0
-        self._desired, self._rows = desired, None
+        self._desired, self._rows, self._block = desired, None, None  # the block sampled: its first period
 
     def time(self, p: int, j: int) -> float:
         """Tick j of period p."""
@@ -59,8 +59,8 @@ class Timeline:
     def desired_at(self, p: int):
         """q_d, q̇_d, q̈_d at period p's start, sampled a block of periods at a time (the same numbers)."""
         i = p % DESIRED_BLOCK
-        if i == 0 or self._rows is None:
-            starts = (p - i + np.arange(DESIRED_BLOCK)) * self.T
-            self._rows = self._desired(starts[:, None])
+        if self._block != p - i:
+            self._block = p - i
+            self._rows = self._desired(((p - i + np.arange(DESIRED_BLOCK)) * self.T)[:, None])
         qd, qd_dot, qd_ddot = self._rows
         return qd[i], qd_dot[i], qd_ddot[i]

@@ -1,0 +1,50 @@
+"""The run's timeline: ticks and periods, the order of events between ticks, the trajectory's samples."""
+import numpy as np
+
+from controllers import trajectory as tj
+from orchestrator.timeline import DESIRED_BLOCK, PRIO_A, PRIO_B, PRIO_D, SAME_INSTANT, Timeline
+
+
+def timeline(**kw):
+    return Timeline(T=1e-3, ticks=10, duration=kw.pop("duration", 0.01),
+                    desired=lambda t: tj.quintic_blend(t, [0.0, 0.1], [0.5, -0.2], 0.7))
+
+
+def test_ticks_and_periods():
+    tl = timeline(duration=2.0)
+    assert tl.periods == 2000 and tl.h == 1e-4
+    assert tl.time(3, 0) == 3e-3 and tl.time(3, 7) == 3e-3 + 7e-4
+    assert tl.end(3) == 3e-3 + 1e-3  # the deadline instant of period 3, as the network computes it
+
+
+def test_events_run_in_time_then_message_order_and_a_tick_goes_first_at_its_instant():
+    tl, seen = timeline(), []
+    for t, prio, name in [(2e-4, PRIO_D, "D"), (1e-4, PRIO_B, "B"), (1e-4, PRIO_A, "A"), (3e-4, PRIO_A, "late"),
+                          (1e-4, PRIO_A, "A2")]:
+        tl.push(t, prio, lambda te, n: seen.append((te, n)), name)
+    tl.run_before(1e-4)  # the tick at 1e-4 runs before the events of that instant
+    assert seen == []
+    tl.run_before(2e-4)
+    assert seen == [(1e-4, "A"), (1e-4, "A2"), (1e-4, "B")]  # by priority, then in the order pushed
+    tl.run_through(3e-4 - SAME_INSTANT / 2)  # an event at the end of a period counts to it
+    assert [n for _, n in seen] == ["A", "A2", "B", "D", "late"]
+
+
+def test_an_event_can_push_another_that_runs_in_the_same_pass():
+    tl, seen = timeline(), []
+
+    def first(t):
+        seen.append("first")
+        tl.push(t + 1e-5, PRIO_B, lambda te: seen.append("second"))
+
+    tl.push(1e-4, PRIO_A, first)
+    tl.run_through(1e-3)
+    assert seen == ["first", "second"]
+
+
+def test_the_sampled_trajectory_is_the_trajectory_at_each_period_start():
+    tl = timeline(duration=1.0)
+    f = lambda t: tj.quintic_blend(t, [0.0, 0.1], [0.5, -0.2], 0.7)  # noqa: E731
+    for p in (0, 1, DESIRED_BLOCK - 1, DESIRED_BLOCK, 3 * DESIRED_BLOCK + 5, 999):
+        for got, want in zip(tl.desired_at(p), f(p * 1e-3)):
+            assert np.array_equal(got, want), p
