@@ -37,13 +37,13 @@ PY = sys.executable
 
 # The tests that cover each package, cheapest first (pytest stops at the first failure: -x).
 TESTS = {
-    "controllers": ["test_rigid_body", "test_pfunction", "test_required_acceleration", "test_power_flows",
+    "controllers": ["test_rigid_body", "test_pfunction", "test_required_acceleration", "test_power_flows", "test_settings",
                     "test_inverse_dynamics", "test_trajectory", "test_robot_yaml", "test_codegen",
                     "test_fmu_oracles", "test_fmus", "test_plant", "test_paper"],
-    "network": ["test_network_statistics", "test_run_oracles", "test_orchestrator", "test_fast_path",
+    "network": ["test_network_statistics", "test_timeline", "test_run_oracles", "test_orchestrator", "test_fast_path",
                 "test_exchange", "test_paper"],
     # the hand mutants span the packages: the whole suite
-    "hand": ["test_network_statistics", "test_rigid_body", "test_pfunction", "test_required_acceleration",
+    "hand": ["test_network_statistics", "test_timeline", "test_settings", "test_rigid_body", "test_pfunction", "test_required_acceleration",
              "test_power_flows", "test_inverse_dynamics", "test_trajectory", "test_robot_yaml", "test_codegen",
              "test_fmu_oracles", "test_run_oracles", "test_fmus", "test_plant", "test_orchestrator", "test_fast_path",
              "test_exchange", "test_paper", "test_reliability", "test_fuzz_scenarios", "test_sweep"],
@@ -126,8 +126,8 @@ HAND = [
     ("loss rate halved", [("orchestrator/network.py", "self.rng.random() < self.net.loss", "self.rng.random() < self.net.loss / 2")]),
     ("bus downlink one hop short", [("orchestrator/network.py", "arrivals = [end + (k + 1) * self.bus.hop_delay",
                                      "arrivals = [end + k * self.bus.hop_delay")]),
-    ("summary max |e| halved", [("orchestrator/cosim.py", "self.max_error.copy(), rms", "0.5 * self.max_error, rms")]),
-    ("a lost D zeroes τ_a", [("orchestrator/cosim.py", "            return  # the slave holds its τ_ak",
+    ("summary max |e| halved", [("orchestrator/monitor.py", "self.max_error.copy(), rms", "0.5 * self.max_error, rms")]),
+    ("a lost D zeroes τ_a", [("orchestrator/exchange.py", "            return  # the slave holds its τ_ak",
                               "            msg.values = msg.values * 0.0")]),
     ("a stop at once, not at the period end", [("orchestrator/run.py", "        if self.requested:\n            raise KeyboardInterrupt\n"
                                                 "        self.requested = True", "        raise KeyboardInterrupt")]),

@@ -304,10 +304,20 @@ def test_bad_module_parameters_are_refused_by_name(fmus, fmi, change, message):
 
 
 @pytest.mark.parametrize("fmi", FMIS)
-def test_master_refuses_a_non_rotation(fmus, fmi):
+@pytest.mark.parametrize("off", [1.0, 1e-6])  # far off, and a rotation's entry rounded to six digits
+def test_master_refuses_a_non_rotation(fmus, fmi, off):
     fmu = FMUInstance(fmus[("vdc_master", fmi)], "bad")
     with pytest.raises(FMUError, match=r"module\[2\]\.A_U_T\.R is not a rotation matrix"):
-        fmu.initialize({"module[2].A_U_T.R[1]": 2.0})
+        fmu.initialize({"module[2].A_U_T.R[1]": 1.0 + off})
+
+
+@pytest.mark.parametrize("fmi", FMIS)
+def test_master_takes_a_rotation_to_rounding(fmus, fmi):
+    """Rz(30°) from its cosine and sine: a proper rotation to the last bits is accepted."""
+    c, s = np.cos(np.pi / 6), np.sin(np.pi / 6)
+    fmu = FMUInstance(fmus[("vdc_master", fmi)], "good")
+    fmu.initialize({f"module[2].A_U_T.R[{i + 1}]": v for i, v in enumerate([c, -s, 0, s, c, 0, 0, 0, 1])})
+    fmu.close()
 
 
 @pytest.mark.parametrize("fmi", FMIS)

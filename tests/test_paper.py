@@ -85,10 +85,14 @@ def test_rigid_and_compliant_both_stable_and_settled_and_the_link_error_is_the_f
     # the motor-side loop holds θ_m/N on the target; the link sits one wind-up further: e = e_θ + φ
     assert np.abs(e_motor).max() < 2e-5
     assert np.allclose(e_link, e_motor + phi, atol=1e-12)
-    # and the wind-up is what the catalog stiffness law gives for the static joint torque
+    # and the wind-up is what the catalog stiffness law gives for the static joint torque, worked out
+    # here from the robot file's drive data: joint 2 (CSF-17 like, T1 = 3.9 N m, K1 = 1.3e4, K2 = 1.8e4)
+    # carries ~6.7 N m, in its second segment; joint 3 (T1 = 2.0, K1 = 4.7e3) ~1.3 N m, in its first
     tau_static = pc["spring_torque"][sel_p][-1]
-    law = np.array([m.harmonic_drive.deflection(t) for m, t in zip(robot.modules, tau_static)])
-    assert np.allclose(phi[-1], law, rtol=1e-3)
+    assert 3.9 < abs(tau_static[1]) < 12.0 and abs(tau_static[2]) < 2.0
+    law = [tau_static[0] / 1.3e4, np.sign(tau_static[1]) * (3.9 / 1.3e4 + (abs(tau_static[1]) - 3.9) / 1.8e4),
+           tau_static[2] / 4.7e3]
+    assert np.allclose(phi[-1], law, rtol=1e-3, atol=1e-9)
     assert np.abs(e_link).max() > 5 * np.abs(jr["error"][sel]).max()  # larger than rigid, by the deflection
 
 

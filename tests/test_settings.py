@@ -1,0 +1,52 @@
+"""What the scenario's controller section implies for each module controller, against the meaning
+its keys state (θ̂ = (1 + initial_error) × truth, bounds truth ± bound_width·|truth| ± bound_floor,
+k = k_ratio × I_m, …), with the truth's 13 parameters written out from the link data here."""
+import numpy as np
+import pytest
+
+from controllers.settings import module_settings
+from orchestrator.scenario import load_scenario
+from tests.support.checks import ROOT
+
+
+def theta_by_hand(link):
+    """Spec §3's θ from mass, centre of mass and the inertia tensor about it."""
+    m, (x, y, z), I = link.mass, link.com, link.inertia.matrix
+    return np.array([m, m * x, m * y, m * z, m * x * x, m * y * y, m * z * z, m * x * y - I[0, 1], m * x * z - I[0, 2],
+                     m * y * z - I[1, 2], I[0, 0], I[1, 1], I[2, 2]])
+
+
+@pytest.mark.parametrize("enabled", [True, False])
+def test_module_settings_follow_the_keys_meaning(enabled):
+    sc, robot = load_scenario(ROOT / "scenarios" / "paper_3module.yaml",
+                              [f"controller.adaptation.enabled={str(enabled).lower()}", "controller.k_ratio=250",
+                               "controller.adaptation.initial_error=0.2", "controller.adaptation.bound_width=0.5",
+                               "controller.adaptation.bound_floor=0.01", "controller.friction_compensation.coulomb_scale=0.5"])
+    settings = module_settings(sc.controller, robot, sc.T)
+    assert len(settings) == robot.n
+    for s, mod in zip(settings, robot.modules):
+        j = mod.joint
+        I_m = j.gear_ratio**2 * j.rotor_inertia
+        truth_A, truth_C = theta_by_hand(mod.link_a), theta_by_hand(mod.link_b)
+        assert np.allclose(s.truth.theta_A, truth_A, rtol=1e-14, atol=1e-300)
+        assert np.allclose(s.truth.theta_C, truth_C, rtol=1e-14, atol=1e-300)
+        assert s.truth.I_m == pytest.approx(I_m, rel=1e-14) and s.truth.d == j.disturbance
+        assert np.allclose(s.initial.theta_A, 1.2 * truth_A, rtol=1e-14) and s.initial.I_m == pytest.approx(1.2 * I_m)
+        assert s.initial.d == 0.0
+        assert s.gains.k == pytest.approx(250 * I_m, rel=1e-14) and s.gains.lam == 50.0
+        assert np.array_equal(s.gains.K_A, np.diag([200.0, 200, 200, 2, 2, 2]))
+        assert s.friction.F_c == 0.5 * j.coulomb and s.friction.b == j.viscous and s.friction.eps == 1e-3
+        assert s.T == 1e-3 and s.adaptation_step == 1e-4
+        ad = s.adaptation
+        if enabled:
+            assert np.allclose(ad.theta_A_lo, truth_A - 0.5 * np.abs(truth_A) - 0.01, rtol=1e-14)
+            assert np.allclose(ad.theta_C_hi, truth_C + 0.5 * np.abs(truth_C) + 0.01, rtol=1e-14)
+            assert (ad.d_lo, ad.d_hi) == pytest.approx((j.disturbance - 0.5 * abs(j.disturbance) - 0.01,
+                                                        j.disturbance + 0.5 * abs(j.disturbance) + 0.01))
+            assert (ad.I_m_lo, ad.I_m_hi) == pytest.approx((0.5 * I_m, 1.5 * I_m))
+            assert ad.rho_A[0] == ad.rho_C[12] == 100.0 and ad.rho_m == 1000.0 and ad.rho_d == 1e4
+        else:  # the bounds closed on the initial estimates: nothing adapts
+            assert np.array_equal(ad.theta_A_lo, s.initial.theta_A) and np.array_equal(ad.theta_A_hi, s.initial.theta_A)
+            assert ad.I_m_lo == ad.I_m_hi == s.initial.I_m and ad.d_lo == ad.d_hi == 0.0
+        # every initial estimate inside its bounds: the FMU would refuse it otherwise
+        assert np.all((ad.theta_A_lo <= s.initial.theta_A) & (s.initial.theta_A <= ad.theta_A_hi))
