@@ -40,10 +40,10 @@ TESTS = {
     "controllers": ["test_rigid_body", "test_pfunction", "test_required_acceleration", "test_power_flows", "test_settings",
                     "test_inverse_dynamics", "test_trajectory", "test_robot_yaml", "test_codegen",
                     "test_fmu_oracles", "test_fmus", "test_plant", "test_paper"],
-    "network": ["test_network_statistics", "test_timeline", "test_run_oracles", "test_orchestrator", "test_fast_path",
+    "network": ["test_network_statistics", "test_timeline", "test_monitor", "test_run_oracles", "test_orchestrator", "test_fast_path",
                 "test_exchange", "test_paper"],
     # the hand mutants span the packages: the whole suite
-    "hand": ["test_network_statistics", "test_timeline", "test_settings", "test_rigid_body", "test_pfunction", "test_required_acceleration",
+    "hand": ["test_network_statistics", "test_timeline", "test_monitor", "test_settings", "test_rigid_body", "test_pfunction", "test_required_acceleration",
              "test_power_flows", "test_inverse_dynamics", "test_trajectory", "test_robot_yaml", "test_codegen",
              "test_fmu_oracles", "test_run_oracles", "test_fmus", "test_plant", "test_orchestrator", "test_fast_path",
              "test_exchange", "test_paper", "test_reliability", "test_fuzz_scenarios", "test_sweep"],

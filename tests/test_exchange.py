@@ -316,6 +316,24 @@ def test_an_fmi3_module_controller_imported_as_foreign_runs_like_ours(tmp_path):
     assert_same_runs(sc0, load_scenario(path)[0], robot, tmp_path)
 
 
+def test_a_master_of_the_other_fmi_version_runs_like_ours(tmp_path):
+    """vdcsim's FMI 3.0 master with its FMI 2.0 module controllers, on an ideal network: the compiled
+    cycle calls every FMU through one FMI version, so the run takes the event handlers — and logs
+    what the all-FMI 2.0 run (the compiled cycle) logs."""
+    from orchestrator.cosim import CoSimulation
+    from orchestrator.exchange import Messages
+    from orchestrator.fmu_cache import default_fmu
+    from orchestrator.scenario import load_scenario
+
+    sc0, robot = load_scenario(ROOT / "scenarios" / "paper_3module.yaml", ["duration=0.05"])
+    master3 = default_fmu("master", 3, 3, tmp_path / "fmus")
+    sc1, _ = load_scenario(ROOT / "scenarios" / "paper_3module.yaml", ["duration=0.05", f"fmus.master={master3}"])
+    sim = CoSimulation(sc1, robot, fmu_dir=tmp_path / "fmus")
+    assert isinstance(sim.exchange, Messages) and sim.nodes.master.fmi3 and not sim.nodes.modules[0].fmi3
+    sim.close()
+    assert_same_runs(sc0, sc1, robot, tmp_path)
+
+
 def test_fmpy_simulate_ssp_runs_the_exported_package_like_our_fmus(tmp_path):
     """fmpy's own SSP simulation (Jacobi steps, connectors starting at 0, parameters given as a
     set) on the exported package gives the outputs of the same FMUs wired by our port table."""

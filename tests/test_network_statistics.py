@@ -203,3 +203,10 @@ def test_compute_times_follow_their_distributions():
     cs = np.array([net.compute_slave() for _ in range(N_DRAWS)])
     assert within(cm.mean(), 2e-5, 2e-5 / math.sqrt(12), cm.size) and cm.min() >= 1e-5 and cm.max() <= 3e-5
     assert within(cs.mean(), 4e-5, 5e-6, cs.size) and cs.std() == pytest.approx(5e-6, rel=0.03)
+
+
+def test_a_message_at_its_deadline_is_in_time_and_one_after_it_late():
+    net = model(latency={"type": "fixed", "value": 5e-4})
+    on_time = net.uplink("A", 0, [0.0] * N_MODULES, 5e-4)  # arrives exactly at the deadline
+    late = net.uplink("A", 1, [0.0] * N_MODULES, 5e-4 - 1e-9)
+    assert all(m.fate == DELIVERED for m in on_time) and all(m.fate == LATE for m in late)

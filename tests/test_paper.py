@@ -51,12 +51,13 @@ PUBLISHED = {
                       "peak_torque": [1.318, 8.398, 1.338]},
     "paper_3module_compliant": {"max_error": [43.78, 475.3, 187.4], "rms_error": [22.09, 446.1, 157.7],
                                 "peak_torque": [1.321, 7.966, 1.352]},
+    "paper_3module network.coupling=jacobi": {"max_error": [9.75, 42.26, 44.75]},  # README, Exchanging
 }
 
 
 @pytest.mark.parametrize("name", PUBLISHED)
 def test_the_papers_runs_give_the_published_numbers(run, name):
-    summary, d, _, _ = run(name)
+    summary, d, _, _ = run(*name.split())
     for key, values in PUBLISHED[name].items():
         got = getattr(summary, key) * (1e6 if key != "peak_torque" else 1.0)
         assert got == pytest.approx(values, rel=0.01), key

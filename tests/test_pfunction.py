@@ -44,3 +44,14 @@ def test_bad_bounds_are_named():
         check_bounds("theta_A", [0, 0, 3], [1, 1, 1], [0.5, 0.5, 1])
     with pytest.raises(ValueError, match="I_m: initial estimate 2 is outside"):
         check_bounds("I_m", 0.1, 1.0, 2.0)
+
+
+def test_closed_bounds_hold_the_estimate():
+    """lo = hi = θ̂(0) (adaptation off): accepted, and the update never moves it."""
+    check_bounds("d", 0.5, 0.5, 0.5)
+    check_bounds("theta_A", [0.0, 1.0], [0.0, 2.0], [0.0, 1.5])
+    assert p_update(0.5, 3.0, 100.0, 0.5, 0.5, 1e-3) == 0.5
+    with pytest.raises(ValueError, match=r"theta_A\[1\]: initial estimate 3 is outside \[0, 2\]"):
+        check_bounds("theta_A", [0.0, 0.0], [1.0, 2.0], [0.5, 3.0])
+    with pytest.raises(ValueError, match=r"^d: initial estimate -1 is outside \[0, 1\]$"):
+        check_bounds("d", 0.0, 1.0, -1.0)

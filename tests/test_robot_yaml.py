@@ -103,3 +103,61 @@ def test_cli_reports_bad_input_with_exit_2_and_no_traceback(tmp_path):
     assert res.returncode == 2
     assert "Traceback" not in res.stderr
     assert f"{path}:" in res.stderr and "robot.modules[0].link_a.mass" in res.stderr
+
+
+def test_errors_name_the_exact_line(tmp_path):
+    """A syntax error at its line; a bad list item (no key of its own) at the item's line."""
+    (p,) = problems(write(tmp_path, "robot:\n  name: x\n  modules: [unclosed\n"))
+    assert "YAML syntax error" in p.reason and p.line == 4  # the end of the document, where it noticed
+    text = TEXT.replace("  modules:\n", "  modules:\n    - 5\n", 1)
+    assert "    - 5\n" in text
+    found = {p.key: p.line for p in problems(write(tmp_path, text, "item.yaml"))}
+    assert found["robot.modules[0]"] == text.splitlines().index("    - 5") + 1
+
+
+def test_defaults_of_optional_keys_are_the_documented_ones(tmp_path):
+    """A joint without friction data has none; a drive without damping is undamped."""
+    text = TEXT.replace("        coulomb: 0.5 ", "        # ", 1).replace("        viscous: 0.2 ", "        # ", 1)
+    text = text.replace(", damping: 5.0}", "}", 1)
+    robot = load_robot(write(tmp_path, text))
+    j, hd = robot.modules[0].joint, robot.modules[0].harmonic_drive
+    assert j.coulomb == 0.0 and j.viscous == 0.0 and hd.damping == 0.0
+
+
+@pytest.mark.parametrize("old, new, key, reason", [
+    ("com: [0.15, 0.0, 0.01]", "com: [0.15, 0.0, 0.01, 0.0]", "robot.modules[0].link_a.com", "at most 3"),
+    ("{rpy_deg: [90.0, 0.0, 0.0]}", "{matrix: [[1, 0, 0], [0, 1, 0], [0, 0, -1]]}",
+     "robot.modules[0].T_U_Bnext.rotation", "not a proper rotation"),  # det −1: a reflection
+])
+def test_shapes_and_reflections_are_refused(tmp_path, old, new, key, reason):
+    (p,) = problems(write(tmp_path, mutate(old, new)))
+    assert p.key == key and reason in p.reason, str(p)
+
+
+def test_a_rotation_matrix_to_rounding_is_taken(tmp_path):
+    """Rz(0.3) from its cosine and sine: its determinant is 1 to the last bit or so, not exactly."""
+    c, s = float(np.cos(0.3)), float(np.sin(0.3))
+    R = [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]
+    robot = load_robot(write(tmp_path, mutate("{rpy_deg: [90.0, 0.0, 0.0]}", f"{{matrix: {R!r}}}")))
+    assert np.allclose(robot.modules[0].T_U_Bnext.rotation.R, R, atol=0, rtol=0)
+
+
+def test_a_near_rotation_is_refused(tmp_path):
+    (p,) = problems(write(tmp_path, mutate("{rpy_deg: [90.0, 0.0, 0.0]}", "{matrix: [[1, 0, 0], [0, 1, 0], [0, 0, 1.000001]]}")))
+    assert p.key == "robot.modules[0].T_U_Bnext.rotation" and "not a proper rotation" in p.reason
+
+
+def test_generated_untwisted_arms_are_like_the_papers():
+    """twisted=False: the first joint axis vertical, then pairs of parallel horizontal axes, each pair
+    at right angles to the one before — every interface either turns a quarter or not at all."""
+    from controllers import kinematics as kin
+    from controllers.description.robot import generated_robot
+
+    robot = generated_robot(5, seed=2, twisted=False)
+    assert [m.name for m in robot.modules] == [f"module{k}" for k in range(1, 6)]
+    z = [R[:, 2] for R in kin.frame_poses(kin.Chain.from_robot(robot), np.zeros(5)).R_C]
+    assert np.allclose(z[0], [0, 0, 1])
+    assert abs(z[0] @ z[1]) < 1e-12 and abs(abs(z[1] @ z[2]) - 1) < 1e-12
+    assert abs(z[2] @ z[3]) < 1e-12 and abs(abs(z[3] @ z[4]) - 1) < 1e-12
+    masses = [m.link_a.mass for m in robot.modules]
+    assert all(a > b for a, b in zip(masses, masses[1:]))  # lighter towards the tip

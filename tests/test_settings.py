@@ -50,3 +50,50 @@ def test_module_settings_follow_the_keys_meaning(enabled):
             assert ad.I_m_lo == ad.I_m_hi == s.initial.I_m and ad.d_lo == ad.d_hi == 0.0
         # every initial estimate inside its bounds: the FMU would refuse it otherwise
         assert np.all((ad.theta_A_lo <= s.initial.theta_A) & (s.initial.theta_A <= ad.theta_A_hi))
+
+
+def test_the_controller_defaults_are_the_documented_ones():
+    """The defaults the schema's descriptions and the README state (the paper's gains, field notes)."""
+    from controllers.settings import Controller
+
+    c = Controller()
+    assert c.lambda_ == 50.0 and c.k is None and c.k_ratio == 300.0
+    assert c.K_A == c.K_C == [200.0, 200.0, 200.0, 2.0, 2.0, 2.0]
+    ad, fc = c.adaptation, c.friction_compensation
+    assert ad.enabled and ad.rho_link == 100.0 and ad.rho_m == 1000.0 and ad.rho_d == 1e4
+    assert (ad.initial_error, ad.bound_width, ad.bound_floor, ad.step) == (0.3, 1.0, 0.05, 1e-4)
+    assert (fc.coulomb_scale, fc.viscous_scale, fc.eps) == (1.0, 1.0, 1e-3)
+
+
+def test_full_gain_matrices_and_per_parameter_rates(tmp_path):
+    K = np.arange(36.0).reshape(6, 6)
+    K = K @ K.T + np.eye(6)  # symmetric positive definite, rows in the YAML
+    rho = [float(10 + i) for i in range(13)]
+    sc, robot = load_scenario(ROOT / "scenarios" / "paper_3module.yaml",
+                              [f"controller.K_C={K.ravel().tolist()}", f"controller.adaptation.rho_link={rho}"])
+    s = module_settings(sc.controller, robot, sc.T)[1]
+    assert np.array_equal(s.gains.K_C, K) and np.array_equal(s.adaptation.rho_A, rho)
+    from orchestrator.scenario import InputError
+
+    with pytest.raises(InputError, match="rho_link"):
+        load_scenario(ROOT / "scenarios" / "paper_3module.yaml", [f"controller.adaptation.rho_link={rho + [1.0]}"])
+
+
+def test_the_settings_do_not_change_once_made():
+    import dataclasses
+
+    from controllers import kinematics as kin
+    from controllers import module_control as mc
+
+    controller, robot, T = _paper()
+    s = module_settings(controller, robot, T)[0]
+    B = mc.BMessage(0.0, np.zeros(6), np.zeros(6), np.zeros(6), np.zeros(3), 0.0, 0.0, 0.0)
+    for obj, field in ((s, "T"), (s.gains, "k"), (s.adaptation, "rho_m"), (B, "seq"),
+                       (kin.Chain.from_robot(robot), "U_BC")):
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            setattr(obj, field, 0.0)
+
+
+def _paper():
+    sc, robot = load_scenario(ROOT / "scenarios" / "paper_3module.yaml")
+    return sc.controller, robot, sc.T
