@@ -69,14 +69,14 @@ class CoSimulation:
     def run(self, progress=None) -> Summary:
         tl, tick, rec = self.timeline, self.exchange.tick, self.recorder
         per_tick = rec if rec and rec.tick_topic else None
-        sensors, tau = self.nodes.sensors, self.nodes.tau
+        sensors, tau, events = self.nodes.sensors, self.nodes.tau, tl.events
         start = wallclock.perf_counter()
         stopped, next_report = None, start
         try:
             for p in range(tl.periods):
-                for j in range(tl.ticks):
-                    t = tl.time(p, j)
-                    tl.run_before(t)
+                for j, t in enumerate(tl.ticks_of(p)):
+                    if events:
+                        tl.run_before(t)
                     tick(t, p, j)
                     if per_tick:
                         per_tick.tick(t, sensors, tau)

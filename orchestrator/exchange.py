@@ -48,13 +48,14 @@ class Exchange:
         self.sim = sim
         self.plant, self.nodes, self.net, self.n = sim.plant, sim.nodes, sim.net, sim.n
         self.recorder = sim.recorder
+        self._sensors, self._tau, self._modules_tick = sim.nodes.sensors, sim.nodes.tau, sim.nodes.tick
 
     def tick(self, t: float, p: int, j: int) -> None:
-        plant, nodes = self.plant, self.nodes
+        plant, sensors = self.plant, self._sensors
         plant.advance(t)
-        nodes.sensors[:, 0], nodes.sensors[:, 1] = plant.read()
-        nodes.tick(t)
-        plant.set_torque(nodes.tau)
+        sensors[:, 0], sensors[:, 1] = plant.read()
+        self._modules_tick(t)
+        plant.set_torque(self._tau)
         if j == 0:
             self.start(p, t)
 

@@ -110,12 +110,12 @@ class NetworkModel:
 
     def instant_cycle(self, t0: float) -> np.ndarray:
         """The 4n messages of a period on an ideal network, all delivered at t0 and counted, as the
-        columns of a RECORD block (6 × 4n): the log takes them like messages that travelled."""
+        columns of a RECORD block (6 × 4n, valid until the next call): the log takes them like
+        messages that travelled."""
         for kind in KINDS:
             self.counts[kind][DELIVERED] += self.n
-        block = self._instant.copy()
-        block[2:4] = t0
-        return block
+        self._instant[2:4] = t0
+        return self._instant
 
     def compute_master(self) -> float:
         return draw(self.net.compute_master, self.rng)

@@ -161,14 +161,13 @@ class Recorder:
 
     def messages(self, period: int, block: np.ndarray) -> None:
         """All of a period's messages at once (an ideal network's cycle)."""
-        self._block[:] = block
-        self._count, self._period = block.shape[1], period
+        self.log.call("rec", "network", period, block.tobytes())
 
     def flush(self, t: float) -> None:
         """At a period's end: its messages as one /network record (stamped with its start), then
         the periodic flush of the file."""
         if self._count:
-            self.log.call("rec", "network", self._period, self._block.tobytes())
+            self.messages(self._period, self._block)
             self._block.fill(np.nan)
             self._count, self._period = 0, None
         self.log.maybe_flush(t)

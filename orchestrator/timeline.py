@@ -24,13 +24,18 @@ class Timeline:
     def __init__(self, T: float, ticks: int, duration: float, desired):
         self.T, self.ticks, self.h = T, ticks, T / ticks
         self.periods = int(round(duration / T))
-        self._events: list = []
+        self.events: list = []  # the queue (a heap): empty when no message is under way
         self._counter = 0
         self._desired, self._rows, self._block = desired, None, None  # the block sampled: its first period
 
     def time(self, p: int, j: int) -> float:
         """Tick j of period p."""
         return p * self.T + j * self.h
+
+    def ticks_of(self, p: int) -> list[float]:
+        """The times of period p's ticks, time(p, j) for every j."""
+        t0, h = p * self.T, self.h
+        return [t0 + j * h for j in range(self.ticks)]
 
     def end(self, p: int) -> float:
         """The end of period p (its deadline at network.deadline = 1)."""
@@ -39,18 +44,18 @@ class Timeline:
     # -- events ----------------------------------------------------------------------------------
     def push(self, t: float, prio: int, fn, *args) -> None:
         self._counter += 1
-        heapq.heappush(self._events, (t, prio, self._counter, fn, args))
+        heapq.heappush(self.events, (t, prio, self._counter, fn, args))
 
     def run_before(self, t: float) -> None:
         """Every event before t: at equal times the tick goes first."""
-        events = self._events
+        events = self.events
         while events and events[0][0] < t:
             te, _, _, fn, args = heapq.heappop(events)
             fn(te, *args)
 
     def run_through(self, t: float) -> None:
         """Every event up to t, one arriving at t itself too."""
-        events = self._events
+        events = self.events
         while events and events[0][0] <= t + SAME_INSTANT:
             te, _, _, fn, args = heapq.heappop(events)
             fn(te, *args)
