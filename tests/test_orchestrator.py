@@ -274,7 +274,7 @@ def test_cli_run_inspect_and_plot(tmp_path, fmu_cache, monkeypatch, capsys):
     assert pngs == ["cli_errors.png", "cli_latency.png", "cli_positions.png", "cli_torques.png"]
 
 
-def test_cli_run_with_its_progress_bar_writes_the_log_in_a_writer_process(tmp_path, fmu_cache, monkeypatch):
+def test_cli_run_with_its_progress_bar_writes_the_log_in_a_writer_process(tmp_path, fmu_cache, monkeypatch, capsys):
     """The progress bar starts no thread, so the run can fork its log writer (a thread would make
     the log fall back to the run's own process, 1.8× slower)."""
     from orchestrator.runlog import RunLog
@@ -294,6 +294,12 @@ def test_cli_run_with_its_progress_bar_writes_the_log_in_a_writer_process(tmp_pa
     assert cli.main(["run", str(write(tmp_path, scenario(duration=0.05))), "-o", str(out)]) == 0
     assert forked == [(out, True)]
     assert progress and progress[-1]["completed"] == pytest.approx(0.05)  # the bar ends at the end
+    # and its last real-time factor is the summary's (the bar's is taken a moment before)
+    import re
+
+    bar = float(re.search(r"×([0-9.]+) real time", progress[-1]["status"]).group(1))
+    final = float(re.search(r"×([0-9.]+) real time", capsys.readouterr().out).group(1))
+    assert 0.8 * final <= bar <= 1.25 * final, (bar, final)
 
 
 def test_virtual_power_flows_are_logged_and_cancel_between_modules(tmp_path, fmu_cache):
