@@ -95,8 +95,8 @@ def test_fmu_that_fails_to_load_is_reported(tmp_path, fault, expected):
     assert "FMU 'module1'" in msg and expected in msg, msg
 
 
-def _start(tmp_path, duration):
-    path = write(tmp_path, scenario(duration=duration, logging={"flush_interval": 0.05}))
+def _start(tmp_path, duration, **changes):
+    path = write(tmp_path, scenario(**{"duration": duration, "logging": {"flush_interval": 0.05}, **changes}))
     out = tmp_path / "sig.mcap"
     proc = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "run", str(path), "-o", str(out), "-q"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
@@ -109,7 +109,9 @@ def _start(tmp_path, duration):
 
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
 def test_sigterm_and_ctrl_c_finish_the_log_and_exit_1(tmp_path, sig):
-    proc, out = _start(tmp_path, duration=20.0)
+    # messages with a latency: a period's /network record is written at its end; every tick logged
+    proc, out = _start(tmp_path, duration=20.0, network={"latency": {"type": "fixed", "value": 1e-6}},
+                       logging={"flush_interval": 0.05, "sensors": True})
     proc.send_signal(sig)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 1 and "interrupted" in err and "Traceback" not in err
@@ -118,10 +120,11 @@ def test_sigterm_and_ctrl_c_finish_the_log_and_exit_1(tmp_path, sig):
     d = read_topics(out)
     periods = round(summary["duration"] * 1000)
     assert len(d["/joints"]["t"]) == periods
-    # stopped at the end of a period: its messages are in too (a stop at once loses the last period's
-    # /network record, which is written at the period's end), every message of every period accounted for
+    # stopped at the end of a period: its messages and its ticks are in too (a stop at once loses the
+    # last period's /network record, written at the period's end, and the rest of its ticks)
     assert len(d["/network"]["t"]) == periods and np.array_equal(d["/network"]["period"], np.arange(periods))
     assert not np.isnan(d["/network"]["kind"]).any() and np.all(d["/network"]["fate"] == 0)
+    assert len(d["/sensors"]["t"]) == periods * 10
 
 
 def test_after_sigkill_of_the_run_its_log_writer_finishes_the_file_with_what_was_flushed(tmp_path, capsys):
@@ -207,3 +210,46 @@ def test_a_log_that_cannot_be_written_stops_the_run_with_a_message_naming_the_fi
     assert run.returncode == 1 and "Traceback" not in run.stderr, run.stderr
     assert "cannot write /dev/full: No space left on device" in run.stderr  # the writer process says why
     assert "error: /dev/full: writing the log failed" in run.stderr  # and the run names the file
+
+
+def test_the_first_signal_asks_for_a_stop_and_the_second_stops_at_once():
+    from orchestrator.run import StopRequest
+
+    stop = StopRequest()
+    try:
+        stop(signal.SIGTERM, None)  # the handler returns: the run goes on to the end of its period
+    except KeyboardInterrupt:
+        pytest.fail("the first signal stopped the run at once")
+    assert stop.requested
+    with pytest.raises(KeyboardInterrupt):
+        stop(signal.SIGINT, None)
+
+
+def test_a_requested_stop_ends_the_run_after_the_current_period(tmp_path):
+    """Asked during period 37 (from a tick), the run finishes that period — all its ticks, its
+    messages — and stops; the log holds exactly periods 0–37."""
+    from orchestrator.cosim import CoSimulation
+    from orchestrator.runlog import RunLog
+    from orchestrator.run import StopRequest
+
+    sc, robot = load_scenario(write(tmp_path, scenario(duration=0.1, logging={"sensors": True},
+                                                       network={"latency": {"type": "fixed", "value": 1e-6}})))
+    stop = StopRequest()
+    log = RunLog(tmp_path / "stop.mcap", 0.01)
+    sim = CoSimulation(sc, robot, log=log, fmu_dir=tmp_path / "fmus", stop=stop)
+    tick = sim.exchange.tick
+
+    def ticking(t, p, j):
+        tick(t, p, j)
+        if (p, j) == (37, 4):
+            stop.requested = True
+
+    sim.exchange.tick = ticking
+    with pytest.raises(KeyboardInterrupt):
+        sim.run()
+    sim.close()
+    log.close()
+    d = read_topics(tmp_path / "stop.mcap")
+    assert sim.summary.duration == pytest.approx(0.038)
+    assert np.array_equal(d["/network"]["period"], np.arange(38)) and len(d["/joints"]["t"]) == 38
+    assert len(d["/sensors"]["t"]) == 380
