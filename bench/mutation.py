@@ -199,7 +199,11 @@ def cosmic_ray(where: Path, package: str, sample: int, seed: int, timeout: float
     subprocess.run([cr_bin / "cosmic-ray", "init", config, session], cwd=where, check=True, capture_output=True)
     subprocess.run([cr_bin / "cr-filter-operators", session, config], cwd=where, check=True, capture_output=True)
     with use_db(str(session), WorkDB.Mode.open) as db:
-        pending = sorted(item.job_id for item in db.pending_work_items)
+        def place(item):  # job ids are fresh at each init: sample by what the mutant is
+            m = item.mutations[0]
+            return str(m.module_path), tuple(m.start_pos), m.operator_name, m.occurrence
+
+        pending = [item.job_id for item in sorted(db.pending_work_items, key=place)]
         chosen = set(random.Random(seed).sample(pending, min(sample, len(pending)))) if sample else set(pending)
         for job in pending:
             if job not in chosen:

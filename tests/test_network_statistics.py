@@ -121,6 +121,14 @@ def test_no_loss_loses_nothing_and_late_is_arrival_after_the_deadline():
     assert abs(np.count_nonzero(fates == LATE) - msgs.__len__() / 2) <= 4.5 * math.sqrt(len(msgs) / 4)
 
 
+def test_the_draws_are_the_seeds_in_the_documented_order():
+    """No loss to draw: the latencies of A are the seed's normal draws, module by module, clipped at 0."""
+    net = model(seed=21, latency={"type": "normal", "mean": 5e-5, "std": 2e-5})
+    got = [m.t_arrival - m.t_send for m in net.uplink("A", 0, [0.0] * N_MODULES, 1.0)]
+    want = np.maximum(0.0, np.random.default_rng(21).normal(5e-5, 2e-5, N_MODULES))
+    assert np.allclose(got, want, rtol=0, atol=1e-18)
+
+
 def test_same_seed_same_draws_other_seed_other_draws():
     spec = {"latency": {"type": "normal", "mean": 5e-5, "std": 2e-5}, "loss": 0.05}
     a, b, c = (latencies(model(seed=s, **spec), periods=100) for s in (4, 4, 5))

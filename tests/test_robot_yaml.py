@@ -161,3 +161,18 @@ def test_generated_untwisted_arms_are_like_the_papers():
     assert abs(z[2] @ z[3]) < 1e-12 and abs(abs(z[3] @ z[4]) - 1) < 1e-12
     masses = [m.link_a.mass for m in robot.modules]
     assert all(a > b for a, b in zip(masses, masses[1:]))  # lighter towards the tip
+
+
+def test_a_rotation_needs_exactly_one_form(tmp_path):
+    for form in ("{}", "{rpy: [0, 0, 0], rpy_deg: [0, 0, 0]}"):
+        (p,) = problems(write(tmp_path, mutate("{rpy_deg: [90.0, 0.0, 0.0]}", form)))
+        assert p.key == "robot.modules[0].T_U_Bnext.rotation" and "give exactly one of rpy, rpy_deg, matrix" in p.reason
+
+
+def test_a_problem_reads_file_line_key_reason(tmp_path):
+    path = write(tmp_path, mutate("{mass: 2.0,", "{mass: -2.0,"))
+    (p,) = problems(path)
+    line = TEXT.splitlines().index(next(ln for ln in TEXT.splitlines() if "{mass: 2.0," in ln)) + 1
+    assert str(p) == f"{path}:{line}: robot.modules[0].link_a.mass: Input should be greater than 0"
+    (q,) = problems(write(tmp_path, "robot: [unclosed\n", "syntax.yaml"))
+    assert str(q).startswith(f"{tmp_path / 'syntax.yaml'}:2: YAML syntax error: expected ',' or ']'"), str(q)

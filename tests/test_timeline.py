@@ -28,6 +28,9 @@ def test_events_run_in_time_then_message_order_and_a_tick_goes_first_at_its_inst
     assert seen == [(1e-4, "A"), (1e-4, "A2"), (1e-4, "B")]  # by priority, then in the order pushed
     tl.run_through(3e-4 - SAME_INSTANT / 2)  # an event at the end of a period counts to it
     assert [n for _, n in seen] == ["A", "A2", "B", "D", "late"]
+    tl.push(4e-4, PRIO_A, lambda te: seen.append((te, "next")))
+    tl.run_through(3.5e-4)  # and none after it
+    assert seen[-1][1] == "late"
 
 
 def test_an_event_can_push_another_that_runs_in_the_same_pass():

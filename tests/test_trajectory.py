@@ -55,7 +55,7 @@ def _rest_to_rest(t, q0, q1, T):
 
 
 def _sinusoid(t):
-    return np.array([0.02, 0.03, 0.04]) * np.sin(2 * np.pi * 2.0 * t)
+    return np.array([0.02, 0.03, 0.04]) * np.sin(2 * np.pi * 2.0 * t + np.array([0.0, 0.5, -0.3]))
 
 
 def _segments(t):
@@ -64,7 +64,8 @@ def _segments(t):
 
 
 @pytest.mark.parametrize("spec, closed_form, bound", [
-    ({"type": "sinusoid", "offset": 0.0, "amplitude": [0.02, 0.03, 0.04], "frequency": 2.0}, _sinusoid, 8e-5),
+    ({"type": "sinusoid", "offset": 0.0, "amplitude": [0.02, 0.03, 0.04], "frequency": 2.0, "phase": [0.0, 0.5, -0.3]},
+     _sinusoid, 8e-5),
     ({"type": "segments", "start": 0.0, "segments": [{"to": [0.02, 0.04, 0.06], "duration": 0.03},
                                                      {"to": 0.0, "duration": 0.03}]}, _segments, 2.5e-3),
 ], ids=["sinusoid", "segments"])
