@@ -21,7 +21,8 @@ class Adaptation(Strict):
     rho_d: Positive = Field(1e4, description="ρ_d of (33)")
     initial_error: Annotated[float, Field(gt=-1, allow_inf_nan=False)] = Field(
         0.3, description="θ̂ and Î_m start at (1 + initial_error) × truth; d̂ at 0")
-    bound_width: Positive = Field(1.0, description="bounds are truth ± bound_width·|truth| ± bound_floor")
+    bound_width: Positive = Field(1.0, description="bounds are truth ± bound_width·|truth| ± bound_floor "
+                                                  "(I_m's lower bound at least 1e-3 × truth: an inertia stays positive)")
     bound_floor: NonNegative = Field(0.05, description="absolute margin of every bound, SI units of the parameter")
     step: Positive = Field(1e-4, description="internal step of the adaptation laws, s")
 

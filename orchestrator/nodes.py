@@ -96,12 +96,13 @@ class ControllerNetwork:
         for k, fmu in enumerate(self.modules):
             fmu.clock = (self.times, k)  # their time is the array's, which the C tick advances too
         self._cache, self._every = cache, every
-        self.tick = self._python_tick
+        self.tick, self.compiled = self._python_tick, False  # compiled: the tick is the one C call
         full = all(p.sensors[2] and p.tau[2] for p in self.ports)
         if compiled and full and len({f.fmi3 for f in self.modules}) == 1:
             try:  # one C call per tick for all modules; without a compiler the Python loop does it
                 self.tick = BatchTick(self.modules, [p.sensors[1] for p in self.ports], [p.tau[1] for p in self.ports],
                                       self.sensors, self.times, self.tau, cache)
+                self.compiled = True
             except OSError:
                 pass
 
@@ -110,7 +111,7 @@ class ControllerNetwork:
         module's diagnostics read first where asked), where the tick is compiled, the master and
         the modules share an FMI version and every module has every port of A–D; else None."""
         m = self.master
-        if self.tick is self._python_tick or m.fmi3 != self.modules[0].fmi3 or not all(
+        if not self.compiled or m.fmi3 != self.modules[0].fmi3 or not all(
                 p.A[2] and p.B[2] and p.C[2] and p.D[2] and (p.diag[2] or not diagnostics) for p in self.ports):
             return None
         p0 = self.ports[0]

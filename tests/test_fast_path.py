@@ -21,6 +21,7 @@ def both_paths(tmp_path, **changes) -> dict:
         log = RunLog(out, 0.1)
         sim = CoSimulation(sc, robot, log=log, fmu_dir=tmp_path / "fmus", compiled=compiled)
         logs[compiled, "exchange"] = type(sim.exchange)
+        assert sim.nodes.compiled == compiled
         sim.run()
         sim.close()
         log.close()
@@ -82,3 +83,25 @@ def test_two_logs_open_at_once_close_in_any_order(tmp_path):
     second.close()
     for log in (first, second):
         assert read_metadata(log.path)["which"]["path"] == str(log.path)
+
+
+def test_without_a_c_compiler_the_run_takes_the_python_tick_and_the_event_handlers(tmp_path, monkeypatch):
+    """The FMUs built, then no compiler on PATH for the run's helpers: it runs all the same."""
+    sc, robot = load_scenario(write(tmp_path, scenario(duration=0.05)))
+    logs = {}
+    for where in ("compiler", "none"):
+        cache = tmp_path / f"fmus-{where}"
+        CoSimulation(sc, robot, fmu_dir=cache).close()  # builds the FMUs (and the helpers) into the cache
+        if where == "none":
+            for lib in cache.glob("vdcsim_tick_*.so"):
+                lib.unlink()
+            monkeypatch.setenv("PATH", str(tmp_path / "empty"))
+        log = RunLog(tmp_path / f"{where}.mcap", 0.1)
+        sim = CoSimulation(sc, robot, log=log, fmu_dir=cache)
+        assert sim.nodes.compiled == (where == "compiler")
+        assert isinstance(sim.exchange, InstantCycle if where == "compiler" else Messages)
+        sim.run()
+        sim.close()
+        log.close()
+        logs[where] = read_topics(tmp_path / f"{where}.mcap")
+    assert_same_logs(logs["compiler"], logs["none"])

@@ -18,7 +18,7 @@ def monitor():
 @pytest.mark.parametrize("joint, q, qdot, e, reason", [
     (2, [0.0, 0.1, 0.0], [0.0, 10.5, 0.0], [0.0, 0.0, 0.0], "exceeded its velocity limit"),
     (3, [0.0, 0.0, 3.2], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], "left its position limits"),
-    (1, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [-0.6, 0.0, 0.0], "exceeded divergence.max_error"),
+    (3, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.1, -0.6], "exceeded divergence.max_error"),
     (2, [0.0, np.nan, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], "has a non-finite state"),
 ])
 def test_the_first_bound_crossed_is_named_with_its_joint(monitor, joint, q, qdot, e, reason):

@@ -126,6 +126,8 @@ def test_defaults_of_optional_keys_are_the_documented_ones(tmp_path):
 
 @pytest.mark.parametrize("old, new, key, reason", [
     ("com: [0.15, 0.0, 0.01]", "com: [0.15, 0.0, 0.01, 0.0]", "robot.modules[0].link_a.com", "at most 3"),
+    ("com: [0.15, 0.0, 0.01]", "com: [0.15, 0.0]", "robot.modules[0].link_a.com", "at least 3"),
+    ("viscous: 0.2 ", "viscous: -0.2 ", "robot.modules[0].joint.viscous", "greater than or equal to 0"),
     ("{rpy_deg: [90.0, 0.0, 0.0]}", "{matrix: [[1, 0, 0], [0, 1, 0], [0, 0, -1]]}",
      "robot.modules[0].T_U_Bnext.rotation", "not a proper rotation"),  # det −1: a reflection
 ])

@@ -52,6 +52,19 @@ def test_module_settings_follow_the_keys_meaning(enabled):
         assert np.all((ad.theta_A_lo <= s.initial.theta_A) & (s.initial.theta_A <= ad.theta_A_hi))
 
 
+def test_the_inertia_bound_stays_positive_and_the_start_error_above_minus_one():
+    """bound_width ≥ 1 would put I_m's lower bound at or below 0: it stays at 1e-3 × truth."""
+    sc, robot = load_scenario(ROOT / "scenarios" / "paper_3module.yaml", ["controller.adaptation.bound_width=1.5"])
+    for s, mod in zip(module_settings(sc.controller, robot, sc.T), robot.modules):
+        assert s.adaptation.I_m_lo == pytest.approx(1e-3 * mod.joint.I_m, rel=1e-14)
+        assert s.adaptation.I_m_hi == pytest.approx(2.5 * mod.joint.I_m, rel=1e-14)
+    from orchestrator.scenario import InputError
+
+    load_scenario(ROOT / "scenarios" / "paper_3module.yaml", ["controller.adaptation.initial_error=-0.5"])
+    with pytest.raises(InputError, match="initial_error: Input should be greater than -1"):
+        load_scenario(ROOT / "scenarios" / "paper_3module.yaml", ["controller.adaptation.initial_error=-1.0"])
+
+
 def test_the_controller_defaults_are_the_documented_ones():
     """The defaults the schema's descriptions and the README state (the paper's gains, field notes)."""
     from controllers.settings import Controller
