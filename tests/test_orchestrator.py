@@ -314,13 +314,3 @@ def test_virtual_power_flows_are_logged_and_cancel_between_modules(tmp_path, fmu
     assert np.abs(p["p_t"][:, :-1] - p["p_b"][:, 1:]).max() <= 1e-12 * scale
     assert np.abs((p["p_b"] - p["p_t"]).sum(axis=1)).max() <= 1e-12 * scale
 
-
-def test_a_missing_top_level_key_is_reported_at_the_documents_first_line(tmp_path):
-    from controllers.description.yamlio import InputError
-
-    data = scenario()
-    del data["trajectory"]
-    path = write(tmp_path, data)
-    with pytest.raises(InputError) as info:
-        load_scenario(path)
-    assert [str(p) for p in info.value.problems] == [f"{path}:1: trajectory: required key is missing"]

@@ -178,3 +178,18 @@ def test_a_problem_reads_file_line_key_reason(tmp_path):
     assert str(p) == f"{path}:{line}: robot.modules[0].link_a.mass: Input should be greater than 0"
     (q,) = problems(write(tmp_path, "robot: [unclosed\n", "syntax.yaml"))
     assert str(q).startswith(f"{tmp_path / 'syntax.yaml'}:2: YAML syntax error: expected ',' or ']'"), str(q)
+
+
+def test_a_missing_top_level_key_is_reported_where_the_document_starts(tmp_path):
+    from controllers.description.schema import Strict
+    from controllers.description.yamlio import read_yaml, validate
+
+    class Doc(Strict):
+        a: int
+        b: int
+
+    path = write(tmp_path, "# a comment\na: 1\n", "doc.yaml")
+    data, lines = read_yaml(path)
+    with pytest.raises(InputError) as info:
+        validate(Doc, data, str(path), lines)
+    assert [str(p) for p in info.value.problems] == [f"{path}:2: b: required key is missing"]
