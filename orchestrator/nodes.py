@@ -109,12 +109,17 @@ class ControllerNetwork:
     def compiled_cycle(self, diagnostics: bool) -> BatchCycle | None:
         """The whole A–D exchange of an ideal network at a period start as one C call (with every
         module's diagnostics read first where asked), where the tick is compiled, the master and
-        the modules share an FMI version and every module has every port of A–D; else None."""
-        m = self.master
+        the modules share an FMI version and every module has every port of A–D at the same value
+        references; else None."""
+        m, p0 = self.master, self.ports[0]
+
+        def groups(p):
+            return (p.A, p.B, p.C, p.D, p.tau) + ((p.diag,) if diagnostics else ())
+
+        # the C cycle addresses every module by module 1's value references: they must all have them
         if not self.compiled or m.fmi3 != self.modules[0].fmi3 or not all(
-                p.A[2] and p.B[2] and p.C[2] and p.D[2] and (p.diag[2] or not diagnostics) for p in self.ports):
+                g[2] and g[1].vrs == g0[1].vrs for p in self.ports for g, g0 in zip(groups(p), groups(p0))):
             return None
-        p0 = self.ports[0]
         return BatchCycle(m, self.modules, {**self._every, "cycle": self.master_cycle}, p0.A[1],
                           p0.diag[1] if diagnostics else None, p0.B[1], p0.C[1], p0.D[1], p0.tau[1], self._cache)
 

@@ -334,6 +334,36 @@ def test_a_master_of_the_other_fmi_version_runs_like_ours(tmp_path):
     assert_same_runs(sc0, sc1, robot, tmp_path)
 
 
+def test_a_foreign_module_with_every_port_at_other_value_references_runs_like_ours(tmp_path):
+    """vdcsim's module controller built from a variable table in another order (so every value
+    reference differs) for module 2, on an ideal network: the compiled cycle, which addresses all
+    modules alike, is not taken for it, and the run logs what ours does."""
+    from dataclasses import replace
+
+    from controllers.settings import module_settings
+    from fmus import variables
+    from fmus.build import build_fmu
+    from fmus.parameters import module_parameters
+    from orchestrator.cosim import CoSimulation
+    from orchestrator.exchange import Messages
+    from orchestrator.scenario import load_scenario
+
+    table = variables.module()
+    shuffled = replace(table, rows=table.rows[::-1], scalars=[])
+    fmu = build_fmu(shuffled, 2, tmp_path / "shuffled")
+    sc0, robot = load_scenario(ROOT / "scenarios" / "paper_3module.yaml", ["duration=0.05"])
+    params = module_parameters(module_settings(sc0.controller, robot, sc0.T)[1])
+    data = {"extends": str(ROOT / "scenarios" / "paper_3module.yaml"), "duration": 0.05,
+            "fmus": {"modules": {2: {"path": str(fmu), "parameters": params}}}}
+    path = tmp_path / "shuffled.yaml"
+    path.write_text(yaml.safe_dump(data))
+    sc1 = load_scenario(path)[0]
+    sim = CoSimulation(sc1, robot, fmu_dir=tmp_path / "fmus")
+    assert isinstance(sim.exchange, Messages)
+    sim.close()
+    assert_same_runs(sc0, sc1, robot, tmp_path)
+
+
 def test_fmpy_simulate_ssp_runs_the_exported_package_like_our_fmus(tmp_path):
     """fmpy's own SSP simulation (Jacobi steps, connectors starting at 0, parameters given as a
     set) on the exported package gives the outputs of the same FMUs wired by our port table."""
