@@ -316,20 +316,22 @@ def test_an_fmi3_module_controller_imported_as_foreign_runs_like_ours(tmp_path):
     assert_same_runs(sc0, load_scenario(path)[0], robot, tmp_path)
 
 
-def test_a_master_of_the_other_fmi_version_runs_like_ours(tmp_path):
-    """vdcsim's FMI 3.0 master with its FMI 2.0 module controllers, on an ideal network: the compiled
-    cycle calls every FMU through one FMI version, so the run takes the event handlers — and logs
-    what the all-FMI 2.0 run (the compiled cycle) logs."""
+@pytest.mark.parametrize("modules_fmi", [2, 3])
+def test_a_master_of_the_other_fmi_version_runs_like_ours(tmp_path, modules_fmi):
+    """vdcsim's master of the other FMI version than its module controllers, on an ideal network:
+    the compiled cycle calls every FMU through one FMI version, so the run takes the event handlers
+    — and logs what the run of one FMI version (the compiled cycle) logs."""
     from orchestrator.cosim import CoSimulation
     from orchestrator.exchange import Messages
     from orchestrator.fmu_cache import default_fmu
     from orchestrator.scenario import load_scenario
 
-    sc0, robot = load_scenario(ROOT / "scenarios" / "paper_3module.yaml", ["duration=0.05"])
-    master3 = default_fmu("master", 3, 3, tmp_path / "fmus")
-    sc1, _ = load_scenario(ROOT / "scenarios" / "paper_3module.yaml", ["duration=0.05", f"fmus.master={master3}"])
+    base = ["duration=0.05", f"fmus.fmi_version={modules_fmi}"]
+    sc0, robot = load_scenario(ROOT / "scenarios" / "paper_3module.yaml", base)
+    other = default_fmu("master", 3, 5 - modules_fmi, tmp_path / "fmus")
+    sc1, _ = load_scenario(ROOT / "scenarios" / "paper_3module.yaml", base + [f"fmus.master={other}"])
     sim = CoSimulation(sc1, robot, fmu_dir=tmp_path / "fmus")
-    assert isinstance(sim.exchange, Messages) and sim.nodes.master.fmi3 and not sim.nodes.modules[0].fmi3
+    assert isinstance(sim.exchange, Messages) and sim.nodes.master.fmi3 != sim.nodes.modules[0].fmi3
     sim.close()
     assert_same_runs(sc0, sc1, robot, tmp_path)
 

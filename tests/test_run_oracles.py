@@ -83,6 +83,7 @@ def test_skip_a_broken_cycle_sends_no_d_and_every_module_holds_its_tau_a(tmp_pat
         if np.any(fates[kinds < 3] == LOST):  # A, B or C lost: the cycle stops before D
             broken += 1
             assert np.all(fates[kinds == 3] == NOT_SENT)
+        assert np.all(net["bits"][mine][fates == NOT_SENT] == 0)  # nothing went on the wire
         for k in range(3):
             delivered = fates[(kinds == 3) & (module == k)][0] == DELIVERED
             step = abs(ta[p + 1, k] - ta[p, k])
