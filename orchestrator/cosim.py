@@ -30,6 +30,18 @@ from .timeline import Timeline
 PROGRESS_INTERVAL = 0.2  # s of wall time between progress reports
 
 
+class Reports:
+    """progress(t, wall) a few times a second of wall time: a progress bar costs ~100 µs a call."""
+
+    def __init__(self, progress, start: float):
+        self.progress, self.start, self.next = progress, start, start
+
+    def __call__(self, t: float, now: float, last: bool = False) -> None:
+        if last or now >= self.next:
+            self.progress(t, now - self.start)
+            self.next = now + PROGRESS_INTERVAL
+
+
 class CoSimulation:
     """compiled: use the compiled tick and ideal cycle where a C compiler is at hand (False: the
     Python tick and the event handlers throughout, the same run)."""
@@ -71,7 +83,7 @@ class CoSimulation:
         per_tick = rec if rec and rec.tick_topic else None
         sensors, tau, events = self.nodes.sensors, self.nodes.tau, tl.events
         start = wallclock.perf_counter()
-        stopped, next_report = None, start
+        stopped, report = None, Reports(progress, start) if progress else None
         try:
             for p in range(tl.periods):
                 for j, t in enumerate(tl.ticks_of(p)):
@@ -84,14 +96,13 @@ class CoSimulation:
                 tl.run_through(end)  # this period's messages; one arriving exactly at its deadline too
                 if rec:
                     rec.flush(end)
-                if progress and (now := wallclock.perf_counter()) >= next_report:
-                    progress(end, now - start)  # a few times a second: a progress bar costs ~100 µs a call
-                    next_report = now + PROGRESS_INTERVAL
+                if report:
+                    report(end, wallclock.perf_counter())
                 if self.stop is not None and self.stop.requested:
                     raise KeyboardInterrupt
             self.plant.advance(tl.periods * self.T)
-            if progress:
-                progress(tl.periods * self.T, wallclock.perf_counter() - start)
+            if report:
+                report(tl.periods * self.T, wallclock.perf_counter(), last=True)
         except KeyboardInterrupt:
             stopped = "interrupted"
             raise
