@@ -13,7 +13,6 @@ import time as wallclock
 
 import numpy as np
 
-from controllers import kinematics as kin
 from controllers.description.robot import Robot
 from controllers.settings import module_settings
 from plant_exudyn.plant import Plant
@@ -53,9 +52,9 @@ class CoSimulation:
         self.T = sc.T
         trajectory = desired(sc, n)
         self.timeline = Timeline(sc.T, int(round(sc.rates.slave / sc.rates.master)), sc.duration, trajectory)
-        self.chain = kin.Chain.from_robot(robot)
         qd0, qd_dot0, _ = trajectory(0.0)
         self.plant = Plant(robot, sc.plant, q0=qd0, qdot0=qd_dot0)
+        self.chain = self.plant.chain
         self.fmu_files = fmu_paths(sc, n, fmu_dir)
         self.settings = module_settings(sc.controller, robot, sc.T)
         self.nodes = ControllerNetwork(sc, robot, self.settings, self.fmu_files, fmu_dir, compiled)

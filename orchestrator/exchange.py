@@ -80,7 +80,7 @@ class Messages(Exchange):
         deadline = t0 + self.network.deadline * self.sim.T
         c = self.cycle = Cycle(p, t0, deadline, pending=self.n, desired=self.timeline.desired_at(p))
         c.A_values = [self.nodes.A(k) for k in range(self.n)]
-        self.sim.record_period(t0, np.array(c.A_values), c.desired)
+        self.sim.record_period(t0, c.A_values, c.desired)
         self._send(self.net.uplink("A", p, [t0] * self.n, deadline), c.A_values, PRIO_A, self._on_A)
 
     def _send(self, messages: list[Message], values, prio: int, handler) -> None:
@@ -154,7 +154,7 @@ class Messages(Exchange):
         nodes.advance(k, t)
         node = nodes.ports[k]
         node.put(node.D, msg.values)
-        nodes.tau[k] = node.take(node.tau, 1)[0]
+        nodes.tau[k] = node.torque()
         self.plant.set_torque(nodes.tau)
 
     def _receive(self, msg: Message) -> Cycle:
@@ -208,7 +208,7 @@ class Jacobi(Exchange):
         C = [node.take(node.C, ports.words("C")) for node in nodes.ports]
         B = m.read(nodes.master_B).reshape(n, -1)
         D = m.read(nodes.master_D)
-        nodes.tau[:] = [node.take(node.tau, 1)[0] for node in nodes.ports]
+        nodes.tau[:] = [node.torque() for node in nodes.ports]
         plant.set_torque(nodes.tau)
         if j == 0:
             desired = self.timeline.desired_at(p)

@@ -44,6 +44,10 @@ class NodePorts:
         if port is not None:
             self.fmu.write(port, values if full else np.asarray(values, dtype=float)[idx])
 
+    def torque(self) -> float:
+        """τ_k, the controller's torque command."""
+        return self.take(self.tau, 1)[0]
+
     def take(self, grp, size: int, default=0.0) -> np.ndarray:
         idx, port, full = grp
         if full:
@@ -128,7 +132,7 @@ class ControllerNetwork:
         for k, node in enumerate(self.ports):
             self.advance(k, t)
             node.put(node.sensors, self.sensors[k])
-            self.tau[k] = node.take(node.tau, 1)[0]
+            self.tau[k] = node.torque()
 
     def advance(self, k: int, t: float) -> None:
         h = t - self.times[k]

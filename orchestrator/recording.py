@@ -34,7 +34,6 @@ class PeriodRow:
     BLOCKS = ("qd", "qd_dot", "q", "qdot", "q_A", "qdot_A", "tau")
 
     def __init__(self, n: int):
-        self.n = n
         self.at = {name: slice(i * n, (i + 1) * n) for i, name in enumerate(self.BLOCKS)}
         self.diag = slice(len(self.BLOCKS) * n, None)
 

@@ -86,8 +86,8 @@ class Plant:
         self.robot, self.settings = robot, settings
         n = robot.n
         self.variant = VARIANTS[settings.variant](robot, settings.friction)
-        self.chain = kin.Chain.from_robot(robot)
         self.outputs_model = OutputsModel(robot, self.variant)
+        self.chain = self.outputs_model.chain
         self.model = build(robot, self.variant, settings.friction)
         joints = [m.joint for m in robot.modules]
         self.d = np.array([j.disturbance for j in joints]) if settings.disturbance else np.zeros(n)

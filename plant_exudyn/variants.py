@@ -23,7 +23,7 @@ class Rigid:
     name = "rigid"
 
     def __init__(self, robot: Robot, friction: bool):
-        self.n, self.friction = robot.n, friction
+        self.n = robot.n
 
     @property
     def coordinates(self) -> int:
