@@ -92,7 +92,8 @@ def cmd_run(args) -> int:
     from orchestrator.runlog import LogWriterFailed
     from orchestrator.scenario import load_scenario
 
-    sc, robot = load_scenario(args.scenario, args.set)
+    timeout = [f"watchdog.timeout={args.timeout}"] if args.timeout is not None else []
+    sc, robot = load_scenario(args.scenario, args.set + timeout)
     out = Path(args.output or Path("runs") / f"{sc.name}.mcap")
     out.parent.mkdir(parents=True, exist_ok=True)
     console = Console()
@@ -175,6 +176,9 @@ def cmd_sweep(args) -> int:
         eprint(f"run {r['run_id']} failed: {r.get('error', '')}")
     if sw.plot:
         console.print(f"figure: {plot_sweep(rows, sw.plot, table.with_name('results.png'))}")
+    if failed:
+        eprint(f"{len(failed)} of {len(rows)} runs failed (their reasons: the 'error' column of {table})")
+        return EXIT_FAILED
     return EXIT_OK
 
 
@@ -205,6 +209,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", help="the MCAP file (default runs/<name>.mcap)")
     p.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE", help="override a scenario key")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--timeout", type=str, metavar="SECONDS",
+                   help="end the run when its loop makes no progress this long (watchdog.timeout, default 30)")
     p.set_defaults(func=cmd_run)
     p = sub.add_parser("validate", help="check a scenario without running it")
     p.add_argument("scenario")

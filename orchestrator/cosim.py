@@ -5,7 +5,8 @@ samples), the controller network (the FMUs and their ports), the exchange (how A
 driven messages, the compiled ideal cycle or Jacobi coupling, chosen once), the network model
 (latencies, loss), the monitor (statistics, divergence, the summary) and the recorder (the log).
 This loop only ticks them: per slave tick the events due before it and the tick itself, per period
-the events up to its end, the log's flush, the progress report and the stop request.
+the events up to its end, the log's end of period and the stop request. A supervised run (run.py)
+has it in a process of its own (supervise.py), watched through its activity and its log's batches.
 """
 from __future__ import annotations
 
@@ -17,37 +18,26 @@ from controllers.description.robot import Robot
 from controllers.settings import module_settings
 from plant_exudyn.plant import Plant
 
+from .activity import Activity
 from .exchange import choose
 from .fmu_cache import fmu_paths
-from .monitor import Monitor, RunFailed, Summary  # noqa: F401 - RunFailed, Summary: the run's interface
+from .monitor import Monitor, RunFailed, State, Summary  # noqa: F401 - RunFailed, Summary: the run's interface
 from .network import NetworkModel
 from .nodes import ControllerNetwork
 from .recording import Recorder
 from .scenario import Scenario, desired
 from .timeline import Timeline
 
-PROGRESS_INTERVAL = 0.2  # s of wall time between progress reports
-
-
-class Reports:
-    """progress(t, wall) a few times a second of wall time: a progress bar costs ~100 µs a call."""
-
-    def __init__(self, progress, start: float):
-        self.progress, self.start, self.next = progress, start, start
-
-    def __call__(self, t: float, now: float, last: bool = False) -> None:
-        if last or now >= self.next:
-            self.progress(t, now - self.start)
-            self.next = now + PROGRESS_INTERVAL
-
-
 class CoSimulation:
     """compiled: use the compiled tick and ideal cycle where a C compiler is at hand (False: the
-    Python tick and the event handlers throughout, the same run)."""
+    Python tick and the event handlers throughout, the same run). activity: where the loop
+    announces its FMU calls and finds a stop request (shared with a supervisor; else its own)."""
 
-    def __init__(self, sc: Scenario, robot: Robot, log=None, fmu_dir=None, compiled: bool = True, stop=None):
+    def __init__(self, sc: Scenario, robot: Robot, log=None, fmu_dir=None, compiled: bool = True,
+                 activity: Activity | None = None):
         self.sc, self.robot = sc, robot
-        self.stop = stop  # .requested: end the run after the current period
+        self.activity = activity if activity is not None else Activity()
+        self._start = None  # the loop's start on the wall clock
         n = self.n = robot.n
         self.T = sc.T
         trajectory = desired(sc, n)
@@ -57,11 +47,17 @@ class CoSimulation:
         self.chain = self.plant.chain
         self.fmu_files = fmu_paths(sc, n, fmu_dir)
         self.settings = module_settings(sc.controller, robot, sc.T)
-        self.nodes = ControllerNetwork(sc, robot, self.settings, self.fmu_files, fmu_dir, compiled)
         self.net = NetworkModel(sc.network, n, np.random.default_rng(sc.seed))
         self.monitor = Monitor(robot, sc.divergence.max_error, sc.T)
-        self.recorder = Recorder(log, self) if log is not None else None
+        if log is not None:
+            log.state = self.state
+        self.recorder = Recorder(log, self) if log is not None else None  # the log's header, before the FMUs
+        self.nodes = ControllerNetwork(sc, robot, self.settings, self.fmu_files, self.activity, fmu_dir, compiled)
         self.exchange = choose(self, compiled)
+
+    def state(self) -> State:
+        """The run's statistics as they stand (for a supervisor's summary of a run that dies)."""
+        return self.monitor.state(self.net.table, 0.0 if self._start is None else wallclock.perf_counter() - self._start)
 
     def record_period(self, t0: float, A, desired, diag=None) -> None:
         """A period's start: its statistics, its log row (A as sent; diag: the modules' diagnostics,
@@ -77,12 +73,12 @@ class CoSimulation:
             self.recorder.period(t0, q, qdot, qd, qd_dot, np.array(A), tau, diag, self.plant)
         self.monitor.check(t0, q, qdot, e)
 
-    def run(self, progress=None) -> Summary:
-        tl, tick, rec = self.timeline, self.exchange.tick, self.recorder
+    def run(self) -> Summary:
+        tl, tick, rec, activity = self.timeline, self.exchange.tick, self.recorder, self.activity
         per_tick = rec if rec and rec.tick_topic else None
         sensors, tau, events = self.nodes.sensors, self.nodes.tau, tl.events
-        start = wallclock.perf_counter()
-        stopped, report = None, Reports(progress, start) if progress else None
+        start = self._start = wallclock.perf_counter()
+        stopped = None
         try:
             for p in range(tl.periods):
                 for j, t in enumerate(tl.ticks_of(p)):
@@ -95,18 +91,14 @@ class CoSimulation:
                 tl.run_through(end)  # this period's messages; one arriving exactly at its deadline too
                 if rec:
                     rec.flush(end)
-                if report:
-                    report(end, wallclock.perf_counter())
-                if self.stop is not None and self.stop.requested:
+                if activity.requested:
                     raise KeyboardInterrupt
             self.plant.advance(tl.periods * self.T)
-            if report:
-                report(tl.periods * self.T, wallclock.perf_counter(), last=True)
         except KeyboardInterrupt:
             stopped = "interrupted"
             raise
         finally:
-            self.summary = self.monitor.summary(wallclock.perf_counter() - start, stopped, self.net.counts)
+            self.summary = self.monitor.summary(wallclock.perf_counter() - start, stopped, self.net.table)
         return self.summary
 
     def close(self) -> None:

@@ -15,6 +15,8 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
 from fmpy.fmi3 import FMU3Slave
 from fmpy.logging import addLoggerProxy
 
+from . import activity as act
+
 
 def _text(message) -> str:
     return message.decode(errors="replace") if isinstance(message, bytes) else str(message)
@@ -53,9 +55,15 @@ class Port:
 
 
 class FMUInstance:
-    def __init__(self, path: str | Path, instance_name: str, unzipdir: str | None = None):
+    """index: the FMU's place in the run (0 the master, k module k), for the activity record that
+    names the call in progress (act.Activity; a private one where the run is not supervised)."""
+
+    def __init__(self, path: str | Path, instance_name: str, unzipdir: str | None = None,
+                 activity: act.Activity | None = None, index: int = 0):
         self.path = Path(path)
         self.name = instance_name
+        self.activity = activity if activity is not None else act.Activity()
+        self._codes = [act.call_code(index, f) for f in range(len(act.FUNCTIONS))]
         self.messages: list[str] = []
         self.clock = None  # (array, index) holding its time where a batch call advances it
         self.time = 0.0
@@ -70,14 +78,17 @@ class FMUInstance:
         cls = FMU3Slave if self.fmi3 else FMU2Slave
         try:
             self.unzipdir = unzipdir or extract(str(self.path))
+            self.activity.call = self._codes[act.LOAD]  # a library's constructors run as it loads
             self.fmu = cls(guid=self.md.guid, unzipDirectory=self.unzipdir,
                            modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=instance_name)
         except Exception as exc:  # no binary for this platform, a library that does not load, missing symbols
             raise FMUError(f"FMU '{instance_name}' ({self.path.name}): cannot load its binary: {exc}") from None
+        finally:
+            self.activity.call = 0
         if self.fmi3:
-            self._call("instantiate", lambda: self.fmu.instantiate(logMessage=self._log3))
+            self._call("instantiate", lambda: self.fmu.instantiate(logMessage=self._log3), act.INSTANTIATE)
         else:
-            self._call("instantiate", lambda: self.fmu.instantiate(callbacks=self._callbacks2()))
+            self._call("instantiate", lambda: self.fmu.instantiate(callbacks=self._callbacks2()), act.INSTANTIATE)
         # the raw C functions (fmpy set their argument types) for the fast path
         prefix = "fmi3" if self.fmi3 else "fmi2"
         dll = self.fmu.dll
@@ -101,13 +112,16 @@ class FMUInstance:
         self._cb = cb  # must outlive the FMU instance
         return cb
 
-    def _call(self, what: str, fn):
+    def _call(self, what: str, fn, function: int):
+        self.activity.call = self._codes[function]
         try:
             return fn()
         except Exception as exc:  # fmpy raises on any status above warning
             detail = self.messages[-1] if self.messages else str(exc)
             raise FMUError(f"FMU '{self.name}' ({self.path.name}): {what} failed at t = {self.time:.9g} s: {detail}") \
                 from None
+        finally:
+            self.activity.call = 0
 
     @property
     def time(self) -> float:
@@ -129,30 +143,32 @@ class FMUInstance:
     def initialize(self, parameters: dict[str, float], start_time: float = 0.0) -> None:
         self.time = start_time
         if self.fmi3:
-            self._call("enterInitializationMode", lambda: self.fmu.enterInitializationMode(startTime=start_time))
+            self._call("enterInitializationMode", lambda: self.fmu.enterInitializationMode(startTime=start_time),
+                       act.ENTER_INIT)
         else:
-            self._call("setupExperiment", lambda: self.fmu.setupExperiment(startTime=start_time))
-            self._call("enterInitializationMode", self.fmu.enterInitializationMode)
+            self._call("setupExperiment", lambda: self.fmu.setupExperiment(startTime=start_time), act.SETUP)
+            self._call("enterInitializationMode", self.fmu.enterInitializationMode, act.ENTER_INIT)
         if parameters:
             self.set(list(parameters), list(parameters.values()))
-        self._call("exitInitializationMode", self.fmu.exitInitializationMode)
+        self._call("exitInitializationMode", self.fmu.exitInitializationMode, act.EXIT_INIT)
 
     def set(self, names_or_vrs, values) -> None:
         vrs = self.vrs(names_or_vrs) if names_or_vrs and isinstance(names_or_vrs[0], str) else list(names_or_vrs)
         values = [float(v) for v in values]
         if self.fmi3:
-            self._call("setFloat64", lambda: self.fmu.setFloat64(vrs, values))
+            self._call("setFloat64", lambda: self.fmu.setFloat64(vrs, values), act.SET)
         else:
-            self._call("setReal", lambda: self.fmu.setReal(vrs, values))
+            self._call("setReal", lambda: self.fmu.setReal(vrs, values), act.SET)
 
     def get(self, names_or_vrs) -> np.ndarray:
         vrs = self.vrs(names_or_vrs) if names_or_vrs and isinstance(names_or_vrs[0], str) else list(names_or_vrs)
         if self.fmi3:
-            return np.array(self._call("getFloat64", lambda: self.fmu.getFloat64(vrs)))
-        return np.array(self._call("getReal", lambda: self.fmu.getReal(vrs)))
+            return np.array(self._call("getFloat64", lambda: self.fmu.getFloat64(vrs), act.GET))
+        return np.array(self._call("getReal", lambda: self.fmu.getReal(vrs), act.GET))
 
     def do_step(self, t: float, h: float) -> None:
-        self._call("doStep", lambda: self.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h))
+        self._call("doStep", lambda: self.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h),
+                   act.DO_STEP)
         self.time = t + h
 
     # -- the fast path: the same C calls through preallocated arrays ------------------------------
@@ -166,31 +182,42 @@ class FMUInstance:
 
     def write(self, port: Port, values) -> None:
         port.view[:] = values
-        c = self.fmu.component
+        c, a = self.fmu.component, self.activity
+        a.call = self._codes[act.SET]
         status = (self._raw_set(c, port.vr, port.n, port.buf, port.n) if self.fmi3
                   else self._raw_set(c, port.vr, port.n, port.buf))
+        a.call = 0
         if status > 1:
             self._failed("setFloat64" if self.fmi3 else "setReal")
 
     def read(self, port: Port) -> np.ndarray:
-        c = self.fmu.component
+        c, a = self.fmu.component, self.activity
+        a.call = self._codes[act.GET]
         status = (self._raw_get(c, port.vr, port.n, port.buf, port.n) if self.fmi3
                   else self._raw_get(c, port.vr, port.n, port.buf))
+        a.call = 0
         if status > 1:
             self._failed("getFloat64" if self.fmi3 else "getReal")
         return port.view.copy()
 
     def step(self, t: float, h: float) -> None:
+        a = self.activity
+        a.call = self._codes[act.DO_STEP]
         status = (self._raw_step(self.fmu.component, t, h, True, *self._step_refs) if self.fmi3
                   else self._raw_step(self.fmu.component, t, h, True))
+        a.call = 0
         if status > 1:
             self._failed("doStep")
         self.time = t + h
 
     def close(self) -> None:
+        a = self.activity
+        a.call = self._codes[act.TERMINATE]
         try:
             self.fmu.terminate()
         except Exception:
             pass
+        a.call = self._codes[act.FREE]
         self.fmu.freeInstance()
+        a.call = 0
         _MESSAGES2.pop(id(self), None)

@@ -4,6 +4,7 @@ summary that the CLI's table, the sweep's rows and the log's metadata report."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -36,11 +37,30 @@ class Summary:
                 "peak_torque": self.peak_torque.tolist(), "messages": self.messages, "stopped": self.stopped}
 
 
+class State(NamedTuple):
+    """The running statistics as they stand, in bytes: what a supervisor keeps of each period to
+    write the summary of a run that ended without writing one itself."""
+
+    periods: int
+    stats: bytes  # Monitor.stats
+    counts: bytes  # NetworkModel.table
+    wall: float  # s of wall time in the loop
+
+
+def summary_of(state: State, T: float, stopped: str | None) -> Summary:
+    max_error, sq_error, peak = np.frombuffer(state.stats).reshape(3, -1)
+    table = np.frombuffer(state.counts, dtype=np.int64).reshape(len(KINDS), len(FATES))
+    msgs = {kind: {FATES[f]: int(c) for f, c in enumerate(row)} for kind, row in zip(KINDS, table)}
+    rms = np.sqrt(sq_error / max(state.periods, 1))
+    return Summary(state.periods * T, state.wall, max_error.copy(), rms, peak.copy(), msgs, stopped)
+
+
 class Monitor:
     def __init__(self, robot: Robot, max_error: float, T: float):
         n = robot.n
         self.T, self.max_error_bound = T, max_error
-        self.periods, self.max_error, self.sq_error, self.peak = 0, np.zeros(n), np.zeros(n), np.zeros(n)
+        self.periods, self.stats = 0, np.zeros((3, n))
+        self.max_error, self.sq_error, self.peak = self.stats  # views: updated in place
         joints = [m.joint for m in robot.modules]
         self.q_lo = np.array([j.position_limits[0] for j in joints])
         self.q_hi = np.array([j.position_limits[1] for j in joints])
@@ -72,8 +92,9 @@ class Monitor:
                 raise RunFailed(f"diverged: joint {k + 1} {what} at t = {t:.6g} s "
                                 f"(q = {q[k]:.6g} rad, q̇ = {qdot[k]:.6g} rad/s, error = {e[k]:.6g} rad)")
 
-    def summary(self, wall: float, stopped: str | None, counts: dict) -> Summary:
-        """counts: the network model's messages, kind → count per fate."""
-        msgs = {kind: {FATES[f]: int(c) for f, c in enumerate(counts[kind])} for kind in KINDS}
-        rms = np.sqrt(self.sq_error / max(self.periods, 1))
-        return Summary(self.periods * self.T, wall, self.max_error.copy(), rms, self.peak.copy(), msgs, stopped)
+    def state(self, table: np.ndarray, wall: float) -> State:
+        """table: the network model's messages, a row of counts per fate for each kind."""
+        return State(self.periods, self.stats.tobytes(), table.tobytes(), wall)
+
+    def summary(self, wall: float, stopped: str | None, table: np.ndarray) -> Summary:
+        return summary_of(self.state(table, wall), self.T, stopped)

@@ -52,7 +52,8 @@ class NetworkModel:
         self.net, self.n, self.rng = net, n, rng
         self.bus = net.latency if isinstance(net.latency, Bus) else None
         self.bus_free = 0.0
-        self.counts = {kind: np.zeros(4, dtype=int) for kind in KINDS}  # by fate
+        self.table = np.zeros((len(KINDS), len(FATES)), dtype=np.int64)  # messages by kind and fate
+        self.counts = dict(zip(KINDS, self.table))  # kind → its row (a view)
         # a cycle of an ideal network: every message delivered at the period start, in the order the
         # events would bring them (A, B, C, D; module by module)
         m = 4 * n

@@ -17,11 +17,19 @@ from fmus.build import DEFAULT_OUT
 from fmus.parameters import master_parameters, module_parameters
 
 from . import ports
+from .activity import Activity
 from .fmu import FMUInstance
 from .native import BatchCycle, BatchTick
 from .network import KINDS
 from .portmap import port_table, resolve
 from .timeline import MIN_STEP
+
+
+def instances(sc, n: int, paths: dict) -> list[tuple[str, Path]]:
+    """Every FMU of the run by its index (0 the master, k module k): its instance name and file."""
+    return [("master", Path(paths["master"]))] + [
+        (f"module{k}", Path(sc.fmus.modules[k].path if k in sc.fmus.modules else paths["module"]))
+        for k in range(1, n + 1)]
 
 
 class NodePorts:
@@ -60,22 +68,25 @@ class NodePorts:
 
 class ControllerNetwork:
     """sensors (n × 2) and tau (n) are the arrays the plant's side reads and writes; times (n) the
-    module controllers' own times."""
+    module controllers' own times; activity the record where every FMU call is announced."""
 
-    def __init__(self, sc, robot: Robot, settings, paths: dict, fmu_dir=None, compiled: bool = True):
+    def __init__(self, sc, robot: Robot, settings, paths: dict, activity: Activity, fmu_dir=None,
+                 compiled: bool = True):
         n = self.n = robot.n
+        self.activity = activity
         cache = Path(fmu_dir) if fmu_dir else DEFAULT_OUT
         foreign = sc.fmus.master_spec
         name_m = (resolve(foreign.path, "master", n, foreign.mapping)[0] if foreign
                   else {port: port for port in port_table("master", n)})
         self.master, self.modules, self.ports = None, [], []
+        files = instances(sc, n, paths)
         try:
-            self.master = FMUInstance(paths["master"], "master")
+            self.master = FMUInstance(files[0][1], "master", activity=activity, index=0)
             self.master.initialize(dict(foreign.parameters) if foreign else master_parameters(robot, sc.controller.lambda_))
             own = {port: port for port in port_table("module", n)}
             for k, s in enumerate(settings):
                 spec = sc.fmus.modules.get(k + 1)
-                fmu = FMUInstance(spec.path if spec else paths["module"], f"module{k + 1}")
+                fmu = FMUInstance(files[k + 1][1], files[k + 1][0], activity=activity, index=k + 1)
                 self.modules.append(fmu)
                 if spec:  # a foreign controller: its own parameters, our ports through its mapping
                     resolved = resolve(spec.path, "module", n, spec.mapping)[0]
@@ -129,6 +140,7 @@ class ControllerNetwork:
 
     def _python_tick(self, t: float) -> None:
         """A slave tick's module part: each controller stepped to t, its sensors in, its τ out."""
+        self.activity.t = t
         for k, node in enumerate(self.ports):
             self.advance(k, t)
             node.put(node.sensors, self.sensors[k])

@@ -107,6 +107,7 @@ class Recorder:
         self.display_dt, self.plant_dt = 1.0 / lg.display_rate, 1.0 / lg.plant_rate
         self.next_display = self.next_plant = self.next_power = 0.0
         self._scene()
+        log.commit()  # the channels and the robot reach the file before any FMU runs
 
     def _scene(self) -> None:
         """The links as Foxglove primitives, each fixed in its frame: link b in {C_k}, link a in {A_k}."""
@@ -164,12 +165,12 @@ class Recorder:
 
     def flush(self, t: float) -> None:
         """At a period's end: its messages as one /network record (stamped with its start), then
-        the periodic flush of the file."""
+        the log's end of period (the periodic flush of the file, a supervised run's batch)."""
         if self._count:
             self.messages(self._period, self._block)
             self._block.fill(np.nan)
             self._count, self._period = 0, None
-        self.log.maybe_flush(t)
+        self.log.end_period(t)
 
 
 class RecordWriter:

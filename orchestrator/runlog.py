@@ -10,11 +10,7 @@ robot moves in Foxglove's 3D panel with no other file. The writer flushes a chun
 from __future__ import annotations
 
 import json
-import os
 import pickle
-import signal
-import sys
-import threading
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -52,20 +48,16 @@ def parse_schema(text: str) -> list[tuple[str, int]]:
 
 
 # what the run hands the writer: (WRITE, channel, stamp, payload) and the rest, applied in order
-WRITE, CHANNEL, METADATA, ATTACH, FLUSH, HELPER, CALL, CLOSE = range(8)
-
-
-_WRITERS: set = set()  # this process's open pipes to writer processes
+WRITE, CHANNEL, METADATA, ATTACH, FLUSH, HELPER, CALL = range(7)
+BATCH = "batch"  # a supervised loop's message: (BATCH, t, state, operations)
 
 
 class LogWriterFailed(OSError):
-    """The log could not be written (a writer process prints why itself); the file keeps what was
-    written before."""
+    """The log could not be written; the file keeps what was written before."""
 
 
-class _Sink:
-    """The MCAP file itself: applies the run's operations in order (in the writer process, or in
-    the run's own where there is none)."""
+class Sink:
+    """The MCAP file itself: applies the run's operations in order, in the process that writes it."""
 
     def __init__(self, path: Path):
         self.file = open(path, "wb")
@@ -75,7 +67,6 @@ class _Sink:
         self.channels: dict[int, int] = {}  # the run's channel handles → the file's ids
         self.helpers: dict[str, object] = {}
         self.log = None  # the RunLog that helpers write through (set by the owner)
-        self.closed = False  # the run closed its log (as opposed to ending without a word)
 
     def apply(self, ops) -> None:
         try:
@@ -112,8 +103,6 @@ class _Sink:
                 self.file.flush()
             elif op[0] == HELPER:
                 self.helpers[op[1]] = op[2]
-            elif op[0] == CLOSE:
-                self.closed = True
             else:  # CALL: derived records (poses, energies, power flows) computed here, off the run's path
                 getattr(self.helpers[op[1]], op[2])(self.log, *op[3])
 
@@ -126,48 +115,23 @@ class _Sink:
 
 
 class RunLog:
-    """The run's side of the log. Where the platform can fork and the process has one thread, the
-    MCAP writing (and the derived records of helpers) runs in a writer process that gets the
-    operations in batches at every flush; otherwise in this process. The file is the same."""
+    """The run's side of the log. Where the file is written its operations are applied at once;
+    in a supervised run's loop (uplink: a connection to the supervisor, supervise.py) they go to
+    the supervisor in one batch per period, with the run's statistics (state()), and it writes them."""
 
-    def __init__(self, path: str | Path, flush_interval: float, background: bool | None = None, sink=None):
+    def __init__(self, path: str | Path, flush_interval: float, uplink=None):
         self.path = Path(path)
         self.flush_interval = flush_interval
         self.next_flush = flush_interval
         self.closed = False
-        self._handles = 0 if sink is None else 10**9  # the writer's own channels (of helpers) apart
+        self._handles = 0 if uplink is not None else 10**9  # the writer's own channels (of helpers) apart
         self._protos: dict[str, Topic] = {}
-        self._batch: list | None = None
-        self._pipe = self._pid = None
-        if background is None:
-            background = sink is None and hasattr(os, "fork") and threading.active_count() == 1
-        self.background = background  # a forked writer process writes the file
-        if background:
-            self._batch = []
-            self._start_writer()
-        else:
-            self._sink = sink or _Sink(self.path)
+        self._uplink = uplink
+        self.state = None  # uplink: () -> the run's monitor.State, sent with each batch
+        self._batch: list | None = [] if uplink is not None else None
+        if uplink is None:
+            self._sink = Sink(self.path)
             self._sink.log = self
-
-    def _start_writer(self) -> None:
-        r, w = os.pipe()
-        pid = os.fork()
-        if pid == 0:  # the writer: ignores the run's signals, finishes the file when the pipe ends
-            os.close(w)
-            for other in _WRITERS:  # another log's pipe held here would keep its writer from its EOF
-                os.close(other.fileno())  # the descriptor only: its (empty) buffer is the run's
-            code = 0
-            try:
-                signal.signal(signal.SIGINT, signal.SIG_IGN)
-                signal.signal(signal.SIGTERM, signal.SIG_IGN)
-                _serve(self.path, os.fdopen(r, "rb"))
-            except BaseException as exc:  # noqa: BLE001 - the writer reports and ends, whatever it was
-                print(f"error: the log writer for {self.path} failed: {exc}", file=sys.stderr, flush=True)
-                code = 1
-            os._exit(code)
-        os.close(r)
-        self._pipe, self._pid = os.fdopen(w, "wb"), pid
-        _WRITERS.add(self._pipe)
 
     def _emit(self, op) -> None:
         if self._batch is None:
@@ -175,14 +139,16 @@ class RunLog:
         else:
             self._batch.append(op)
 
-    def _send(self) -> None:
-        data = pickle.dumps(self._batch, protocol=pickle.HIGHEST_PROTOCOL)
-        self._batch = []
+    def commit(self, t: float | None = None) -> None:
+        """Hand what was emitted so far to the supervisor (t: the simulated time reached)."""
+        if self._batch is None:
+            return
+        batch, self._batch = self._batch, []
+        data = pickle.dumps((BATCH, t, self.state() if self.state else None, batch), protocol=pickle.HIGHEST_PROTOCOL)
         try:
-            self._pipe.write(len(data).to_bytes(8, "little") + data)
-            self._pipe.flush()
-        except BrokenPipeError:
-            raise LogWriterFailed(f"the log writer for {self.path} stopped (its message is above)") from None
+            self._uplink.send_bytes(data)
+        except OSError:  # the supervisor is gone: nothing can be logged any more
+            raise LogWriterFailed(f"the process writing {self.path} stopped") from None
 
     # -- numeric topics --------------------------------------------------------------------------
     def _channel(self, topic: str, schema_name: str, schema_encoding: str, schema_data: bytes, encoding: str) -> int:
@@ -226,12 +192,20 @@ class RunLog:
     def call(self, key: str, method: str, *args) -> None:
         self._emit((CALL, key, method, args))
 
-    def maybe_flush(self, t: float) -> None:
+    def end_period(self, t: float) -> None:
+        """At each period's end: the periodic flush of the file where due; a supervised run's batch."""
         if t >= self.next_flush:
-            self._emit((FLUSH,))
-            if self._batch is not None:
-                self._send()
+            self.flush()
             self.next_flush = t + self.flush_interval
+        self.commit(t)
+
+    def flush(self) -> None:
+        """What was written so far, to the disk."""
+        self._emit((FLUSH,))
+
+    def apply(self, ops) -> None:
+        """A supervised loop's batch, into the file."""
+        self._sink.apply(ops)
 
     def close(self) -> None:
         if self.closed:
@@ -239,37 +213,8 @@ class RunLog:
         self.closed = True
         if self._batch is None:
             self._sink.finish()
-            return
-        try:
-            self._emit((CLOSE,))
-            self._send()
-        finally:
-            _WRITERS.discard(self._pipe)
-            try:
-                self._pipe.close()
-            except BrokenPipeError:
-                pass  # the writer is gone: its status below tells why
-            _, status = os.waitpid(self._pid, 0)
-        if status != 0:
-            raise LogWriterFailed(f"the log writer for {self.path} failed (its message is above)")
-
-
-def _serve(path: Path, pipe) -> None:
-    """The writer process: batches in until the run closes its end, then the file's summary. A run
-    that ended without closing the log (killed) leaves a finished file with what it had sent."""
-    sink = _Sink(path)
-    RunLog(path, 0.0, background=False, sink=sink)  # what helpers write through, straight into the sink
-    try:
-        while not sink.closed and len(head := pipe.read(8)) == 8:  # the last batch ends with CLOSE
-            data = pipe.read(int.from_bytes(head, "little"))
-            if len(data) < int.from_bytes(head, "little"):
-                break  # the run was killed while handing over a batch: that batch is lost
-            sink.apply(pickle.loads(data))
-        if not sink.closed:
-            sink.writer.add_metadata("log", {"ended": "the run's process ended without closing its log: "
-                                                      "the records up to its last flush"})
-    finally:
-        sink.finish()
+        else:
+            self.commit()
 
 
 # -- reading ------------------------------------------------------------------------------------

@@ -180,6 +180,13 @@ class Divergence(Strict):
     max_error: Positive = Field(0.5, description="rad")
 
 
+class Watchdog(Strict):
+    """A run whose loop makes no progress (completes no period, or does not get through its set-up)
+    for this long is ended as stuck, naming the FMU call it was in: a period takes milliseconds."""
+
+    timeout: Positive = Field(30.0, description="wall-clock s without progress")
+
+
 class Scenario(Strict):
     """``extends: base.yaml`` (a key of the file, not of this model) starts from another scenario."""
 
@@ -196,6 +203,7 @@ class Scenario(Strict):
     fmus: FMUs = FMUs()
     logging: Logging = Logging()
     divergence: Divergence = Divergence()
+    watchdog: Watchdog = Watchdog()
 
     @property
     def T(self) -> float:
@@ -223,6 +231,7 @@ def apply_overrides(data: dict, overrides: list[str], file: str) -> dict:
             continue
         node, parts = data, key.split(".")
         for part in parts[:-1]:
+            part = _key(node, part)
             if not isinstance(node.get(part), dict):
                 node[part] = {} if part not in node else node[part]
                 if not isinstance(node[part], dict):
@@ -230,10 +239,15 @@ def apply_overrides(data: dict, overrides: list[str], file: str) -> dict:
                     break
             node = node[part]
         else:
-            node[parts[-1]] = value
+            node[_key(node, parts[-1])] = value
     if problems:
         raise InputError(problems)
     return data
+
+
+def _key(node: dict, part: str):
+    """A key path's part as the mapping holds it: a number where YAML read the key as one (fmus.modules.3)."""
+    return int(part) if part.isdigit() and part not in node and int(part) in node else part
 
 
 def resolve_robot(sc: Scenario, scenario_path: Path, lines) -> Robot:
@@ -247,6 +261,9 @@ def resolve_robot(sc: Scenario, scenario_path: Path, lines) -> Robot:
         raise InputError([problem_at(str(scenario_path), lines, ("robot",),
                                      f"robot file '{sc.robot}' {what} (looked for {path})")])
     return load_robot(path)
+
+
+MAX_STEPS_PER_SECOND = 1e7  # of the plant, and of each module's adaptation: ~20 s of wall time per simulated s
 
 
 def check_against_robot(sc: Scenario, robot: Robot, file: str, lines) -> None:
@@ -267,6 +284,15 @@ def check_against_robot(sc: Scenario, robot: Robot, file: str, lines) -> None:
     if isinstance(tj, Segments):
         for i, seg in enumerate(tj.segments):
             per_joint(("trajectory", "segments", i, "to"), seg.to)
+    for loc, step, what in ((("plant", "step"), sc.plant.step, "plant steps"),
+                            (("controller", "adaptation", "step"), sc.controller.adaptation.step,
+                             "adaptation sub-steps per module")):
+        if step < 1.0 / MAX_STEPS_PER_SECOND:  # work no run gets through: refused before it starts
+            problems.append(problem_at(file, lines, loc, f"{step:g} s means {1 / step:.3g} {what} per simulated "
+                                                         f"second; at most {MAX_STEPS_PER_SECOND:.0e} "
+                                                         f"(a step of at least {1 / MAX_STEPS_PER_SECOND:g} s)"))
+    if problems:
+        raise InputError(problems)
     ratio = sc.slave_period / sc.plant.step
     if abs(ratio - round(ratio)) > 1e-6 * ratio or round(ratio) < 1:
         problems.append(problem_at(file, lines, ("plant", "step"),

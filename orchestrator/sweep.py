@@ -185,10 +185,15 @@ def execute_sweep(path: str | Path, workers: int | None = None, scheduler: str |
             cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0")
             client = Client(cluster)
         try:
-            futures = [client.submit(run_one, base, o, str(logs / f"{run_id(o)}.mcap") if sw.save_logs else None,
-                                     key=f"run-{run_id(o)}", pure=False) for o in todo]
+            futures = {client.submit(run_one, base, o, str(logs / f"{run_id(o)}.mcap") if sw.save_logs else None,
+                                     key=f"run-{run_id(o)}", pure=False): o for o in todo}
             for fut in as_completed(futures):
-                rows.append(fut.result())
+                try:
+                    rows.append(fut.result())
+                except Exception as exc:  # its worker died (each run is supervised, so not by the run itself)
+                    o = futures[fut]
+                    rows.append({"run_id": run_id(o), **{k: _text(v) for k, v in o.items()}, "status": "failed",
+                                 "error": f"its worker process was lost: {type(exc).__name__}: {exc}"})
                 write_results(table, rows)  # resumable: finished runs survive an interrupted sweep
                 if progress:
                     progress(len(rows), total)

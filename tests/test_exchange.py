@@ -1,12 +1,12 @@
 """Foreign FMUs in the place of a module controller: the mixed-toolchain example, and mappings
 that are wrong rejected before the run with the variable named."""
-import importlib.util
 from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
 from tests.support.checks import assert_same_logs
+from tests.support.foreign import pd_builder
 
 from orchestrator import cli
 from orchestrator.runlog import read_topics
@@ -14,15 +14,6 @@ from orchestrator.runlog import read_topics
 pytestmark = pytest.mark.slow  # closed-loop runs and subprocesses: pytest -m 'not slow' skips them
 
 ROOT = Path(__file__).resolve().parent.parent
-PD_BUILD = ROOT / "examples" / "pd_controller" / "build.py"
-
-
-def pd_builder():
-    spec = importlib.util.spec_from_file_location("pd_build", PD_BUILD)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod.build
-
 
 @pytest.fixture(scope="module")
 def pd_fmu(tmp_path_factory):

@@ -59,30 +59,23 @@ def test_without_a_log_the_compiled_cycle_gives_the_event_handlers_summary(tmp_p
     assert summaries[True].messages["D"]["delivered"] == 100 * 3  # 0.1 s of 1 kHz periods, 3 modules
 
 
-def test_the_forked_log_writer_writes_the_same_file_as_one_in_the_runs_process(tmp_path):
-    sc, robot = load_scenario(write(tmp_path, scenario(duration=0.05, logging={"flush_interval": 0.01})))
-    files = {}
-    for background in (True, False):
-        out = tmp_path / f"{background}.mcap"
-        log = RunLog(out, sc.logging.flush_interval, background=background)
-        assert log.background == background
-        sim = CoSimulation(sc, robot, log=log, fmu_dir=tmp_path / "fmus")
-        sim.run()
-        sim.close()
-        log.close()
-        files[background] = out.read_bytes()
-    assert len(files[True]) > 10_000 and files[True] == files[False]
+def test_a_supervised_run_logs_what_the_loop_logs_in_this_process(tmp_path):
+    """run.execute (the loop in a child process, its records written by the supervisor) and the same
+    loop with its log in this process give bit-identical records."""
+    from orchestrator.run import execute
 
-
-def test_two_logs_open_at_once_close_in_any_order(tmp_path):
-    """Each writer process gets its own pipe alone: closing one log never waits on the other."""
-    first, second = RunLog(tmp_path / "a.mcap", 0.1, background=True), RunLog(tmp_path / "b.mcap", 0.1, background=True)
-    for log in (first, second):
-        log.metadata("which", {"path": str(log.path)})
-    first.close()
-    second.close()
-    for log in (first, second):
-        assert read_metadata(log.path)["which"]["path"] == str(log.path)
+    sc, robot = load_scenario(write(tmp_path, scenario(duration=0.05, logging={"flush_interval": 0.01,
+                                                                              "sensors": True})))
+    execute(sc, robot, tmp_path / "supervised.mcap", fmu_dir=tmp_path / "fmus")
+    log = RunLog(tmp_path / "here.mcap", sc.logging.flush_interval)
+    sim = CoSimulation(sc, robot, log=log, fmu_dir=tmp_path / "fmus")
+    sim.run()
+    sim.close()
+    log.close()
+    supervised, here = read_topics(tmp_path / "supervised.mcap"), read_topics(tmp_path / "here.mcap")
+    assert len(supervised["/sensors"]["t"]) == 500 and len(supervised["/joints"]["t"]) == 50
+    assert_same_logs(supervised, here)
+    assert {"scenario", "versions", "summary"} <= set(read_metadata(tmp_path / "supervised.mcap"))
 
 
 def test_without_a_c_compiler_the_run_takes_the_python_tick_and_the_event_handlers(tmp_path, monkeypatch):

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from orchestrator.monitor import Monitor, RunFailed, Summary
-from orchestrator.network import KINDS
+from orchestrator.network import FATES, KINDS
 from tests.support.checks import PAPER_ROBOT
 
 from controllers.description.robot import load_robot
@@ -32,7 +32,7 @@ def test_within_every_bound_nothing_happens(monitor):
 
 
 def test_statistics_of_no_period_and_of_some(monitor):
-    counts = {kind: np.zeros(4, dtype=int) for kind in KINDS}
+    counts = np.zeros((len(KINDS), len(FATES)), dtype=np.int64)
     empty = monitor.summary(0.0, "interrupted", counts)
     assert empty.duration == 0.0 and np.array_equal(empty.rms_error, np.zeros(3)) and empty.stopped == "interrupted"
     monitor.period(np.zeros(3), np.array([3.0, -4.0, 0.0]), np.array([1.0, -2.0, 0.5]))

@@ -274,32 +274,24 @@ def test_cli_run_inspect_and_plot(tmp_path, fmu_cache, monkeypatch, capsys):
     assert pngs == ["cli_errors.png", "cli_latency.png", "cli_positions.png", "cli_torques.png"]
 
 
-def test_cli_run_with_its_progress_bar_writes_the_log_in_a_writer_process(tmp_path, fmu_cache, monkeypatch, capsys):
-    """The progress bar starts no thread, so the run can fork its log writer (a thread would make
-    the log fall back to the run's own process, 1.8× slower)."""
-    from orchestrator.runlog import RunLog
+def test_cli_run_with_its_progress_bar_forks_its_loop_and_ends_at_the_summary(tmp_path, fmu_cache, monkeypatch, capsys):
+    """The progress bar starts no thread, so the supervisor can fork the loop (a thread would make
+    it start a fresh interpreter, ~0.6 s more); the bar ends where the summary does."""
+    import threading
 
     monkeypatch.setattr("orchestrator.fmu_cache.DEFAULT_OUT", fmu_cache)
-    forked = []
-
-    class Watched(RunLog):
-        def __init__(self, *args, **kwargs):
-            super().__init__(*args, **kwargs)
-            forked.append((self.path, self.background))
-
-    monkeypatch.setattr("orchestrator.run.RunLog", Watched)
+    started, count = [], threading.active_count
+    monkeypatch.setattr("orchestrator.supervise.threading.active_count", lambda: started.append(count()) or started[-1])
     out = tmp_path / "bar.mcap"
     progress = []
     monkeypatch.setattr("orchestrator.cli.Progress.update", lambda self, task, **kw: progress.append(kw))
     assert cli.main(["run", str(write(tmp_path, scenario(duration=0.05))), "-o", str(out)]) == 0
-    assert forked == [(out, True)]
+    assert started == [1]
     assert progress and progress[-1]["completed"] == pytest.approx(0.05)  # the bar ends at the end
-    # and its last real-time factor is the summary's (the bar's is taken a moment before)
-    import re
+    import re  # with the summary's real-time factor: both are the loop's own time
 
-    bar = float(re.search(r"×([0-9.]+) real time", progress[-1]["status"]).group(1))
-    final = float(re.search(r"×([0-9.]+) real time", capsys.readouterr().out).group(1))
-    assert 0.8 * final <= bar <= 1.25 * final, (bar, final)
+    bar = re.search(r"×([0-9.]+) real time", progress[-1]["status"]).group(1)
+    assert f"×{bar} real time" in capsys.readouterr().out
 
 
 def test_virtual_power_flows_are_logged_and_cancel_between_modules(tmp_path, fmu_cache):

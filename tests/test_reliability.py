@@ -127,46 +127,36 @@ def test_sigterm_and_ctrl_c_finish_the_log_and_exit_1(tmp_path, sig):
     assert len(d["/sensors"]["t"]) == periods * 10
 
 
-def test_after_sigkill_of_the_run_its_log_writer_finishes_the_file_with_what_was_flushed(tmp_path, capsys):
+def loop_of(proc) -> int:
+    """The pid of a `vdcsim run`'s loop: its one child process."""
+    deadline = time.time() + 30
+    while time.time() < deadline:
+        children = Path(f"/proc/{proc.pid}/task/{proc.pid}/children").read_text().split()
+        if children:
+            return int(children[0])
+        time.sleep(0.05)
+    raise AssertionError("the run started no loop process")
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").exists(), reason="finds the loop's pid in Linux's /proc")
+def test_a_loop_killed_with_sigkill_is_reported_and_its_log_finished_up_to_its_last_period(tmp_path, capsys):
     proc, out = _start(tmp_path, duration=20.0)
-    proc.send_signal(signal.SIGKILL)  # the run only: its writer process sees the pipe end
-    proc.communicate(timeout=60)
-    deadline = time.time() + 60
-    while time.time() < deadline and "log" not in _metadata_or_none(out) and _writer_alive(out):
-        time.sleep(0.1)
-    assert "the run's process ended without closing its log" in read_metadata(out)["log"]["ended"]
-    with open(out, "rb") as f:
-        assert make_reader(f).get_summary().statistics.message_count > 0  # indexed, no recover needed
-    t = read_topics(out)["/joints"]["t"]
-    assert len(t) >= 50 and np.all(np.diff(t) > 0)
-    assert "scenario" in read_metadata(out) and "summary" not in read_metadata(out)
-    from orchestrator import cli
-
-    assert cli.main(["inspect", str(out)]) == 0
-    assert "ended=the run's process ended without closing its log" in capsys.readouterr().out.replace("\n", " ")
+    os.kill(loop_of(proc), signal.SIGKILL)  # as the out-of-memory killer would
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 1 and "Traceback" not in err, err
+    assert "the run's loop was killed by SIGKILL" in err and "at t = " in err, err
+    summary = summary_of(out)  # indexed and complete: no recover needed
+    assert summary["stopped"].startswith("the run's loop was killed by SIGKILL")
+    d = read_topics(out)
+    periods = round(summary["duration"] * 1000)
+    assert periods >= 50 and len(d["/joints"]["t"]) == periods and len(d["/network"]["t"]) == periods
+    assert np.array_equal(d["/joints"]["t"], np.arange(periods) * 1e-3)
+    assert np.abs(d["/joints"]["error"]).max(axis=0) == pytest.approx(summary["max_error"], rel=0, abs=0)
 
 
-def _writer_alive(path) -> bool:
-    """Some process (the orphaned log writer) still has the log open."""
-    for fd_dir in Path("/proc").glob("[0-9]*/fd"):
-        try:
-            if any(os.path.realpath(fd) == str(path) for fd in fd_dir.iterdir()):
-                return True
-        except OSError:
-            continue
-    return False
-
-
-def _metadata_or_none(path):
-    try:
-        return read_metadata(path)
-    except McapError:
-        return {}
-
-
-def test_after_sigkill_of_run_and_writer_the_log_is_readable_up_to_the_last_flush_and_recover_indexes_it(tmp_path):
+def test_after_sigkill_of_the_whole_run_the_log_is_readable_up_to_the_last_flush_and_recover_indexes_it(tmp_path):
     proc, out = _start(tmp_path, duration=20.0)
-    os.killpg(proc.pid, signal.SIGKILL)  # the run's process group: run and log writer together
+    os.killpg(proc.pid, signal.SIGKILL)  # the run's process group: supervisor (the writer) and loop
     proc.communicate(timeout=60)
     with pytest.raises(McapError):
         with open(out, "rb") as f:
@@ -212,37 +202,22 @@ def test_a_log_that_cannot_be_written_stops_the_run_with_a_message_naming_the_fi
     assert "error: /dev/full: writing the log failed" in run.stderr  # and the run names the file
 
 
-def test_the_first_signal_asks_for_a_stop_and_the_second_stops_at_once():
-    from orchestrator.run import StopRequest
-
-    stop = StopRequest()
-    try:
-        stop(signal.SIGTERM, None)  # the handler returns: the run goes on to the end of its period
-    except KeyboardInterrupt:
-        pytest.fail("the first signal stopped the run at once")
-    assert stop.requested
-    with pytest.raises(KeyboardInterrupt):
-        stop(signal.SIGINT, None)
-
-
 def test_a_requested_stop_ends_the_run_after_the_current_period(tmp_path):
     """Asked during period 37 (from a tick), the run finishes that period — all its ticks, its
     messages — and stops; the log holds exactly periods 0–37."""
     from orchestrator.cosim import CoSimulation
     from orchestrator.runlog import RunLog
-    from orchestrator.run import StopRequest
 
     sc, robot = load_scenario(write(tmp_path, scenario(duration=0.1, logging={"sensors": True},
                                                        network={"latency": {"type": "fixed", "value": 1e-6}})))
-    stop = StopRequest()
     log = RunLog(tmp_path / "stop.mcap", 0.01)
-    sim = CoSimulation(sc, robot, log=log, fmu_dir=tmp_path / "fmus", stop=stop)
+    sim = CoSimulation(sc, robot, log=log, fmu_dir=tmp_path / "fmus")
     tick = sim.exchange.tick
 
     def ticking(t, p, j):
         tick(t, p, j)
         if (p, j) == (37, 4):
-            stop.requested = True
+            sim.activity.requested = 1  # as the supervisor asks at a signal
 
     sim.exchange.tick = ticking
     with pytest.raises(KeyboardInterrupt):

@@ -1,6 +1,5 @@
 """The run's timeline: ticks and periods, the order of events between ticks, the trajectory's samples."""
 import numpy as np
-import pytest
 
 from controllers import trajectory as tj
 from orchestrator.timeline import DESIRED_BLOCK, PRIO_A, PRIO_B, PRIO_D, SAME_INSTANT, Timeline
@@ -55,12 +54,12 @@ def test_the_sampled_trajectory_is_the_trajectory_at_each_period_start():
 
 
 def test_progress_is_reported_a_few_times_a_second_of_wall_time_and_at_the_end():
-    from orchestrator.cosim import PROGRESS_INTERVAL, Reports
+    from orchestrator.supervise import PROGRESS_INTERVAL, Reports
 
     seen = []
-    report = Reports(lambda t, wall: seen.append((t, wall)), start=100.0)
+    report = Reports(lambda t, wall: seen.append((t, wall)))
     for i, now in enumerate([100.0, 100.05, 100.19, 100.21, 100.3, 100.42, 100.43]):
-        report(i * 1e-3, now)
-    report(9e-3, 100.5, last=True)
+        report(i * 1e-3, i * 0.5, now)  # the loop's own wall time is what gets reported
+    report(9e-3, 7.0, 100.5, last=True)
     assert PROGRESS_INTERVAL == 0.2
-    assert seen == [(0.0, 0.0), (3e-3, pytest.approx(0.21)), (5e-3, pytest.approx(0.42)), (9e-3, pytest.approx(0.5))]
+    assert seen == [(0.0, 0.0), (3e-3, 1.5), (5e-3, 2.5), (9e-3, 7.0)]

@@ -1,5 +1,6 @@
 /* A slave node (paper §2.3): step 4 when a new Communication B arrives, step 8 and the adaptation
  * of (18), (19), (32), (33) in its local loop. The regressor is CasADi's (fmus/generated). */
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -253,11 +254,16 @@ void model_evaluate(ModelData *m) {
 }
 
 int model_step(ModelData *m, double h, char *msg, size_t len) {
-    long n = (long)ceil(h / m->h_adapt - 1e-9), i;
+    double substeps = ceil(h / m->h_adapt - 1e-9);
+    long n, i;
     double dt;
     int j;
-    (void)msg;
-    (void)len;
+    if (!(substeps < (double)LONG_MAX)) { /* NaN too: a count a long cannot hold is refused, not wrapped */
+        snprintf(msg, len, "a step of %g s at adaptation_step = %g s needs %g sub-steps: more than a long holds",
+                 h, m->h_adapt, substeps);
+        return 1;
+    }
+    n = (long)substeps;
     commit_sample(m);
     if (n < 1) n = 1;
     dt = h / n;

@@ -10,6 +10,9 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import activity as act
+from ..activity import Activity
+
 HERE = Path(__file__).resolve().parent
 
 
@@ -47,7 +50,13 @@ _POINTERS, _UINTS, _DOUBLES = (ctypes.POINTER(t) for t in (ctypes.c_void_p, ctyp
 class _Tick(ctypes.Structure):
     _fields_ = [("fmi", ctypes.c_int), ("n", ctypes.c_int), ("comp", _POINTERS), ("step", _POINTERS),
                 ("set", _POINTERS), ("get", _POINTERS), ("times", _DOUBLES), ("vr_sensors", _UINTS),
-                ("sensors", _DOUBLES), ("vr_tau", _UINTS), ("tau", _DOUBLES)]
+                ("sensors", _DOUBLES), ("vr_tau", _UINTS), ("tau", _DOUBLES), ("activity", ctypes.POINTER(Activity)),
+                ("codes", ctypes.POINTER(ctypes.c_int))]
+
+
+def _codes(calls) -> ctypes.Array:
+    """The activity codes of a C helper's calls, in the order it numbers them: (FMU, function)."""
+    return (ctypes.c_int * len(calls))(*[fmu._codes[function] for fmu, function in calls])
 
 
 class BatchTick:
@@ -66,11 +75,13 @@ class BatchTick:
                       (ptr * n)(*[ctypes.cast(f._raw_set, ptr) for f in fmus]),
                       (ptr * n)(*[ctypes.cast(f._raw_get, ptr) for f in fmus]),
                       (ctypes.c_uint * (2 * n))(*[v for p in sensor_ports for v in p.vrs]),
-                      (ctypes.c_uint * n)(*[p.vrs[0] for p in tau_ports]), sensors, times, tau]
+                      (ctypes.c_uint * n)(*[p.vrs[0] for p in tau_ports]), sensors, times, tau,
+                      _codes([(f, fn) for f in fmus for fn in (act.DO_STEP, act.SET, act.GET)])]
         comp, step, set_, get, vr_sensors, vr_tau = self._keep[:6]
         self._ctx = ctypes.pointer(_Tick(3 if fmus[0].fmi3 else 2, n, comp, step, set_, get,
                                          times.ctypes.data_as(_DOUBLES), vr_sensors, sensors.ctypes.data_as(_DOUBLES),
-                                         vr_tau, tau.ctypes.data_as(_DOUBLES)))
+                                         vr_tau, tau.ctypes.data_as(_DOUBLES), ctypes.pointer(fmus[0].activity),
+                                         self._keep[-1]))
         self.fn = fn
 
     def __call__(self, t: float) -> None:
@@ -87,7 +98,8 @@ class _Cycle(ctypes.Structure):
                 + [(name, _POINTERS) for name in ("comp", "set", "get")]
                 + [(name, _UINTS) for name in ("m_vr_A", "m_vr_cycle", "m_vr_B", "m_vr_C", "m_vr_D",
                                                "vr_A", "vr_diag", "vr_B", "vr_C", "vr_D", "vr_tau")]
-                + [(name, _DOUBLES) for name in ("A", "diag", "cycle", "B", "C", "D", "tau")])
+                + [(name, _DOUBLES) for name in ("A", "diag", "cycle", "B", "C", "D", "tau")]
+                + [("activity", ctypes.POINTER(Activity)), ("codes", ctypes.POINTER(ctypes.c_int))])
 
 
 class BatchCycle:
@@ -119,11 +131,14 @@ class BatchCycle:
         self._keep = {name: u(v) for name, v in vrs.items()}  # the arrays the struct points into
         self._keep.update(comp=(ptr * n)(*[m.fmu.component for m in modules]),
                           set=(ptr * n)(*[ctypes.cast(m._raw_set, ptr) for m in modules]),
-                          get=(ptr * n)(*[ctypes.cast(m._raw_get, ptr) for m in modules]))
+                          get=(ptr * n)(*[ctypes.cast(m._raw_get, ptr) for m in modules]),
+                          codes=_codes([(master, f) for f in (act.SET, act.SET, act.GET, act.SET, act.GET)] + [
+                              (m, f) for m in modules for f in (act.GET, act.GET, act.SET, act.GET, act.SET, act.GET)]))
         self._ctx = ctypes.pointer(_Cycle(
             fmi=3 if master.fmi3 else 2, n=n, nB=self.nB, nC=self.nC, nd=nd, n_cycle=m_ports["cycle"].n,
             m_comp=master.fmu.component, m_set=ctypes.cast(master._raw_set, ptr).value,
-            m_get=ctypes.cast(master._raw_get, ptr).value, **self._keep, **arrays))
+            m_get=ctypes.cast(master._raw_get, ptr).value, activity=ctypes.pointer(master.activity),
+            **self._keep, **arrays))
 
     def __call__(self, p: int, t0: float, qd, qd_dot, qd_ddot) -> None:
         """The cycle's inputs (seq p + 1, t0, the trajectory) in; self.A, .diag, .B, .C, .D, .tau out."""

@@ -1,9 +1,21 @@
 /* One slave-loop tick for every module controller in one call: step each FMU to t, set its
  * sensors, read its torque. The FMI functions come as pointers from the FMUs already loaded, so
  * the per-tick cost is these C calls alone. Returns -1, or 3k + {0: doStep, 1: set, 2: get} of the
- * first call of module k that returned an error (fmiDiscard or worse). */
+ * first call of module k that returned an error (fmiDiscard or worse).
+ *
+ * Each call is announced in the run's Activity (orchestrator/activity.py) before it is made, as
+ * codes[i] for the call numbered i as above, and cleared after: a supervisor that finds the loop
+ * crashed or stuck reads there which FMU and function it was in. */
 #include <stdbool.h>
 #include <stddef.h>
+
+typedef struct {
+    int requested, call;
+    double t;
+} Activity;
+
+#define ANNOUNCE(c, i) ((c)->activity->call = (c)->codes[i])
+#define DONE(c) ((c)->activity->call = 0)
 
 typedef int (*step2_t)(void *, double, double, int);
 typedef int (*step3_t)(void *, double, double, bool, bool *, bool *, bool *, double *);
@@ -21,15 +33,19 @@ typedef struct {
     const double *sensors;
     const unsigned *vr_tau;
     double *tau;
+    Activity *activity;
+    const int *codes;
 } Tick;
 
 int vdcsim_tick(const Tick *c, double t) {
     int k;
+    c->activity->t = t;
     for (k = 0; k < c->n; k++) {
         double h = t - c->times[k];
         void *comp = c->comp[k];
         if (h > 1e-13) {
             int s;
+            ANNOUNCE(c, 3 * k);
             if (c->fmi == 3) {
                 bool event, terminate, early;
                 double last;
@@ -37,16 +53,24 @@ int vdcsim_tick(const Tick *c, double t) {
             } else {
                 s = ((step2_t)c->step[k])(comp, c->times[k], h, 1);
             }
+            DONE(c);
             if (s > 1) return 3 * k;
             c->times[k] = t;
         }
+        ANNOUNCE(c, 3 * k + 1);
         if ((c->fmi == 3 ? ((set3_t)c->set[k])(comp, c->vr_sensors + 2 * k, 2, c->sensors + 2 * k, 2)
-                         : ((set2_t)c->set[k])(comp, c->vr_sensors + 2 * k, 2, c->sensors + 2 * k)) > 1)
+                         : ((set2_t)c->set[k])(comp, c->vr_sensors + 2 * k, 2, c->sensors + 2 * k)) > 1) {
+            DONE(c);
             return 3 * k + 1;
+        }
+        ANNOUNCE(c, 3 * k + 2);
         if ((c->fmi == 3 ? ((get3_t)c->get[k])(comp, c->vr_tau + k, 1, c->tau + k, 1)
-                         : ((get2_t)c->get[k])(comp, c->vr_tau + k, 1, c->tau + k)) > 1)
+                         : ((get2_t)c->get[k])(comp, c->vr_tau + k, 1, c->tau + k)) > 1) {
+            DONE(c);
             return 3 * k + 2;
+        }
     }
+    DONE(c);
     return -1;
 }
 
@@ -60,14 +84,6 @@ int vdcsim_tick(const Tick *c, double t) {
 typedef int (*set_t)(void *, const unsigned *, size_t, const double *, size_t);
 typedef int (*get_t)(void *, const unsigned *, size_t, double *, size_t);
 
-static int call_set(int fmi, void *f, void *c, const unsigned *vr, size_t n, const double *v) {
-    return fmi == 3 ? ((set_t)f)(c, vr, n, v, n) : ((set2_t)f)(c, vr, n, v);
-}
-
-static int call_get(int fmi, void *f, void *c, const unsigned *vr, size_t n, double *v) {
-    return fmi == 3 ? ((get_t)f)(c, vr, n, v, n) : ((get2_t)f)(c, vr, n, v);
-}
-
 /* What a cycle needs, set up once: the call per period passes this alone. */
 typedef struct {
     int fmi, n, nB, nC, nd, n_cycle;
@@ -78,26 +94,46 @@ typedef struct {
     double *A, *diag;
     const double *cycle;
     double *B, *C, *D, *tau;
+    Activity *activity;
+    const int *codes;
 } Cycle;
 
+/* Call number i of the cycle (numbered as vdcsim_cycle returns them): failed (non-zero) or not. */
+static int set_failed(const Cycle *c, int i, void *f, void *comp, const unsigned *vr, size_t n, const double *v) {
+    int s;
+    ANNOUNCE(c, i);
+    s = c->fmi == 3 ? ((set_t)f)(comp, vr, n, v, n) : ((set2_t)f)(comp, vr, n, v);
+    DONE(c);
+    return s > 1;
+}
+
+static int get_failed(const Cycle *c, int i, void *f, void *comp, const unsigned *vr, size_t n, double *v) {
+    int s;
+    ANNOUNCE(c, i);
+    s = c->fmi == 3 ? ((get_t)f)(comp, vr, n, v, n) : ((get2_t)f)(comp, vr, n, v);
+    DONE(c);
+    return s > 1;
+}
+
 int vdcsim_cycle(const Cycle *c) {
-    int k, fmi = c->fmi, n = c->n, nB = c->nB, nC = c->nC, nd = c->nd;
+    int k, n = c->n, nB = c->nB, nC = c->nC, nd = c->nd;
     for (k = 0; k < n; k++) {
-        if (call_get(fmi, c->get[k], c->comp[k], c->vr_A, 2, c->A + 2 * k) > 1) return 5 + 6 * k;
-        if (nd > 0 && call_get(fmi, c->get[k], c->comp[k], c->vr_diag, nd, c->diag + nd * k) > 1) return 6 + 6 * k;
+        if (get_failed(c, 5 + 6 * k, c->get[k], c->comp[k], c->vr_A, 2, c->A + 2 * k)) return 5 + 6 * k;
+        if (nd > 0 && get_failed(c, 6 + 6 * k, c->get[k], c->comp[k], c->vr_diag, nd, c->diag + nd * k))
+            return 6 + 6 * k;
     }
-    if (call_set(fmi, c->m_set, c->m_comp, c->m_vr_A, 2 * n, c->A) > 1) return 0;
-    if (call_set(fmi, c->m_set, c->m_comp, c->m_vr_cycle, c->n_cycle, c->cycle) > 1) return 1;
-    if (call_get(fmi, c->m_get, c->m_comp, c->m_vr_B, nB * n, c->B) > 1) return 2;
+    if (set_failed(c, 0, c->m_set, c->m_comp, c->m_vr_A, 2 * n, c->A)) return 0;
+    if (set_failed(c, 1, c->m_set, c->m_comp, c->m_vr_cycle, c->n_cycle, c->cycle)) return 1;
+    if (get_failed(c, 2, c->m_get, c->m_comp, c->m_vr_B, nB * n, c->B)) return 2;
     for (k = 0; k < n; k++) {
-        if (call_set(fmi, c->set[k], c->comp[k], c->vr_B, nB, c->B + nB * k) > 1) return 7 + 6 * k;
-        if (call_get(fmi, c->get[k], c->comp[k], c->vr_C, nC, c->C + nC * k) > 1) return 8 + 6 * k;
+        if (set_failed(c, 7 + 6 * k, c->set[k], c->comp[k], c->vr_B, nB, c->B + nB * k)) return 7 + 6 * k;
+        if (get_failed(c, 8 + 6 * k, c->get[k], c->comp[k], c->vr_C, nC, c->C + nC * k)) return 8 + 6 * k;
     }
-    if (call_set(fmi, c->m_set, c->m_comp, c->m_vr_C, nC * n, c->C) > 1) return 3;
-    if (call_get(fmi, c->m_get, c->m_comp, c->m_vr_D, n, c->D) > 1) return 4;
+    if (set_failed(c, 3, c->m_set, c->m_comp, c->m_vr_C, nC * n, c->C)) return 3;
+    if (get_failed(c, 4, c->m_get, c->m_comp, c->m_vr_D, n, c->D)) return 4;
     for (k = 0; k < n; k++) {
-        if (call_set(fmi, c->set[k], c->comp[k], c->vr_D, 1, c->D + k) > 1) return 9 + 6 * k;
-        if (call_get(fmi, c->get[k], c->comp[k], c->vr_tau, 1, c->tau + k) > 1) return 10 + 6 * k;
+        if (set_failed(c, 9 + 6 * k, c->set[k], c->comp[k], c->vr_D, 1, c->D + k)) return 9 + 6 * k;
+        if (get_failed(c, 10 + 6 * k, c->get[k], c->comp[k], c->vr_tau, 1, c->tau + k)) return 10 + 6 * k;
     }
     return -1;
 }

@@ -1,0 +1,302 @@
+"""Supervised runs: the loop in a process of its own, watched by the process the user started.
+
+The supervisor writes the log. The loop hands it each period's records as one batch (with the
+run's statistics so far), so whatever happens to the loop — a signal such as SIGSEGV or SIGABRT
+inside a foreign FMU, an exit() there, the out-of-memory killer, a call that never returns — the
+supervisor finishes the file with every period the loop completed and a summary saying why it
+stopped, naming the FMU call in progress (activity.py) and the simulated time.
+
+- A watchdog ends a loop that hands over nothing for `watchdog.timeout` s of wall time.
+- SIGINT and SIGTERM ask the loop to stop after its period; a loop that cannot (stuck in C) is
+  ended after GRACE s, and a second signal ends it at once. The loop ignores both signals: a
+  terminal's Ctrl-C reaches the whole process group, and the supervisor decides.
+- The loop dies with the supervisor (Linux: PR_SET_PDEATHSIG), so a killed run leaves no orphan.
+"""
+from __future__ import annotations
+
+import ctypes
+import json
+import mmap
+import os
+import pickle
+import select
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import traceback
+from pathlib import Path
+
+import numpy as np
+
+from .activity import Activity, describe
+from .monitor import RunFailed, State, Summary, summary_of
+from .network import FATES, KINDS
+from .runlog import LogWriterFailed, RunLog
+
+GRACE = 0.5  # s a stop request gives the loop to finish its period
+POLL = 0.05  # s between looks at the loop while it hands over nothing
+PROGRESS_INTERVAL = 0.2  # s of wall time between progress reports
+END = "end"  # the loop's last message: (END, outcome, message, summary)
+DONE, FAILED, INTERRUPTED = "done", "failed", "interrupted"
+
+
+class Reports:
+    """progress(t, wall) a few times a second of wall time (now), wall being the loop's own time (as
+    its summary counts it): a progress bar costs ~100 µs a call."""
+
+    def __init__(self, progress):
+        self.progress, self.next = progress, -np.inf
+
+    def __call__(self, t: float, wall: float, now: float, last: bool = False) -> None:
+        if last or now >= self.next:
+            self.progress(t, wall)
+            self.next = now + PROGRESS_INTERVAL
+
+
+def _die_with_parent() -> None:
+    """The loop gets SIGKILL when the process that started it ends (Linux; elsewhere the loop ends
+    at its next batch, which finds no reader)."""
+    if sys.platform.startswith("linux"):
+        PR_SET_PDEATHSIG = 1
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
+
+
+class Uplink:
+    """The loop's end of the pipe: one length-prefixed message per send."""
+
+    def __init__(self, fd: int):
+        self.fd = fd
+
+    def send_bytes(self, data: bytes) -> None:
+        view = memoryview(len(data).to_bytes(8, "little") + data)
+        while view:
+            view = view[os.write(self.fd, view):]
+
+
+class Downlink:
+    """The supervisor's end: poll(timeout), recv_bytes() (EOFError once the loop's end is closed)."""
+
+    def __init__(self, fd: int):
+        self.fd = fd
+
+    def poll(self, timeout: float) -> bool:
+        return bool(select.select([self.fd], [], [], timeout)[0])
+
+    def _exactly(self, n: int) -> bytes:
+        parts = []
+        while n:
+            chunk = os.read(self.fd, min(n, 1 << 20))
+            if not chunk:
+                raise EOFError
+            parts.append(chunk)
+            n -= len(chunk)
+        return b"".join(parts)
+
+    def recv_bytes(self) -> bytes:
+        return self._exactly(int.from_bytes(self._exactly(8), "little"))
+
+
+def _loop(sc, robot, fmu_dir, out: Path, uplink: Uplink, activity: Activity) -> None:
+    """The child process: the co-simulation, its log handed over batch by batch, then its outcome."""
+    from .cosim import CoSimulation
+    from .fmu import FMUError
+
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, signal.SIG_IGN)
+    _die_with_parent()
+    log = RunLog(out, sc.logging.flush_interval, uplink=uplink)
+    sim, outcome, message = None, FAILED, ""
+    try:
+        sim = CoSimulation(sc, robot, log=log, fmu_dir=fmu_dir, activity=activity)
+        sim.run()
+        outcome = DONE
+    except KeyboardInterrupt:  # the supervisor's stop request, at the end of a period
+        outcome = INTERRUPTED
+    except (FMUError, RunFailed, ValueError) as exc:
+        message = str(exc)
+    except LogWriterFailed:
+        return  # the supervisor is gone: nobody to tell
+    except MemoryError:
+        message = f"out of memory at t = {activity.t:.6g} s"
+    except Exception as exc:  # noqa: BLE001 - a bug of vdcsim's: its traceback, then the same clean end
+        traceback.print_exc()
+        message = f"internal error: {type(exc).__name__}: {exc} (its traceback is above)"
+    summary = getattr(sim, "summary", None)
+    if sim is not None:
+        sim.close()  # the FMUs' terminate and free: foreign code too, still watched
+    log.close()
+    uplink.send_bytes(pickle.dumps((END, outcome, message, summary), protocol=pickle.HIGHEST_PROTOCOL))
+
+
+class _Forked:
+    """A forked loop, with the part of subprocess.Popen's interface the supervisor uses."""
+
+    def __init__(self, pid: int):
+        self.pid, self.returncode = pid, None
+
+    def poll(self) -> int | None:
+        if self.returncode is None:
+            pid, status = os.waitpid(self.pid, os.WNOHANG)
+            if pid:
+                self.returncode = os.waitstatus_to_exitcode(status)
+        return self.returncode
+
+    def wait(self) -> int:
+        if self.returncode is None:
+            self.returncode = os.waitstatus_to_exitcode(os.waitpid(self.pid, 0)[1])
+        return self.returncode
+
+    def kill(self) -> None:
+        if self.returncode is None:
+            os.kill(self.pid, signal.SIGKILL)
+
+
+def _start(args: tuple, uplink: int, shared: int):
+    """The loop's process: forked where this process has one thread (the CLI: it starts at once,
+    with everything imported); else (a Dask worker's thread, where a fork is not safe) a fresh
+    interpreter, given its arguments on stdin and the two descriptors."""
+    if hasattr(os, "fork") and threading.active_count() == 1:
+        pid = os.fork()
+        if pid == 0:
+            code = 0
+            try:
+                _child(args, uplink, shared)
+            except BaseException:  # noqa: BLE001 - never back into the parent's code
+                traceback.print_exc()
+                code = 1
+            os._exit(code)
+        return _Forked(pid)
+    proc = subprocess.Popen([sys.executable, "-m", "orchestrator.supervise"], stdin=subprocess.PIPE,
+                            pass_fds=(uplink, shared))
+    proc.stdin.write(pickle.dumps((args, uplink, shared), protocol=pickle.HIGHEST_PROTOCOL))
+    proc.stdin.close()
+    return proc
+
+
+def _child(args: tuple, uplink: int, shared: int) -> None:
+    memory = mmap.mmap(shared, ctypes.sizeof(Activity))
+    _loop(*args, Uplink(uplink), Activity.from_buffer(memory))
+
+
+def _death(exitcode: int) -> str:
+    if exitcode < 0:
+        sig = signal.Signals(-exitcode)
+        oom = " (as the system's out-of-memory killer does)" if sig == signal.SIGKILL else ""
+        return f"was killed by {sig.name} ({signal.strsignal(sig)}){oom}"
+    return f"exited with status {exitcode} before its end (an exit() call?)"
+
+
+class Supervisor:
+    """One supervised run: start(), then watch() until the loop has ended, one way or another.
+    fmus: (instance name, file) of every FMU by its index (nodes.instances)."""
+
+    def __init__(self, sc, robot, log: RunLog, fmus: list[tuple[str, Path]], fmu_dir=None, progress=None):
+        self.sc, self.robot, self.log, self.fmus, self.fmu_dir = sc, robot, log, fmus, fmu_dir
+        self.progress, self.timeout = progress, sc.watchdog.timeout
+        n = robot.n
+        self.state = State(0, np.zeros((3, n)).tobytes(), np.zeros((len(KINDS), len(FATES)), np.int64).tobytes(), 0.0)
+        self.signals = 0
+
+    def _on_signal(self, signum, frame) -> None:
+        self.signals += 1
+
+    def run(self) -> Summary:
+        """The loop's summary; raises RunFailed (with .summary) for a loop that failed or was ended,
+        KeyboardInterrupt for one that stopped at a stop request. The summary is in the log either way."""
+        with tempfile.TemporaryFile() as shared:  # the activity record, mapped by both processes
+            shared.truncate(ctypes.sizeof(Activity))
+            memory = mmap.mmap(shared.fileno(), ctypes.sizeof(Activity))
+            self.activity = Activity.from_buffer(memory)
+            r, w = os.pipe()
+            main = threading.current_thread() is threading.main_thread()
+            previous = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)} if main else {}
+            self.proc = None
+            try:
+                self.proc = _start((self.sc, self.robot, self.fmu_dir, self.log.path), w, shared.fileno())
+                os.close(w)  # the loop holds the only writing end: its death is this end's EOF
+                w = None
+                outcome, message, summary = self._watch(Downlink(r))
+            finally:
+                if self.proc is not None:
+                    self.proc.kill()
+                    self.proc.wait()
+                for fd in (r, w):
+                    if fd is not None:
+                        os.close(fd)
+                for sig, handler in previous.items():
+                    signal.signal(sig, handler)
+                del self.activity
+                memory.close()
+        if summary is None:
+            summary = summary_of(self.state, self.sc.T, None)
+        summary.stopped = {DONE: None, INTERRUPTED: "interrupted"}.get(outcome, message)
+        self.log.metadata("summary", {"json": json.dumps(summary.as_dict())})
+        if outcome == DONE:
+            return summary
+        if outcome == INTERRUPTED:
+            raise KeyboardInterrupt
+        err = RunFailed(message)
+        err.summary = summary
+        raise err
+
+    def _watch(self, reader) -> tuple[str, str, Summary | None]:
+        """Batches into the log until the loop's outcome, its death, the watchdog or a stop."""
+        last = time.monotonic()
+        report = Reports(self.progress) if self.progress else None
+        stop_by, seen = None, 0
+        while True:
+            if self.signals != seen:  # first: ask for a stop at the period's end; second: end it now
+                seen = self.signals
+                if seen == 1:
+                    self.activity.requested = 1
+                    stop_by = time.monotonic() + GRACE
+                else:
+                    return self._end("interrupted: a second signal ended the loop")
+            if reader.poll(POLL):
+                try:
+                    msg = pickle.loads(reader.recv_bytes())
+                except EOFError:  # the loop is gone without its outcome
+                    break
+                last = time.monotonic()
+                if msg[0] == END:
+                    if report and msg[3] is not None:
+                        report(msg[3].duration, msg[3].wall_time, last, last=True)
+                    return msg[1], msg[2], msg[3]
+                _, t, state, ops = msg
+                self.log.apply(ops)
+                if t is None:
+                    self.log.flush()  # the header: on disk before the loop goes on
+                else:
+                    self.state = state
+                    if report:
+                        report(t, state.wall, last)
+                continue
+            now = time.monotonic()
+            if self.proc.poll() is not None and not reader.poll(0):
+                break
+            if stop_by is not None and now > stop_by:
+                return self._end(f"interrupted: the loop did not stop within {GRACE:g} s and was ended")
+            if now - last > self.timeout:
+                return self._end(f"no progress for {self.timeout:g} s (watchdog.timeout): the loop was ended")
+        return FAILED, f"the run's loop {_death(self.proc.wait())}, {self._where()}", None
+
+    def _where(self) -> str:
+        from fmpy import read_model_description
+
+        fmus = [(name, path.name, read_model_description(str(path)).fmiVersion.startswith("3"))
+                for name, path in self.fmus]
+        return f"{describe(self.activity.call, fmus)}, at t = {self.activity.t:.6g} s"
+
+    def _end(self, why: str) -> tuple[str, str, None]:
+        where = self._where()  # before the kill: the loop's last word stays in shared memory anyway
+        self.proc.kill()
+        self.proc.wait()
+        return FAILED, f"{why}; it was {where}", None
+
+
+if __name__ == "__main__":  # a spawned loop (_start): its arguments on stdin
+    _args, _uplink, _shared = pickle.load(sys.stdin.buffer)
+    _child(_args, _uplink, _shared)
