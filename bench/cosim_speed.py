@@ -162,8 +162,8 @@ def part5(duration, results, plant_alone):
     with_log = results[("compliant", 10000)][0]
     before = os.times()
     execute(sc, robot, TMP / "writer.mcap", fmu_dir=TMP / "fmus")
-    after = os.times()  # the log writer is a child process, waited for when the log closes
-    writer = (after.children_user + after.children_system - before.children_user - before.children_system) / duration
+    after = os.times()  # the log is written here, by the supervisor; the loop is its child process
+    writer = (after.user + after.system - before.user - before.system) / duration
     sim = CoSimulation(sc, robot, fmu_dir=TMP / "fmus")
     no_log = sim.run().wall_time / duration
     # the controller FMUs' share: the same C calls again, per tick and per period, on the finished run
@@ -190,7 +190,7 @@ def part5(duration, results, plant_alone):
     for what, w in rows:
         print(f"   {what:<52} {w:6.3f}  {100 * w / with_log:5.1f} %")
     print(f"   {'= the co-simulation loop (part 1)':<52} {with_log:6.3f}")
-    print(f"   {'logging, the writer process (CPU, on the other core)':<52} {writer:6.3f}")
+    print(f"   {'logging, the supervisor writing it (CPU, the other core)':<52} {writer:6.3f}")
     stats = pstats.Stats(prof).stats
     total = sum(v[2] for v in stats.values())
     top = sorted(stats.items(), key=lambda kv: -kv[1][2])[:6]

@@ -1,52 +1,54 @@
-"""Memory over a long run: peak RSS after 10 s and after 120 s of simulated time (paper scenario).
+"""Memory over a long run: peak RSS of a 10 s and of a long run (paper scenario), side by side.
 
     .venv/bin/python bench/long_run.py [--duration 120]
 
-Prints the peak resident set size at both points, their ratio, and checks the log reads back.
+Each run is a fresh `execute` in a process of its own, so that each peak is that run's: the
+supervisor's (it writes the log) and the loop's (its child process). Prints both peaks for both
+runs, their ratios, and checks the long run's log reads back.
 """
 from __future__ import annotations
 
 import argparse
-import resource
+import json
+import subprocess
+import sys
 import tempfile
-import time
 from pathlib import Path
-
-from orchestrator.run import execute
-from orchestrator.runlog import read_topics
-from orchestrator.scenario import load_scenario
 
 SCENARIO = Path(__file__).resolve().parent.parent / "scenarios" / "paper_3module.yaml"
 
-
-def peak_rss_mib() -> float:
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+CHILD = r"""
+import json, resource, sys, time
+from orchestrator.run import execute
+from orchestrator.runlog import read_topics
+from orchestrator.scenario import load_scenario
+sc, robot = load_scenario(sys.argv[1], [f"duration={sys.argv[2]}"])
+start = time.perf_counter()
+execute(sc, robot, sys.argv[3])
+wall = time.perf_counter() - start
+peak = {who: resource.getrusage(getattr(resource, f"RUSAGE_{who.upper()}")).ru_maxrss / 1024
+        for who in ("self", "children")}
+print(json.dumps({"wall": wall, **peak, "records": len(read_topics(sys.argv[3])["/joints"]["t"])}))
+"""
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=120.0)
     args = ap.parse_args()
-    sc, robot = load_scenario(SCENARIO, [f"duration={args.duration}"])
-    marks = {}
-
-    def progress(t, wall):
-        for mark in (10.0, args.duration):
-            if mark not in marks and t >= mark - 1e-9:
-                marks[mark] = (peak_rss_mib(), wall)
-
+    runs = {}
     with tempfile.TemporaryDirectory() as tmp:
-        out = Path(tmp) / "long.mcap"
-        start = time.perf_counter()
-        execute(sc, robot, out, progress)
-        wall = time.perf_counter() - start
-        size = out.stat().st_size / 2**20
-        records = len(read_topics(out)["/joints"]["t"])
-    for mark, (rss, w) in sorted(marks.items()):
-        print(f"t = {mark:6.1f} s simulated: peak RSS {rss:7.1f} MiB  (wall {w:6.1f} s)")
-    (r10, _), (rend, _) = marks[10.0], marks[args.duration]
-    print(f"peak RSS ratio {args.duration:g} s / 10 s: {rend / r10:.3f}")
-    print(f"log: {size:.1f} MiB, {records} /joints records read back; total wall {wall:.1f} s")
+        for duration in (10.0, args.duration):
+            out = Path(tmp) / f"{duration:g}.mcap"
+            res = subprocess.run([sys.executable, "-c", CHILD, str(SCENARIO), str(duration), str(out)],
+                                 capture_output=True, text=True, check=True)
+            runs[duration] = {**json.loads(res.stdout.strip().splitlines()[-1]), "size": out.stat().st_size / 2**20}
+    for duration, r in runs.items():
+        print(f"{duration:6.1f} s simulated: peak RSS supervisor {r['self']:7.1f} MiB, loop {r['children']:7.1f} MiB "
+              f"(wall {r['wall']:6.1f} s; log {r['size']:.1f} MiB, {r['records']} /joints records read back)")
+    short, long = runs[10.0], runs[args.duration]
+    print(f"peak RSS ratio {args.duration:g} s / 10 s: supervisor {long['self'] / short['self']:.3f}, "
+          f"loop {long['children'] / short['children']:.3f}")
 
 
 if __name__ == "__main__":

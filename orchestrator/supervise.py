@@ -15,11 +15,11 @@ stopped, naming the FMU call in progress (activity.py) and the simulated time.
 from __future__ import annotations
 
 import ctypes
+import fcntl
 import json
 import mmap
 import os
 import pickle
-import select
 import signal
 import subprocess
 import sys
@@ -27,6 +27,7 @@ import tempfile
 import threading
 import time
 import traceback
+from collections import deque
 from pathlib import Path
 
 import numpy as np
@@ -38,6 +39,8 @@ from .runlog import LogWriterFailed, RunLog
 
 GRACE = 0.5  # s a stop request gives the loop to finish its period
 POLL = 0.05  # s between looks at the loop while it hands over nothing
+DRAIN = 0.002  # s between looks at the pipe (its buffer holds far more than the loop writes meanwhile)
+PIPE_SIZE = 1 << 20  # bytes of the pipe's buffer, where the system lets it be set (Linux)
 PROGRESS_INTERVAL = 0.2  # s of wall time between progress reports
 END = "end"  # the loop's last message: (END, outcome, message, summary)
 DONE, FAILED, INTERRUPTED = "done", "failed", "interrupted"
@@ -71,32 +74,54 @@ class Uplink:
         self.fd = fd
 
     def send_bytes(self, data: bytes) -> None:
-        view = memoryview(len(data).to_bytes(8, "little") + data)
-        while view:
-            view = view[os.write(self.fd, view):]
+        head = len(data).to_bytes(8, "little")
+        sent = os.writev(self.fd, [head, data])
+        if sent < len(head) + len(data):  # a pipe takes a large write in parts
+            rest = memoryview(head + data)[sent:]
+            while rest:
+                rest = rest[os.write(self.fd, rest):]
 
 
 class Downlink:
-    """The supervisor's end: poll(timeout), recv_bytes() (EOFError once the loop's end is closed)."""
+    """The supervisor's end: poll(timeout) until a message is at hand, recv_bytes() (EOFError once
+    the loop's end is closed). It looks at the pipe every DRAIN s and takes all it holds, rather
+    than waiting on it: a write that wakes a waiting reader costs the loop ~7 µs, every period."""
 
     def __init__(self, fd: int):
-        self.fd = fd
+        self.fd, self.ready, self.tail, self.eof = fd, deque(), b"", False
+        os.set_blocking(fd, False)
+
+    def _drain(self) -> None:
+        chunks = [self.tail]
+        while True:
+            try:
+                chunk = os.read(self.fd, 1 << 20)
+            except BlockingIOError:
+                break
+            if not chunk:
+                self.eof = True
+                break
+            chunks.append(chunk)
+        data, at = b"".join(chunks), 0
+        while len(data) - at >= 8 and len(data) - at - 8 >= (n := int.from_bytes(data[at:at + 8], "little")):
+            self.ready.append(data[at + 8:at + 8 + n])
+            at += 8 + n
+        self.tail = data[at:]
 
     def poll(self, timeout: float) -> bool:
-        return bool(select.select([self.fd], [], [], timeout)[0])
-
-    def _exactly(self, n: int) -> bytes:
-        parts = []
-        while n:
-            chunk = os.read(self.fd, min(n, 1 << 20))
-            if not chunk:
-                raise EOFError
-            parts.append(chunk)
-            n -= len(chunk)
-        return b"".join(parts)
+        deadline = time.monotonic() + timeout
+        while not self.ready and not self.eof:
+            self._drain()
+            left = deadline - time.monotonic()
+            if self.ready or self.eof or left <= 0:
+                break
+            time.sleep(min(DRAIN, left))
+        return bool(self.ready) or self.eof
 
     def recv_bytes(self) -> bytes:
-        return self._exactly(int.from_bytes(self._exactly(8), "little"))
+        if self.ready:
+            return self.ready.popleft()
+        raise EOFError
 
 
 def _loop(sc, robot, fmu_dir, out: Path, uplink: Uplink, activity: Activity) -> None:
@@ -211,6 +236,11 @@ class Supervisor:
             memory = mmap.mmap(shared.fileno(), ctypes.sizeof(Activity))
             self.activity = Activity.from_buffer(memory)
             r, w = os.pipe()
+            if hasattr(fcntl, "F_SETPIPE_SZ"):
+                try:
+                    fcntl.fcntl(w, fcntl.F_SETPIPE_SZ, PIPE_SIZE)
+                except OSError:
+                    pass  # a system limit below it: the default buffer, the loop waits more often
             main = threading.current_thread() is threading.main_thread()
             previous = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)} if main else {}
             self.proc = None
