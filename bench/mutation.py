@@ -46,7 +46,7 @@ TESTS = {
     "hand": ["test_network_statistics", "test_timeline", "test_monitor", "test_settings", "test_rigid_body", "test_pfunction", "test_required_acceleration",
              "test_power_flows", "test_inverse_dynamics", "test_trajectory", "test_robot_yaml", "test_codegen",
              "test_fmu_oracles", "test_run_oracles", "test_fmus", "test_plant", "test_orchestrator", "test_fast_path",
-             "test_exchange", "test_paper", "test_reliability", "test_fuzz_scenarios", "test_sweep"],
+             "test_exchange", "test_paper", "test_reliability", "test_supervision", "test_fuzz_scenarios", "test_sweep"],
 }
 PATHS = {"controllers": ["controllers"],
          "network": [f"orchestrator/{m}.py" for m in ("network", "timeline", "exchange", "nodes", "monitor", "cosim")]}

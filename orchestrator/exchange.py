@@ -202,6 +202,7 @@ class Jacobi(Exchange):
     def tick(self, t: float, p: int, j: int) -> None:
         plant, nodes, n = self.plant, self.nodes, self.n
         m, sensors = nodes.master, nodes.sensors
+        nodes.activity.t = t
         plant.advance(t)
         sensors[:, 0], sensors[:, 1] = plant.read()
         A = [nodes.A(k) for k in range(n)]

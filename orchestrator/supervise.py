@@ -215,8 +215,8 @@ def _death(exitcode: int) -> str:
 
 
 class Supervisor:
-    """One supervised run: start(), then watch() until the loop has ended, one way or another.
-    fmus: (instance name, file) of every FMU by its index (nodes.instances)."""
+    """One supervised run: run() starts the loop and watches it until it has ended, one way or
+    another. fmus: (instance name, file) of every FMU by its index (nodes.instances)."""
 
     def __init__(self, sc, robot, log: RunLog, fmus: list[tuple[str, Path]], fmu_dir=None, progress=None):
         self.sc, self.robot, self.log, self.fmus, self.fmu_dir = sc, robot, log, fmus, fmu_dir
@@ -321,7 +321,7 @@ class Supervisor:
         return f"{describe(self.activity.call, fmus)}, at t = {self.activity.t:.6g} s"
 
     def _end(self, why: str) -> tuple[str, str, None]:
-        where = self._where()  # before the kill: the loop's last word stays in shared memory anyway
+        where = self._where()
         self.proc.kill()
         self.proc.wait()
         return FAILED, f"{why}; it was {where}", None

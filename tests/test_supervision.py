@@ -88,6 +88,17 @@ def test_an_fmu_that_crashes_or_exits_ends_the_run_with_exit_1_one_line_and_the_
     assert_finished_up_to_period_49(out, line)
 
 
+def test_a_crash_in_a_call_made_from_python_is_named_too(faulty, tmp_path):
+    """A fixed-step Jacobi master steps every FMU from Python (FMUInstance.step), not from tick.c."""
+    out = tmp_path / "jacobi.mcap"
+    run = vdcsim("run", faulty["segv"], "-o", out, "-q", "--set", "network.coupling=jacobi")
+    line = ("the run's loop was killed by SIGSEGV (Segmentation fault), in FMU 'module3' (segv.fmu), fmi2DoStep, "
+            "at t = 0.0501 s")
+    assert run.returncode == 1 and run.stderr.splitlines()[0] == f"run failed: {line}", run.stderr
+    assert summary_of(out)["stopped"] == line
+    assert np.array_equal(read_topics(out)["/joints"]["t"], np.arange(50) * 1e-3)
+
+
 def test_an_fmu_that_never_returns_is_ended_by_the_watchdog_naming_the_call(faulty, tmp_path):
     out = tmp_path / "hang.mcap"
     start = time.monotonic()
