@@ -129,8 +129,8 @@ HAND = [
     ("summary max |e| halved", [("orchestrator/monitor.py", "max_error.copy(), rms", "0.5 * max_error, rms")]),
     ("a lost D zeroes τ_a", [("orchestrator/exchange.py", "            return  # the slave holds its τ_ak",
                               "            msg.values = msg.values * 0.0")]),
-    ("a stop at once, not at the period end", [("orchestrator/supervise.py", "                if seen == 1:\n",
-                                                "                if seen == 99:\n")]),
+    ("a stop at once, not at the period end", [("orchestrator/supervise.py", "            if interrupts.count >= 2:",
+                                                "            if interrupts.count >= 1:")]),
     # supervision: what a crashing or hanging FMU must still leave
     ("the watchdog never fires", [("orchestrator/supervise.py", "if now - last > self.timeout:",
                                    "if now - last > 1e9 * self.timeout:")]),

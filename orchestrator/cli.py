@@ -1,24 +1,31 @@
 """The ``vdcsim`` command line. Exit codes: 0 ok, 1 run failed, 2 bad input."""
 from __future__ import annotations
 
-import argparse
-import json
-import sys
-from pathlib import Path
+from orchestrator import interrupts
 
-import numpy as np
-from rich.console import Console
-from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
-from rich.table import Table
+interrupts.install()  # first: a signal during the imports below is an orderly "interrupted"
 
-from fmus import codegen
-from controllers.reference import inverse_dynamics
-from controllers.description.robot import load_robot
-from controllers.trajectory import paper_experiment
-from controllers.description.yamlio import InputError
-from fmus import build as fmu_build
+import argparse  # noqa: E402
+import json  # noqa: E402
+import os  # noqa: E402
+import sys  # noqa: E402
+import traceback  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+from rich.console import Console  # noqa: E402
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn  # noqa: E402
+from rich.table import Table  # noqa: E402
+
+from fmus import codegen  # noqa: E402
+from controllers.reference import inverse_dynamics  # noqa: E402
+from controllers.description.robot import load_robot  # noqa: E402
+from controllers.trajectory import paper_experiment  # noqa: E402
+from controllers.description.yamlio import InputError, Problem  # noqa: E402
+from fmus import build as fmu_build  # noqa: E402
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+MAX_ROBOT_DURATION = 600.0  # s of the paper's trajectory `vdcsim robot` evaluates (1 kHz samples)
 
 
 def eprint(message: str) -> None:
@@ -28,6 +35,9 @@ def eprint(message: str) -> None:
 
 def cmd_robot(args) -> int:
     """Validate a robot description and report its data and the torques of the paper's motion."""
+    if not (0 < args.duration <= MAX_ROBOT_DURATION):
+        raise InputError([Problem("--duration", None, "", f"{args.duration:g} s: expected more than 0 and at most "
+                                                          f"{MAX_ROBOT_DURATION:g} s of the paper's trajectory")])
     robot = load_robot(args.robot)
     out = Console()
     table = Table(title=f"{robot.name}: {robot.n} modules ({args.robot})",
@@ -95,7 +105,6 @@ def cmd_run(args) -> int:
     timeout = [f"watchdog.timeout={args.timeout}"] if args.timeout is not None else []
     sc, robot = load_scenario(args.scenario, args.set + timeout)
     out = Path(args.output or Path("runs") / f"{sc.name}.mcap")
-    out.parent.mkdir(parents=True, exist_ok=True)
     console = Console()
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.fields[status]}"),
                   TimeElapsedColumn(), console=console, transient=not console.is_terminal,
@@ -128,9 +137,10 @@ def cmd_run(args) -> int:
 def cmd_inspect(args) -> int:
     from mcap.reader import make_reader
 
-    from orchestrator.runlog import read_metadata
+    from orchestrator.runlog import read_metadata, read_regular_mcap
 
     path = Path(args.run)
+    read_regular_mcap(path)
     with open(path, "rb") as f:
         summary = make_reader(f).get_summary()
     console = Console()
@@ -195,10 +205,22 @@ def cmd_export_ssp(args) -> int:
 def cmd_recover(args) -> int:
     from orchestrator.runlog import recover
 
-    out = Path(args.output) if args.output else Path(args.run).with_suffix(".recovered.mcap")
-    count = recover(args.run, out)
+    src = Path(args.run)
+    stem = src.name.removesuffix(".partial").removesuffix(".mcap")
+    out = Path(args.output) if args.output else src.with_name(f"{stem}.recovered.mcap")
+    count = recover(src, out)
     Console().print(f"{count} messages recovered from {args.run} into {out}")
     return EXIT_OK if count else EXIT_FAILED
+
+
+def positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"'{text}' is not a whole number") from None
+    if not 1 <= value <= 1024:
+        raise argparse.ArgumentTypeError(f"{value}: expected 1 to 1024")
+    return value
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -236,7 +258,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_recover)
     p = sub.add_parser("sweep", help="run a parameter sweep or Monte Carlo study on Dask")
     p.add_argument("sweep", help="sweep YAML: base scenario, axes, output")
-    p.add_argument("--workers", type=int, default=None, help="local Dask workers (default: all cores)")
+    p.add_argument("--workers", type=positive_int, default=None, help="local Dask workers (default: all cores)")
     p.add_argument("--scheduler", help="address of an existing Dask scheduler (a cluster) instead")
     p.set_defaults(func=cmd_sweep)
     p = sub.add_parser("robot", help="validate a robot YAML and show its data and the paper's torques")
@@ -252,10 +274,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    """Every command's errors end here: exit 2 and a message naming the input for bad input, exit 1
+    and one line for a failed run or anything unexpected — never a traceback (VDCSIM_TRACEBACK=1
+    shows one for an unexpected error, for a bug report)."""
     from mcap.exceptions import McapError
 
-    args = build_parser().parse_args(argv)
+    args = None
     try:
+        args = build_parser().parse_args(argv)
         return args.func(args)
     except InputError as exc:
         for problem in exc.problems:
@@ -274,6 +300,19 @@ def main(argv=None) -> int:
     except BrokenPipeError:  # the output went into `head` or a closed pager
         sys.stderr.close()
         return EXIT_OK
+    except OSError as exc:  # a path the user gave that cannot be used (a folder, no permission, a full disk)
+        where = f"{exc.filename}: " if exc.filename else ""
+        eprint(f"error: {where}{exc.strerror or exc}")
+        return EXIT_BAD_INPUT if exc.filename else EXIT_FAILED
+    except MemoryError:
+        eprint("error: out of memory")
+        return EXIT_FAILED
+    except Exception as exc:  # noqa: BLE001 - a bug of vdcsim's: one line, not a traceback
+        if os.environ.get("VDCSIM_TRACEBACK"):
+            traceback.print_exc()
+        eprint(f"error: internal error: {type(exc).__name__}: {exc} (a bug in vdcsim; VDCSIM_TRACEBACK=1 shows "
+               "where, for a report)")
+        return EXIT_FAILED
 
 
 if __name__ == "__main__":

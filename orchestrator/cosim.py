@@ -31,10 +31,11 @@ from .timeline import Timeline
 class CoSimulation:
     """compiled: use the compiled tick and ideal cycle where a C compiler is at hand (False: the
     Python tick and the event handlers throughout, the same run). activity: where the loop
-    announces its FMU calls and finds a stop request (shared with a supervisor; else its own)."""
+    announces its FMU calls and finds a stop request (shared with a supervisor; else its own);
+    scratch: where the FMUs are unpacked (ControllerNetwork)."""
 
     def __init__(self, sc: Scenario, robot: Robot, log=None, fmu_dir=None, compiled: bool = True,
-                 activity: Activity | None = None):
+                 activity: Activity | None = None, scratch=None):
         self.sc, self.robot = sc, robot
         self.activity = activity if activity is not None else Activity()
         self._start = None  # the loop's start on the wall clock
@@ -52,7 +53,8 @@ class CoSimulation:
         if log is not None:
             log.state = self.state
         self.recorder = Recorder(log, self) if log is not None else None  # the log's header, before the FMUs
-        self.nodes = ControllerNetwork(sc, robot, self.settings, self.fmu_files, self.activity, fmu_dir, compiled)
+        self.nodes = ControllerNetwork(sc, robot, self.settings, self.fmu_files, self.activity, fmu_dir, compiled,
+                                       scratch)
         self.exchange = choose(self, compiled)
 
     def state(self) -> State:

@@ -6,6 +6,8 @@ FMU logged, so a run can stop with a message instead of running on garbage.
 from __future__ import annotations
 
 import ctypes
+import shutil
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -16,6 +18,7 @@ from fmpy.fmi3 import FMU3Slave
 from fmpy.logging import addLoggerProxy
 
 from . import activity as act
+from .portmap import fmu_problem
 
 
 def _text(message) -> str:
@@ -55,10 +58,12 @@ class Port:
 
 
 class FMUInstance:
-    """index: the FMU's place in the run (0 the master, k module k), for the activity record that
-    names the call in progress (act.Activity; a private one where the run is not supervised)."""
+    """into: the folder to unpack the FMU into (its owner removes it; default: a temporary one this
+    instance removes when closed). index: the FMU's place in the run (0 the master, k module k), for
+    the activity record that names the call in progress (act.Activity; a private one where the run
+    is not supervised)."""
 
-    def __init__(self, path: str | Path, instance_name: str, unzipdir: str | None = None,
+    def __init__(self, path: str | Path, instance_name: str, into: Path | None = None,
                  activity: act.Activity | None = None, index: int = 0):
         self.path = Path(path)
         self.name = instance_name
@@ -67,6 +72,9 @@ class FMUInstance:
         self.messages: list[str] = []
         self.clock = None  # (array, index) holding its time where a batch call advances it
         self.time = 0.0
+        why = fmu_problem(self.path)  # not a file, not a zip, too large to unpack: before a byte is written
+        if why is not None:
+            raise FMUError(f"FMU '{instance_name}' ({self.path}): {why}")
         try:
             self.md = read_model_description(str(self.path))
         except Exception as exc:
@@ -75,14 +83,23 @@ class FMUInstance:
         self.fmi3 = self.md.fmiVersion.startswith("3")
         if self.md.coSimulation is None:
             raise FMUError(f"FMU '{instance_name}' ({self.path.name}) is not a co-simulation FMU")
+        self._own = into is None
+        self.unzipdir = tempfile.mkdtemp(prefix="vdcsim-fmu-") if self._own else str(into)
+        try:
+            self._load()
+        except BaseException:
+            self._remove_unpacked()
+            raise
+
+    def _load(self) -> None:
         cls = FMU3Slave if self.fmi3 else FMU2Slave
         try:
-            self.unzipdir = unzipdir or extract(str(self.path))
+            extract(str(self.path), unzipdir=self.unzipdir)
             self.activity.call = self._codes[act.LOAD]  # a library's constructors run as it loads
             self.fmu = cls(guid=self.md.guid, unzipDirectory=self.unzipdir,
-                           modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=instance_name)
+                           modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=self.name)
         except Exception as exc:  # no binary for this platform, a library that does not load, missing symbols
-            raise FMUError(f"FMU '{instance_name}' ({self.path.name}): cannot load its binary: {exc}") from None
+            raise FMUError(f"FMU '{self.name}' ({self.path.name}): cannot load its binary: {exc}") from None
         finally:
             self.activity.call = 0
         if self.fmi3:
@@ -221,3 +238,8 @@ class FMUInstance:
         self.fmu.freeInstance()
         a.call = 0
         _MESSAGES2.pop(id(self), None)
+        self._remove_unpacked()
+
+    def _remove_unpacked(self) -> None:
+        if self._own:
+            shutil.rmtree(self.unzipdir, ignore_errors=True)

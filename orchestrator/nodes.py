@@ -71,7 +71,9 @@ class ControllerNetwork:
     module controllers' own times; activity the record where every FMU call is announced."""
 
     def __init__(self, sc, robot: Robot, settings, paths: dict, activity: Activity, fmu_dir=None,
-                 compiled: bool = True):
+                 compiled: bool = True, scratch: Path | None = None):
+        """scratch: where the FMUs are unpacked, a folder per instance (its owner removes it);
+        default: each instance its own temporary folder, removed when it is closed."""
         n = self.n = robot.n
         self.activity = activity
         cache = Path(fmu_dir) if fmu_dir else DEFAULT_OUT
@@ -81,12 +83,16 @@ class ControllerNetwork:
         self.master, self.modules, self.ports = None, [], []
         files = instances(sc, n, paths)
         try:
-            self.master = FMUInstance(files[0][1], "master", activity=activity, index=0)
+            def into(name):
+                return None if scratch is None else Path(scratch) / name
+
+            self.master = FMUInstance(files[0][1], "master", into("master"), activity=activity, index=0)
             self.master.initialize(dict(foreign.parameters) if foreign else master_parameters(robot, sc.controller.lambda_))
             own = {port: port for port in port_table("module", n)}
             for k, s in enumerate(settings):
                 spec = sc.fmus.modules.get(k + 1)
-                fmu = FMUInstance(files[k + 1][1], files[k + 1][0], activity=activity, index=k + 1)
+                fmu = FMUInstance(files[k + 1][1], files[k + 1][0], into(files[k + 1][0]), activity=activity,
+                                  index=k + 1)
                 self.modules.append(fmu)
                 if spec:  # a foreign controller: its own parameters, our ports through its mapping
                     resolved = resolve(spec.path, "module", n, spec.mapping)[0]

@@ -8,8 +8,11 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
+from controllers.description.yamlio import InputError, Problem  # noqa: E402
+
 from .network import DELIVERED, KINDS  # noqa: E402
-from .runlog import messages, read_topics  # noqa: E402
+from .outputs import output  # noqa: E402
+from .runlog import messages, read_regular_mcap, read_topics  # noqa: E402
 
 
 def _per_joint(ax_list, t, series, ylabel):
@@ -25,8 +28,11 @@ def _per_joint(ax_list, t, series, ylabel):
 def plot_run(path: str | Path, out_dir: str | Path | None = None) -> list[Path]:
     path = Path(path)
     out_dir = Path(out_dir) if out_dir else path.parent
-    out_dir.mkdir(parents=True, exist_ok=True)
+    read_regular_mcap(path)
     d = read_topics(path)
+    if "/joints" not in d or len(d["/joints"]["t"]) == 0 or "/torques" not in d:
+        raise InputError([Problem(str(path), None, "", "the log has no period to plot (no /joints, /torques "
+                                                      "records): the run ended before its first period")])
     j, tq = d["/joints"], d["/torques"]
     t, n = j["t"], j["q"].shape[1]
     files = []
@@ -34,7 +40,9 @@ def plot_run(path: str | Path, out_dir: str | Path | None = None) -> list[Path]:
     def save(fig, name):
         f = out_dir / f"{path.stem}_{name}.png"
         fig.tight_layout()
-        fig.savefig(f, dpi=120)
+        with output(f) as target:
+            fig.savefig(target.partial, dpi=120, format="png")
+            target.commit()
         plt.close(fig)
         files.append(f)
 

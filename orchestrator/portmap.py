@@ -2,6 +2,9 @@
 the right causality, and a unit compatible with ours where the FMU declares one."""
 from __future__ import annotations
 
+import os
+import stat
+import zipfile
 from functools import lru_cache
 
 from fmpy import read_model_description
@@ -9,6 +12,65 @@ from fmpy import read_model_description
 from fmus import variables
 
 from . import ports as P
+
+
+MAX_FMU_BYTES = 1 << 30  # of an FMU file
+MAX_UNPACKED_BYTES = 1 << 30  # what an FMU may unpack to (every run unpacks each of its FMUs)
+MAX_MEMBERS = 100_000  # files in an FMU
+
+
+def fmu_problem(path) -> str | None:
+    """Why a file cannot be a co-simulation FMU (None: it can): not a regular file, too large, not a
+    zip archive, unpacking to too much, its modelDescription.xml missing or malformed."""
+    try:
+        info = os.stat(path)
+    except OSError as exc:
+        return f"cannot read it: {exc.strerror}"
+    if not stat.S_ISREG(info.st_mode):
+        return "is a folder, not an FMU file" if stat.S_ISDIR(info.st_mode) else "is not a regular file"
+    if info.st_size > MAX_FMU_BYTES:
+        return f"is {info.st_size} bytes; an FMU is at most {MAX_FMU_BYTES}"
+    try:
+        with zipfile.ZipFile(path) as z:
+            members = z.infolist()
+    except (zipfile.BadZipFile, OSError) as exc:
+        return f"is not an FMU: not a zip archive ({exc})"
+    unpacked = sum(m.file_size for m in members)
+    if len(members) > MAX_MEMBERS or unpacked > MAX_UNPACKED_BYTES:
+        return (f"unpacks to {len(members)} files, {unpacked} bytes; an FMU may unpack to at most {MAX_MEMBERS} "
+                f"files, {MAX_UNPACKED_BYTES} bytes")
+    if "modelDescription.xml" not in {m.filename for m in members}:
+        return "is not an FMU: it has no modelDescription.xml"
+    try:
+        md = read_model_description(str(path))
+    except Exception as exc:  # noqa: BLE001 - lxml's, fmpy's own, a missing attribute: all the file's fault
+        return f"its modelDescription.xml cannot be read: {str(exc).strip() or type(exc).__name__}"
+    if md.coSimulation is None:
+        return "is not a co-simulation FMU (no <CoSimulation> in its modelDescription.xml)"
+    return None
+
+
+def parameter_problems(path, parameters) -> list[str]:
+    """The given parameters the FMU does not have as parameters."""
+    variables = {v.name: v for v in read_model_description(str(path)).modelVariables}
+    out = []
+    for name in parameters:
+        var = variables.get(name)
+        if var is None:
+            out.append(f"parameter '{name}': the FMU has no such variable")
+        elif var.causality != "parameter" or var.variability == "constant":
+            out.append(f"parameter '{name}': its causality is '{var.causality}' ({var.variability}), not a "
+                       "tunable or fixed parameter")
+    return out
+
+
+def modules_of_master(path) -> int:
+    """How many modules a master FMU with vdcsim's variable names serves (its A[k].q inputs)."""
+    names = {v.name for v in read_model_description(str(path)).modelVariables}
+    n = 0
+    while f"A[{n + 1}].q" in names:
+        n += 1
+    return n
 
 
 def _normalise(unit: str) -> str:

@@ -9,9 +9,11 @@ import yaml
 
 from controllers.description.robot import Robot
 
+from . import interrupts
 from .fmu_cache import fmu_paths
 from .monitor import RunFailed, Summary  # noqa: F401 - RunFailed: what execute raises
 from .nodes import instances
+from .outputs import output
 from .runlog import RunLog
 from .scenario import Scenario, resolved
 from .supervise import Supervisor
@@ -34,16 +36,19 @@ def execute(sc: Scenario, robot: Robot, out: str | Path, progress=None, fmu_dir=
     """Run the scenario under supervision (supervise.py), writing out; the log is finished on
     success, failure, interruption and whatever ends the loop. Raises RunFailed (with the summary so
     far in .summary) when the run cannot go on, KeyboardInterrupt when it stopped at a signal."""
-    log = RunLog(out, sc.logging.flush_interval)  # written here, by the supervisor
-    try:
-        scenario_yaml = yaml.safe_dump(resolved(sc, robot), sort_keys=False, allow_unicode=True)
-        log.metadata("scenario", {"yaml": scenario_yaml})
-        log.attach("scenario.yaml", "application/yaml", scenario_yaml.encode())
-        files = fmu_paths(sc, robot.n, fmu_dir)
-        fmus = instances(sc, robot.n, files)
-        log.metadata("versions", versions(files, {name: path for k, (name, path) in enumerate(fmus)
-                                                  if k in sc.fmus.modules}))
-        log.flush()  # the header is on disk before anything runs
-        return Supervisor(sc, robot, log, fmus, fmu_dir, progress).run()
-    finally:
-        log.close()
+    with interrupts.counting(), output(Path(out), keep=True) as target:  # locked; a finished log replaces
+        # what was there, and no signal cuts its finishing short (the supervisor acts on them)
+        log = RunLog(target.partial, sc.logging.flush_interval)  # written here, by the supervisor
+        try:
+            scenario_yaml = yaml.safe_dump(resolved(sc, robot), sort_keys=False, allow_unicode=True)
+            log.metadata("scenario", {"yaml": scenario_yaml})
+            log.attach("scenario.yaml", "application/yaml", scenario_yaml.encode())
+            files = fmu_paths(sc, robot.n, fmu_dir)
+            fmus = instances(sc, robot.n, files)
+            log.metadata("versions", versions(files, {name: path for k, (name, path) in enumerate(fmus)
+                                                      if k in sc.fmus.modules}))
+            log.flush()  # the header is on disk before anything runs
+            return Supervisor(sc, robot, log, fmus, fmu_dir, progress).run()
+        finally:
+            log.close()
+            target.commit()

@@ -10,7 +10,9 @@ robot moves in Foxglove's 3D panel with no other file. The writer flushes a chun
 from __future__ import annotations
 
 import json
+import os
 import pickle
+import stat
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -283,7 +285,23 @@ def messages(topics: dict) -> dict[str, np.ndarray]:
 
 
 def recover(src: str | Path, dst: str | Path) -> int:
-    """Rewrite what a killed run left into a complete, indexed MCAP file; returns the messages kept."""
+    """Rewrite what a killed run left into a complete, indexed MCAP file; returns the messages kept.
+    dst is written under its lock and put in place when complete; src is never dst."""
+    from controllers.description.yamlio import InputError, Problem
+
+    from .outputs import output
+
+    src, dst = Path(src), Path(dst)
+    read_regular_mcap(src)
+    if dst.exists() and os.path.samefile(src, dst):
+        raise InputError([Problem(str(dst), None, "", f"is the file being recovered ({src}); write elsewhere")])
+    with output(dst) as target:
+        count = _rewrite(src, target.partial)
+        target.commit()
+    return count
+
+
+def _rewrite(src: Path, dst: Path) -> int:
     from mcap.records import Attachment, Message, Metadata
 
     with open(dst, "wb") as out:
@@ -307,6 +325,19 @@ def recover(src: str | Path, dst: str | Path) -> int:
                 w.add_attachment(rec.create_time, rec.log_time, rec.name, rec.media_type, rec.data)
         w.finish()
     return count
+
+
+def read_regular_mcap(path: str | Path) -> None:
+    """A log to read must be a regular file (not a folder, a FIFO or a device)."""
+    from controllers.description.yamlio import InputError, Problem
+
+    try:
+        info = os.stat(path)
+    except FileNotFoundError:
+        raise InputError([Problem(str(path), None, "", "no such file (expected an MCAP log)")]) from None
+    if not stat.S_ISREG(info.st_mode):
+        raise InputError([Problem(str(path), None, "", "is a folder, not an MCAP log" if stat.S_ISDIR(info.st_mode)
+                                  else "is not a regular file; expected an MCAP log")])
 
 
 def read_metadata(path: str | Path) -> dict[str, dict[str, str]]:

@@ -8,15 +8,24 @@ import copy
 from pathlib import Path
 from typing import Annotated, Literal, Optional, Union
 
-import yaml
 from pydantic import Field, model_validator
 
 from controllers import trajectory as traj
 from controllers.description.robot import Robot, load_robot
-from controllers.description.schema import Finite, NonNegative, PerJoint, Positive, Strict, per_joint
-from controllers.description.yamlio import InputError, Problem, parse_value, problem_at, read_yaml, validate
+from controllers.description.schema import FileName, Finite, NonNegative, PerJoint, Positive, Strict, per_joint
+from controllers.description.yamlio import (InputError, Problem, key_path, parse_value, problem_at, read_yaml,
+                                              validate)
 from controllers.settings import Controller
 from plant_exudyn.settings import PlantSettings
+
+# bounds on what a scenario implies, checked before anything is allocated or run
+MIN_RATE, MAX_RATE = 1.0, 1e6  # Hz, of the master and of the slaves
+MAX_DURATION = 1e7  # simulated s
+MAX_PERIODS = 1e9  # duration × master rate
+MAX_SEGMENTS = 10_000  # waypoints of a `segments` trajectory
+MAX_EXTENDS = 16  # scenarios in an `extends:` chain
+MAX_STEPS_PER_SECOND = 1e7  # of the plant, and of each module's adaptation: ~20 s of wall time per simulated s
+
 
 # -- delays -----------------------------------------------------------------------------------
 class Fixed(Strict):
@@ -91,8 +100,10 @@ class Network(Strict):
 
 
 class Rates(Strict):
-    master: Positive = Field(1000.0, description="Hz: the communication period T = 1/master")
-    slave: Positive = Field(10000.0, description="Hz: the slaves' local loop, a multiple of master")
+    master: Annotated[float, Field(ge=MIN_RATE, le=MAX_RATE, allow_inf_nan=False)] = Field(
+        1000.0, description=f"Hz ({MIN_RATE:g} to {MAX_RATE:g}): the communication period T = 1/master")
+    slave: Annotated[float, Field(ge=MIN_RATE, le=MAX_RATE, allow_inf_nan=False)] = Field(
+        10000.0, description=f"Hz ({MIN_RATE:g} to {MAX_RATE:g}): the slaves' local loop, a multiple of master")
 
     @model_validator(mode="after")
     def _multiple(self):
@@ -126,7 +137,7 @@ class Segment(Strict):
 class Segments(Strict):
     type: Literal["segments"]
     start: PerJoint = 0.0
-    segments: Annotated[list[Segment], Field(min_length=1)]
+    segments: Annotated[list[Segment], Field(min_length=1, max_length=MAX_SEGMENTS)]
 
 
 Trajectory = Annotated[Union[Quintic, Sinusoid, Segments], Field(discriminator="type")]
@@ -190,10 +201,11 @@ class Watchdog(Strict):
 class Scenario(Strict):
     """``extends: base.yaml`` (a key of the file, not of this model) starts from another scenario."""
 
-    name: str
+    name: FileName = Field(description="names the run's files (runs/<name>.mcap): a plain file name")
     description: str = ""
     seed: Annotated[int, Field(ge=0)] = 0
-    duration: Positive = Field(description="simulated s")
+    duration: Annotated[float, Field(gt=0, le=MAX_DURATION, allow_inf_nan=False)] = Field(
+        description=f"simulated s (at most {MAX_DURATION:g}, and at most {MAX_PERIODS:.0e} periods)")
     robot: Union[str, Robot] = Field(description="a robot YAML (path relative to the scenario) or the robot inline")
     plant: PlantSettings = PlantSettings()
     controller: Controller = Controller()
@@ -215,39 +227,47 @@ class Scenario(Strict):
 
 
 # -- loading ----------------------------------------------------------------------------------
-def apply_overrides(data: dict, overrides: list[str], file: str) -> dict:
-    """--set key.path=value: the value is read as YAML; the key path must name an existing mapping."""
+def apply_overrides(data: dict, overrides: list[str], lines: dict, sources: list[str] | None = None) -> dict:
+    """--set key.path=value: the value is read as YAML; the key path must name an existing mapping.
+    Each overridden key goes into lines as its own source (sources: what to call each override;
+    default '--set key=value'), so that a problem with it is reported there, not at a line of the file."""
     data = copy.deepcopy(data)
     problems = []
-    for item in overrides:
+    for i, item in enumerate(overrides):
         key, sep, raw = item.partition("=")
-        if not sep or not key:
-            problems.append(Problem("--set", None, item, "expected key.path=value"))
+        source = sources[i] if sources else f"--set {item if len(item) <= 80 else item[:77] + '...'}"
+        if not sep or not key or "" in key.split("."):
+            problems.append(Problem(source, None, "", "expected key.path=value"))
             continue
         try:
             value = parse_value(raw)
-        except yaml.YAMLError as exc:
-            problems.append(Problem("--set", None, key, f"value is not YAML: {exc}"))
+        except ValueError as exc:
+            problems.append(Problem(source, None, key, f"the value is not YAML: {exc}"))
             continue
-        node, parts = data, key.split(".")
-        for part in parts[:-1]:
+        parts, node, loc = key.split("."), data, ()
+        for i, part in enumerate(parts):
+            if not isinstance(node, dict):
+                problems.append(Problem(source, None, key, f"'{key_path(loc)}' is not a mapping"))
+                break
             part = _key(node, part)
-            if not isinstance(node.get(part), dict):
-                node[part] = {} if part not in node else node[part]
-                if not isinstance(node[part], dict):
-                    problems.append(Problem("--set", None, key, f"'{part}' is not a mapping"))
-                    break
-            node = node[part]
-        else:
-            node[_key(node, parts[-1])] = value
+            loc += (part,)
+            if i < len(parts) - 1:
+                lines.setdefault(loc, (source, None))  # a mapping the file lacks: this --set made it
+                node = node.setdefault(part, {})
+                continue
+            node[part] = value
+            for known in [k for k in lines if k[:len(loc)] == loc]:
+                del lines[known]  # what the file said there is gone: its problems are this --set's
+            lines[loc] = (source, None)
     if problems:
         raise InputError(problems)
     return data
 
 
 def _key(node: dict, part: str):
-    """A key path's part as the mapping holds it: a number where YAML read the key as one (fmus.modules.3)."""
-    return int(part) if part.isdigit() and part not in node and int(part) in node else part
+    """A key path's part as the mapping holds it: a number where YAML reads the key as one
+    (fmus.modules.3), unless the mapping has it as text."""
+    return int(part) if part.isdigit() and part not in node else part
 
 
 def resolve_robot(sc: Scenario, scenario_path: Path, lines) -> Robot:
@@ -261,9 +281,6 @@ def resolve_robot(sc: Scenario, scenario_path: Path, lines) -> Robot:
         raise InputError([problem_at(str(scenario_path), lines, ("robot",),
                                      f"robot file '{sc.robot}' {what} (looked for {path})")])
     return load_robot(path)
-
-
-MAX_STEPS_PER_SECOND = 1e7  # of the plant, and of each module's adaptation: ~20 s of wall time per simulated s
 
 
 def check_against_robot(sc: Scenario, robot: Robot, file: str, lines) -> None:
@@ -291,6 +308,10 @@ def check_against_robot(sc: Scenario, robot: Robot, file: str, lines) -> None:
             problems.append(problem_at(file, lines, loc, f"{step:g} s means {1 / step:.3g} {what} per simulated "
                                                          f"second; at most {MAX_STEPS_PER_SECOND:.0e} "
                                                          f"(a step of at least {1 / MAX_STEPS_PER_SECOND:g} s)"))
+    if sc.duration * sc.rates.master > MAX_PERIODS:
+        problems.append(problem_at(file, lines, ("duration",), f"{sc.duration:g} s at {sc.rates.master:g} Hz is "
+                                                               f"{sc.duration * sc.rates.master:.3g} periods; at most "
+                                                               f"{MAX_PERIODS:.0e}"))
     if problems:
         raise InputError(problems)
     ratio = sc.slave_period / sc.plant.step
@@ -303,23 +324,36 @@ def check_against_robot(sc: Scenario, robot: Robot, file: str, lines) -> None:
             if m.harmonic_drive is None:
                 problems.append(problem_at(file, lines, ("plant", "variant"),
                                            f"'compliant' needs harmonic_drive data; module '{m.name}' has none"))
-    from .portmap import resolve
+    from .portmap import fmu_problem, modules_of_master, parameter_problems, resolve
 
-    for key, path, spec in (("master", sc.fmus.master_path, sc.fmus.master_spec), ("module", sc.fmus.module, None)):
-        if path is not None and not Path(path).exists():
-            problems.append(problem_at(file, lines, ("fmus", key), f"FMU file '{path}' not found"))
-        elif spec is not None:
-            for text in resolve(spec.path, key, n, spec.mapping)[1]:
-                problems.append(problem_at(file, lines, ("fmus", key, "mapping"), f"{Path(path).name}: {text}"))
+    def fmu(base, path, role, spec=None):
+        """An FMU's file, then a foreign one's mapping and parameters, or a master's module count;
+        base: the key of its entry (a foreign FMU's file is its `path`)."""
+        loc = base + ("path",) if spec is not None else base
+        if path is None:
+            return
+        if not Path(path).exists():
+            problems.append(problem_at(file, lines, loc, f"FMU file '{path}' not found"))
+            return
+        if (why := fmu_problem(path)) is not None:
+            problems.append(problem_at(file, lines, loc, f"{path}: {why}"))
+            return
+        name = Path(path).name
+        if spec is not None:
+            for text in resolve(path, role, n, spec.mapping)[1]:
+                problems.append(problem_at(file, lines, base + ("mapping",), f"{name}: {text}"))
+            for text in parameter_problems(path, spec.parameters):
+                problems.append(problem_at(file, lines, base + ("parameters",), f"{name}: {text}"))
+        elif role == "master" and (served := modules_of_master(path)) != n:
+            problems.append(problem_at(file, lines, loc, f"{name} is a master for {served} modules; the robot has {n}"))
+
+    fmu(("fmus", "master"), sc.fmus.master_path, "master", sc.fmus.master_spec)
+    fmu(("fmus", "module"), sc.fmus.module, "module")
     for k, spec in sc.fmus.modules.items():
         if k > n:
             problems.append(problem_at(file, lines, ("fmus", "modules", k), f"module {k} does not exist ({n} modules)"))
-        elif not Path(spec.path).exists():
-            problems.append(problem_at(file, lines, ("fmus", "modules", k, "path"), f"FMU file '{spec.path}' not found"))
         else:
-            for text in resolve(spec.path, "module", n, spec.mapping)[1]:
-                problems.append(problem_at(file, lines, ("fmus", "modules", k, "mapping"),
-                                           f"{Path(spec.path).name}: {text}"))
+            fmu(("fmus", "modules", k), spec.path, "module", spec)
     if not problems:
         problems += _integration_problems(sc, robot, file, lines)
     if problems:
@@ -368,6 +402,9 @@ def _absolute_paths(data: dict, folder: Path) -> dict:
 
 def read_scenario(path: Path, chain: tuple = ()) -> tuple[dict, dict]:
     """A scenario's data and key lines; ``extends: other.yaml`` starts from another scenario."""
+    if len(chain) >= MAX_EXTENDS:
+        raise InputError([Problem(str(chain[-1]), None, "extends", f"more than {MAX_EXTENDS} scenarios extend "
+                                                                  "one another")])
     data, lines = read_yaml(path)
     if not isinstance(data, dict):
         raise InputError([Problem(str(path), 1, "", "expected a mapping of scenario keys")])
@@ -387,11 +424,14 @@ def read_scenario(path: Path, chain: tuple = ()) -> tuple[dict, dict]:
     return _merge(_absolute_paths(base_data, base.parent), data), merged_lines
 
 
-def load_scenario(path: str | Path, overrides: list[str] = ()) -> tuple[Scenario, Robot]:
+def load_scenario(path: str | Path, overrides: list[str] = (), sources: list[str] | None = None
+                  ) -> tuple[Scenario, Robot]:
+    """The scenario of a file, with overrides (key.path=value; sources: where each comes from, for
+    the messages) applied, validated whole against its robot."""
     path = Path(path)
     data, lines = read_scenario(path)
     if overrides:
-        data = apply_overrides(data, list(overrides), str(path))
+        data = apply_overrides(data, list(overrides), lines, sources)
     sc = validate(Scenario, data, str(path), lines)
     # relative FMU paths are relative to the scenario file
     def here(v):

@@ -8,8 +8,6 @@ reads only connections between components, and fmpy expects every declared input
 """
 from __future__ import annotations
 
-import shutil
-import tempfile
 import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
@@ -21,6 +19,7 @@ from fmus.parameters import master_parameters, module_parameters
 from . import ports
 from .fmu_cache import fmu_paths
 from .network import KINDS
+from .outputs import output
 from .portmap import port_table, resolve
 from .scenario import Scenario
 
@@ -113,11 +112,9 @@ def export_ssp(sc: Scenario, robot: Robot, out: str | Path, fmu_dir=None) -> Pat
     ET.SubElement(root, _q(SSD, "DefaultExperiment"), {"startTime": "0", "stopTime": repr(sc.duration)})
     ET.indent(root)
     files["SystemStructure.ssd"] = ET.tostring(root, xml_declaration=True, encoding="UTF-8")
-    with tempfile.TemporaryDirectory() as tmp:
-        partial = Path(tmp) / "partial.ssp"
-        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as z:
+    with output(out) as target:
+        with zipfile.ZipFile(target.partial, "w", zipfile.ZIP_DEFLATED) as z:
             for name, content in files.items():
                 z.writestr(name, content if isinstance(content, bytes) else Path(content).read_bytes())
-        out.parent.mkdir(parents=True, exist_ok=True)
-        shutil.move(partial, out)
+        target.commit()
     return out

@@ -32,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import interrupts
 from .activity import Activity, describe
 from .monitor import RunFailed, State, Summary, summary_of
 from .network import FATES, KINDS
@@ -124,7 +125,7 @@ class Downlink:
         raise EOFError
 
 
-def _loop(sc, robot, fmu_dir, out: Path, uplink: Uplink, activity: Activity) -> None:
+def _loop(sc, robot, fmu_dir, out: Path, scratch: str, uplink: Uplink, activity: Activity) -> None:
     """The child process: the co-simulation, its log handed over batch by batch, then its outcome."""
     from .cosim import CoSimulation
     from .fmu import FMUError
@@ -135,7 +136,7 @@ def _loop(sc, robot, fmu_dir, out: Path, uplink: Uplink, activity: Activity) -> 
     log = RunLog(out, sc.logging.flush_interval, uplink=uplink)
     sim, outcome, message = None, FAILED, ""
     try:
-        sim = CoSimulation(sc, robot, log=log, fmu_dir=fmu_dir, activity=activity)
+        sim = CoSimulation(sc, robot, log=log, fmu_dir=fmu_dir, activity=activity, scratch=scratch)
         sim.run()
         outcome = DONE
     except KeyboardInterrupt:  # the supervisor's stop request, at the end of a period
@@ -223,15 +224,13 @@ class Supervisor:
         self.progress, self.timeout = progress, sc.watchdog.timeout
         n = robot.n
         self.state = State(0, np.zeros((3, n)).tobytes(), np.zeros((len(KINDS), len(FATES)), np.int64).tobytes(), 0.0)
-        self.signals = 0
-
-    def _on_signal(self, signum, frame) -> None:
-        self.signals += 1
 
     def run(self) -> Summary:
         """The loop's summary; raises RunFailed (with .summary) for a loop that failed or was ended,
         KeyboardInterrupt for one that stopped at a stop request. The summary is in the log either way."""
-        with tempfile.TemporaryFile() as shared:  # the activity record, mapped by both processes
+        # the activity record, mapped by both processes; the folder the loop unpacks its FMUs into,
+        # removed here however the loop ends
+        with tempfile.TemporaryFile() as shared, tempfile.TemporaryDirectory(prefix="vdcsim-run-") as scratch:
             shared.truncate(ctypes.sizeof(Activity))
             memory = mmap.mmap(shared.fileno(), ctypes.sizeof(Activity))
             self.activity = Activity.from_buffer(memory)
@@ -241,11 +240,9 @@ class Supervisor:
                     fcntl.fcntl(w, fcntl.F_SETPIPE_SZ, PIPE_SIZE)
                 except OSError:
                     pass  # a system limit below it: the default buffer, the loop waits more often
-            main = threading.current_thread() is threading.main_thread()
-            previous = {s: signal.signal(s, self._on_signal) for s in (signal.SIGINT, signal.SIGTERM)} if main else {}
             self.proc = None
             try:
-                self.proc = _start((self.sc, self.robot, self.fmu_dir, self.log.path), w, shared.fileno())
+                self.proc = _start((self.sc, self.robot, self.fmu_dir, self.log.path, scratch), w, shared.fileno())
                 os.close(w)  # the loop holds the only writing end: its death is this end's EOF
                 w = None
                 outcome, message, summary = self._watch(Downlink(r))
@@ -256,8 +253,6 @@ class Supervisor:
                 for fd in (r, w):
                     if fd is not None:
                         os.close(fd)
-                for sig, handler in previous.items():
-                    signal.signal(sig, handler)
                 del self.activity
                 memory.close()
         if summary is None:
@@ -273,18 +268,18 @@ class Supervisor:
         raise err
 
     def _watch(self, reader) -> tuple[str, str, Summary | None]:
-        """Batches into the log until the loop's outcome, its death, the watchdog or a stop."""
+        """Batches into the log until the loop's outcome, its death, the watchdog or a stop (the
+        signals counted since the run started: the first asks for a stop at the period's end, the
+        second ends the loop now)."""
         last = time.monotonic()
         report = Reports(self.progress) if self.progress else None
-        stop_by, seen = None, 0
+        stop_by = None
         while True:
-            if self.signals != seen:  # first: ask for a stop at the period's end; second: end it now
-                seen = self.signals
-                if seen == 1:
-                    self.activity.requested = 1
-                    stop_by = time.monotonic() + GRACE
-                else:
-                    return self._end("interrupted: a second signal ended the loop")
+            if interrupts.count >= 1 and stop_by is None:
+                self.activity.requested = 1
+                stop_by = time.monotonic() + GRACE
+            if interrupts.count >= 2:
+                return self._end("interrupted: a second signal ended the loop")
             if reader.poll(POLL):
                 try:
                     msg = pickle.loads(reader.recv_bytes())

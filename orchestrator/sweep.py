@@ -9,6 +9,7 @@ import csv
 import hashlib
 import itertools
 import json
+import math
 import tempfile
 from pathlib import Path
 from typing import Annotated, Any, Literal, Optional
@@ -16,29 +17,34 @@ from typing import Annotated, Any, Literal, Optional
 import numpy as np
 from pydantic import Field, model_validator
 
-from controllers.description.schema import Strict
-from controllers.description.yamlio import InputError, Problem, load
+from controllers.description.schema import FileName, Strict
+from controllers.description.yamlio import InputError, Problem, key_path, problem_at, read_yaml, validate
+from orchestrator.outputs import locked
 
+SCHEDULER_TIMEOUT = 10  # s to reach a given Dask scheduler
 METRICS = ("max_error", "rms_error", "peak_torque", "messages_lost", "messages_late", "stable", "precise")
+
+
+MAX_POINTS = 10_000  # runs of one sweep: each is checked before any starts (~20 ms a point)
 
 
 class Range(Strict):
     start: float
     stop: float
-    num: Annotated[int, Field(ge=2)]
+    num: Annotated[int, Field(ge=2, le=MAX_POINTS)]
 
 
 class Random(Strict):
     low: float
     high: float
-    count: Annotated[int, Field(ge=1)]
+    count: Annotated[int, Field(ge=1, le=MAX_POINTS)]
 
 
 class Axis(Strict):
     """One axis: explicit values, a linear range, or random draws (from the sweep's seed)."""
 
     key: str = Field(description="a scenario key path, e.g. network.latency.mean")
-    values: Optional[Annotated[list[Any], Field(min_length=1)]] = None
+    values: Optional[Annotated[list[Any], Field(min_length=1, max_length=MAX_POINTS)]] = None
     range: Optional[Range] = None
     random: Optional[Random] = None
 
@@ -48,6 +54,10 @@ class Axis(Strict):
         if len(given) != 1:
             raise ValueError(f"give exactly one of values, range, random (got {', '.join(given) or 'none'})")
         return self
+
+    @property
+    def count(self) -> int:
+        return len(self.values) if self.values is not None else self.range.num if self.range else self.random.count
 
     def points(self, rng: np.random.Generator) -> list:
         if self.values is not None:
@@ -64,7 +74,7 @@ class PlotSpec(Strict):
 
 
 class Sweep(Strict):
-    name: str
+    name: FileName = Field(description="names the sweep's folder (runs/<name>) where output is not given")
     base: str = Field(description="the base scenario, relative to the sweep file")
     set: dict[str, Any] = Field(default_factory=dict, description="overrides applied to every run")
     axes: Annotated[list[Axis], Field(min_length=1)]
@@ -72,6 +82,14 @@ class Sweep(Strict):
     save_logs: bool = False
     output: Optional[str] = Field(None, description="folder of results.csv (and logs/); default runs/<name>")
     plot: Optional[PlotSpec] = None
+
+    @model_validator(mode="after")
+    def _bounded(self):
+        total = math.prod(axis.count for axis in self.axes)
+        if total > MAX_POINTS:
+            raise ValueError(f"the axes make {total} runs ({' × '.join(str(a.count) for a in self.axes)}); a sweep "
+                             f"has at most {MAX_POINTS}")
+        return self
 
 
 def _text(value) -> str:
@@ -148,26 +166,60 @@ def write_results(path: Path, rows: list[dict]) -> None:
 
 
 def load_sweep(path: str | Path) -> Sweep:
-    sw = load(Sweep, path)
+    return _read_sweep(path)[0]
+
+
+def _read_sweep(path: str | Path) -> tuple[Sweep, dict]:
+    data, lines = read_yaml(path)
+    sw = validate(Sweep, data, str(path), lines)
     base = Path(path).parent / sw.base
     if not base.exists():
-        raise InputError([Problem(str(path), None, "base", f"base scenario '{sw.base}' not found ({base})")])
-    return sw
+        raise InputError([problem_at(str(path), lines, ("base",), f"base scenario '{sw.base}' not found ({base})")])
+    return sw, lines
+
+
+def check_points(path: Path, sw: Sweep, lines: dict, base: str) -> None:
+    """Every planned run's scenario, validated before any starts; its problems (each once) name
+    the sweep file's line of the axis or `set` entry that gave the value."""
+    from orchestrator.scenario import load_scenario
+
+    origin = {axis.key: ("axes", i) for i, axis in enumerate(sw.axes)}
+    problems: dict[str, Problem] = {}
+    for point in plan(sw):
+        sources = []
+        for key, value in point.items():
+            loc = origin.get(key, ("set", key))
+            where = problem_at(str(path), lines, loc, "")
+            sources.append(f"{where.file}:{where.line}: {key_path(loc)} gives {key} = {_text(value)}")
+        try:
+            load_scenario(base, [f"{k}={_text(v)}" for k, v in point.items()], sources)
+        except InputError as exc:
+            for problem in exc.problems:
+                problems.setdefault(str(problem), problem)
+    if problems:
+        raise InputError(list(problems.values()))
 
 
 def execute_sweep(path: str | Path, workers: int | None = None, scheduler: str | None = None,
                   progress=None) -> tuple[Path, list[dict]]:
     """Run every planned run not yet in results.csv; returns the table's path and all its rows."""
-    from dask.distributed import Client, LocalCluster, as_completed
-
     path = Path(path)
-    sw = load_sweep(path)
+    sw, lines = _read_sweep(path)
     base = str((path.parent / sw.base).resolve())
+    check_points(path, sw, lines, base)
     out_dir = Path(sw.output) if sw.output else Path("runs") / sw.name
     if not out_dir.is_absolute() and sw.output:
         out_dir = path.parent / out_dir
-    out_dir.mkdir(parents=True, exist_ok=True)
     table = out_dir / "results.csv"
+    with locked(table):  # one sweep at a time writes a table
+        return table, _run_points(sw, base, table, workers, scheduler, progress)
+
+
+def _run_points(sw: Sweep, base: str, table: Path, workers, scheduler, progress) -> list[dict]:
+    """The runs not yet in the table, on Dask, each row written as it comes in; all the rows."""
+    from dask.distributed import Client, LocalCluster, as_completed
+
+    out_dir = table.parent
     rows = read_results(table)
     done = {r["run_id"] for r in rows}
     todo = [o for o in plan(sw) if run_id(o) not in done]
@@ -180,7 +232,11 @@ def execute_sweep(path: str | Path, workers: int | None = None, scheduler: str |
             logs.mkdir(exist_ok=True)
         cluster = None
         if scheduler:
-            client = Client(scheduler)
+            try:
+                client = Client(scheduler, timeout=SCHEDULER_TIMEOUT)
+            except (OSError, ValueError, TypeError) as exc:
+                raise InputError([Problem("--scheduler", None, "", f"cannot reach a Dask scheduler at '{scheduler}' "
+                                                                  f"within {SCHEDULER_TIMEOUT} s: {exc}")]) from None
         else:
             cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0")
             client = Client(cluster)
@@ -201,7 +257,7 @@ def execute_sweep(path: str | Path, workers: int | None = None, scheduler: str |
             client.close()
             if cluster is not None:
                 cluster.close()
-    return table, rows
+    return rows
 
 
 def plot_sweep(rows: list[dict], spec: PlotSpec, out: Path) -> Path:

@@ -177,7 +177,7 @@ def test_bus_model_far_modules_receive_later_and_late_messages_are_counted(tmp_p
 MALFORMED = [
     ({"duraton": 1.0}, "duraton: unknown key"),
     ({"duration": "two"}, "duration: Input should be a valid number"),
-    ({"rates": {"master": -1000, "slave": 10000}}, "rates.master: Input should be greater than 0"),
+    ({"rates": {"master": -1000, "slave": 10000}}, "rates.master: Input should be greater than or equal to 1"),
     ({"fmus": {"module": "no/such.fmu"}}, "fmus.module: FMU file"),
     ({"plant": {"variant": "rigid", "step": 3e-5}}, "plant.step: the slave period 0.0001 s is not a whole multiple"),
     ({"rates": {"master": 1000, "slave": 2500}}, "rates: slave rate 2500 Hz must be a whole multiple"),

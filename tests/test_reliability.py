@@ -100,9 +100,10 @@ def _start(tmp_path, duration, **changes):
     out = tmp_path / "sig.mcap"
     proc = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "run", str(path), "-o", str(out), "-q"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
-    deadline = time.time() + 120
-    while time.time() < deadline and proc.poll() is None and (not out.exists() or out.stat().st_size < 200_000):
-        time.sleep(0.1)  # until the run has flushed a few chunks (or has died: then say why at once)
+    partial, deadline = out.with_name(out.name + ".partial"), time.time() + 120
+    while time.time() < deadline and proc.poll() is None and (not partial.exists() or partial.stat().st_size < 200_000):
+        time.sleep(0.1)  # until the run has flushed a few chunks (or has died: then say why at once); the
+        # log is written to its .partial until it is finished
     assert proc.poll() is None, proc.communicate()
     return proc, out
 
@@ -158,6 +159,11 @@ def test_after_sigkill_of_the_whole_run_the_log_is_readable_up_to_the_last_flush
     proc, out = _start(tmp_path, duration=20.0)
     os.killpg(proc.pid, signal.SIGKILL)  # the run's process group: supervisor (the writer) and loop
     proc.communicate(timeout=60)
+    assert not out.exists()  # what the killed run wrote stays at its .partial, and blocks the name
+    out = out.with_name(out.name + ".partial")
+    run = subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(write(tmp_path, scenario())), "-o",
+                          str(tmp_path / "sig.mcap"), "-q"], capture_output=True, text=True, timeout=120)
+    assert run.returncode == 2 and f"{out} is left by a writer that was killed" in run.stderr, run.stderr
     with pytest.raises(McapError):
         with open(out, "rb") as f:
             make_reader(f).get_summary()  # no summary: an indexed reader refuses the file
@@ -194,12 +200,29 @@ def test_builds_are_bit_identical_and_runs_reproduce_after_a_rebuild(tmp_path):
 
 @pytest.mark.skipif(not Path("/dev/full").exists(), reason="needs Linux's /dev/full (every write: disk full)")
 def test_a_log_that_cannot_be_written_stops_the_run_with_a_message_naming_the_file(tmp_path):
-    path = write(tmp_path, scenario(duration=0.2))
-    run = subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(path), "-o", "/dev/full", "-q"],
-                         capture_output=True, text=True, timeout=120)
+    """The disk full, as a file-size limit makes it (writes fail with EFBIG); the partial log stays."""
+    import resource
+
+    def small_files():
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)  # a write past the limit fails instead of killing
+        resource.setrlimit(resource.RLIMIT_FSIZE, (300_000, 300_000))
+
+    path, out = write(tmp_path, scenario(duration=2.0)), tmp_path / "full.mcap"
+    run = subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(path), "-o", str(out), "-q"],
+                         capture_output=True, text=True, timeout=120, preexec_fn=small_files)
     assert run.returncode == 1 and "Traceback" not in run.stderr, run.stderr
-    assert "cannot write /dev/full: No space left on device" in run.stderr  # the writer process says why
-    assert "error: /dev/full: writing the log failed" in run.stderr  # and the run names the file
+    assert f"error: {out}: writing the log failed: cannot write {out}.partial: File too large" in run.stderr
+    assert not out.exists() and read_topics(f"{out}.partial", recover=True)["/joints"]["t"].size > 0
+
+
+def test_a_device_or_a_fifo_as_output_is_refused_not_replaced(tmp_path):
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    for target in ("/dev/null", str(fifo)):
+        run = subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(write(tmp_path, scenario())),
+                              "-o", target, "-q"], capture_output=True, text=True, timeout=120)
+        assert run.returncode == 2 and f"error: {target}: is not a regular file" in run.stderr, run.stderr
+    assert Path("/dev/null").is_char_device() and fifo.is_fifo()
 
 
 def test_a_requested_stop_ends_the_run_after_the_current_period(tmp_path):

@@ -94,7 +94,7 @@ def test_alias_bomb_is_refused(tmp_path):
 
 def test_missing_file():
     (p,) = problems("does/not/exist.yaml")
-    assert "cannot read" in p.reason and p.file == "does/not/exist.yaml"
+    assert "no such file" in p.reason and p.file == "does/not/exist.yaml"
 
 
 def test_cli_reports_bad_input_with_exit_2_and_no_traceback(tmp_path):

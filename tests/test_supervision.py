@@ -116,9 +116,10 @@ def test_sigterm_and_ctrl_c_end_a_run_stuck_in_an_fmu_within_a_second(faulty, tm
     out = tmp_path / "stuck.mcap"
     proc = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "run", str(faulty["hang"]), "-o", str(out),
                              "-q"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline and (not out.exists() or out.stat().st_size < 30_000):
-        time.sleep(0.05)  # periods flushed every 0.01 s until the FMU hangs in period 50
+    partial, deadline = out.with_name(out.name + ".partial"), time.monotonic() + 60
+    while time.monotonic() < deadline and (not partial.exists() or partial.stat().st_size < 30_000):
+        time.sleep(0.05)  # periods flushed every 0.01 s until the FMU hangs in period 50 (the log is
+        # written to its .partial until it is finished)
     time.sleep(1.0)
     assert proc.poll() is None
     sent = time.monotonic()

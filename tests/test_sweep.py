@@ -78,13 +78,15 @@ def test_sweep_on_a_local_cluster_equals_single_runs_and_resumes(sweep_file, tmp
     assert as_read(rows3) == as_read(rows)
 
 
-def test_a_failing_run_is_recorded_and_the_sweep_goes_on(sweep_file):
+def test_an_invalid_point_refuses_the_whole_sweep_before_any_run_naming_its_axis_and_value(sweep_file):
+    """(A run that fails is recorded and the sweep goes on: tests/test_supervision.py.)"""
     data = yaml.safe_load(sweep_file.read_text())
     data["axes"][1]["values"] = [300.0, -1.0]  # k_ratio = -1 is refused by the scenario's validation
     sweep_file.write_text(yaml.safe_dump(data))
-    table, rows, _ = execute_sweep(sweep_file)
-    failed = [r for r in rows if r["status"] == "failed"]
-    assert len(rows) == 8 and len(failed) == 4
-    assert all("controller.k_ratio" in r["error"] and "greater than 0" in r["error"] for r in failed)
-    with open(table) as f:
-        assert len(list(csv.DictReader(f))) == 8
+    res = subprocess.run([sys.executable, "-m", "orchestrator.cli", "sweep", str(sweep_file)], capture_output=True,
+                         text=True, timeout=240)
+    line = next(i for i, text in enumerate(sweep_file.read_text().splitlines(), 1) if "controller.k_ratio" in text)
+    assert res.returncode == 2 and "Traceback" not in res.stderr, res.stderr
+    assert res.stderr.splitlines() == [f"error: {sweep_file}:{line}: axes[1] gives controller.k_ratio = -1.0: "
+                                       "controller.k_ratio: Input should be greater than 0"]  # once, not per point
+    assert not (sweep_file.parent / "out" / "results.csv").exists()  # no run started

@@ -5,7 +5,9 @@ failed pydantic check, as ``file:line: key.path: reason``.
 """
 from __future__ import annotations
 
+import os
 import re
+import stat
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TypeVar
@@ -16,6 +18,8 @@ from yaml.nodes import MappingNode, ScalarNode, SequenceNode
 
 MAX_NODES = 200_000  # a larger document (e.g. an alias bomb) is refused, not expanded
 MAX_DEPTH = 64
+MAX_BYTES = 1 << 20  # of a YAML input file: a scenario with its robot inline is a few kB
+MAX_VALUE_CHARS = 1 << 16  # of a value given on the command line
 
 M = TypeVar("M", bound=pydantic.BaseModel)
 Path_ = tuple[str | int, ...]
@@ -100,18 +104,52 @@ class _BadKey(Exception):
 
 
 def parse_value(text: str) -> Any:
-    """One YAML value as given on a command line (YAML 1.2 floats such as 2e-4 included)."""
-    return yaml.load(text, Loader=_Loader)
+    """One YAML value as given on a command line (YAML 1.2 floats such as 2e-4 included), within
+    the limits of a file's; raises ValueError saying why it is not one."""
+    if len(text) > MAX_VALUE_CHARS:
+        raise ValueError(f"longer than {MAX_VALUE_CHARS} characters")
+    loader = _Loader(text)
+    try:
+        node = loader.get_single_node()
+        return None if node is None else _build(loader, node, (), {}, [0])
+    except RecursionError:
+        raise ValueError(f"nested deeper than {MAX_DEPTH} levels") from None
+    except (yaml.YAMLError, _TooLarge, _BadKey) as exc:
+        raise ValueError(getattr(exc, "reason", None) or str(exc)) from None
+    finally:
+        loader.dispose()
+
+
+def read_regular(path: str | Path, limit: int, what: str) -> bytes:
+    """The bytes of an input file, which must be a regular file (not a folder, FIFO or device, which
+    could block or never end) of at most limit bytes; raises InputError naming it otherwise."""
+    name = str(path)
+    try:
+        info = os.stat(path)
+    except FileNotFoundError:
+        raise InputError([Problem(name, None, "", f"no such file (expected {what})")]) from None
+    except OSError as exc:
+        raise InputError([Problem(name, None, "", f"cannot read it: {exc.strerror}")]) from None
+    if not stat.S_ISREG(info.st_mode):
+        kind = "a folder" if stat.S_ISDIR(info.st_mode) else "not a regular file (a FIFO, a device, a socket)"
+        raise InputError([Problem(name, None, "", f"is {kind}; expected {what}")])
+    if info.st_size > limit:
+        raise InputError([Problem(name, None, "", f"is {info.st_size} bytes; {what} is at most {limit}")])
+    try:
+        with open(path, "rb") as f:
+            data = f.read(limit + 1)
+    except OSError as exc:
+        raise InputError([Problem(name, None, "", f"cannot read it: {exc.strerror}")]) from None
+    if len(data) > limit:  # it grew while being read
+        raise InputError([Problem(name, None, "", f"is over {limit} bytes; {what} is at most {limit}")])
+    return data
 
 
 def read_yaml(path: str | Path) -> tuple[Any, dict[Path_, int]]:
     """Parse one YAML document; returns the data and the line of every key path."""
     path = Path(path)
     name = str(path)
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise InputError([Problem(name, None, "", f"cannot read the file ({exc.strerror})")]) from None
+    raw = read_regular(path, MAX_BYTES, "a YAML file")
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:
@@ -139,6 +177,9 @@ def read_yaml(path: str | Path) -> tuple[Any, dict[Path_, int]]:
         raise InputError([Problem(name, exc.line, key_path(exc.path), exc.reason)]) from None
     except _TooLarge as exc:
         raise InputError([Problem(name, None, "", f"document too large: {exc}")]) from None
+    except RecursionError:
+        raise InputError([Problem(name, None, "", f"document too large: nested deeper than {MAX_DEPTH} "
+                                                  "levels")]) from None
     finally:
         if loader is not None:
             loader.dispose()

@@ -1,0 +1,51 @@
+"""Ctrl-C and SIGTERM from the moment the CLI starts (installed before its heavy imports).
+
+Outside a run the first signal stops the command where it is (KeyboardInterrupt: the CLI says
+"interrupted" and exits 1) and later ones are only counted, so that a burst of them cannot break
+its clean-up into tracebacks. A run counts them instead (counting()): its supervisor decides what
+they mean (supervise.py), and no signal can cut the finishing of its log short.
+"""
+from __future__ import annotations
+
+import signal
+import threading
+from contextlib import contextmanager
+
+SIGNALS = (signal.SIGINT, signal.SIGTERM)
+count = 0  # signals received since install()
+_raised = False
+
+
+def _stop(signum, frame) -> None:
+    global count, _raised
+    count += 1
+    if not _raised:
+        _raised = True
+        raise KeyboardInterrupt
+
+
+def _count(signum, frame) -> None:
+    global count
+    count += 1
+
+
+def install() -> None:
+    if threading.current_thread() is threading.main_thread():
+        for sig in SIGNALS:
+            signal.signal(sig, _stop)
+
+
+@contextmanager
+def counting():
+    """Signals only counted, from 0, while the block runs (in the main thread; no other gets any)."""
+    global count
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    count = 0
+    previous = {sig: signal.signal(sig, _count) for sig in SIGNALS}
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)

@@ -1,0 +1,89 @@
+"""Where a command writes a file: under a lock, to a temporary name beside the target, renamed into
+place only once the file is complete — so that a second writer is refused instead of mixing its
+records in, and an existing result is replaced only by a finished one.
+
+    with output(Path("runs/x.mcap")) as out:   # out.partial: the file to write
+        ...write out.partial...
+        out.commit()                            # renamed onto runs/x.mcap
+
+A writer that fails removes its `.partial`; one that is killed leaves it (a run's log is rebuilt by
+`vdcsim recover`), and the next writer to the same target refuses to start until it is recovered
+or removed.
+"""
+from __future__ import annotations
+
+import fcntl
+import os
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Iterator
+
+from controllers.description.yamlio import InputError, Problem
+
+
+class Output:
+    def __init__(self, target: Path):
+        self.target, self.partial = target, target.with_name(target.name + ".partial")
+        self.committed = False
+
+    def commit(self) -> None:
+        os.replace(self.partial, self.target)
+        self.committed = True
+
+
+def _refuse(target: Path, reason: str) -> InputError:
+    return InputError([Problem(str(target), None, "", reason)])
+
+
+@contextmanager
+def locked(target: Path) -> Iterator[None]:
+    """An exclusive lock on target (its `.lock` file beside it) while the block runs."""
+    target = Path(target)
+    if target.is_dir():
+        raise _refuse(target, "is a folder; give the name of a file to write")
+    if target.exists() and not target.is_file():
+        raise _refuse(target, "is not a regular file (a device, a FIFO, a socket): it is not replaced")
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise _refuse(target, f"cannot make its folder {target.parent}: {exc.strerror}") from None
+    lock = target.with_name(target.name + ".lock")
+    while True:
+        try:
+            fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError as exc:
+            raise _refuse(target, f"cannot write in {target.parent}: {exc.strerror}") from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            raise _refuse(target, f"another vdcsim is writing it (it holds {lock}); wait for it to end or "
+                                  "choose another output") from None
+        try:
+            if os.stat(lock).st_ino == os.fstat(fd).st_ino:
+                break  # the lock file we hold is still the one at that name (not one being removed)
+        except FileNotFoundError:
+            pass
+        os.close(fd)
+    try:
+        yield
+    finally:
+        os.unlink(lock)  # while held: whoever opens the name next makes a new one
+        os.close(fd)
+
+
+@contextmanager
+def output(target: Path, keep: bool = False) -> Iterator[Output]:
+    """The file to write (out.partial) under target's lock; out.commit() puts it in place. keep: a
+    partial file not committed stays (a log that could not be finished: recover reads it)."""
+    target = Path(target)
+    with locked(target):
+        out = Output(target)
+        if out.partial.exists():
+            raise _refuse(target, f"{out.partial} is left by a writer that was killed: rebuild it with 'vdcsim "
+                                  f"recover {out.partial}' or delete it")
+        try:
+            yield out
+        finally:
+            if not out.committed and out.partial.exists() and not keep:
+                out.partial.unlink()
