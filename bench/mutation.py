@@ -46,7 +46,7 @@ TESTS = {
     "hand": ["test_network_statistics", "test_timeline", "test_monitor", "test_settings", "test_rigid_body", "test_pfunction", "test_required_acceleration",
              "test_power_flows", "test_inverse_dynamics", "test_trajectory", "test_robot_yaml", "test_codegen",
              "test_fmu_oracles", "test_run_oracles", "test_fmus", "test_plant", "test_orchestrator", "test_fast_path",
-             "test_exchange", "test_paper", "test_reliability", "test_supervision", "test_fuzz_scenarios", "test_sweep"],
+             "test_exchange", "test_paper", "test_reliability", "test_supervision", "test_bad_input", "test_fuzz_scenarios", "test_sweep"],
 }
 PATHS = {"controllers": ["controllers"],
          "network": [f"orchestrator/{m}.py" for m in ("network", "timeline", "exchange", "nodes", "monitor", "cosim")]}
@@ -138,6 +138,15 @@ HAND = [
                                                  "                    pass\n")]),
     ("tick: doStep not announced", [(TICK_C, "            ANNOUNCE(c, 3 * k);\n", "")]),
     ("FMU step not announced", [("orchestrator/fmu.py", "        a.call = self._codes[act.DO_STEP]\n", "")]),
+    # bad input: what keeps a careless input from hanging, and a file from being lost
+    ("inputs not checked for a regular file", [("controllers/description/yamlio.py",
+                                                "    if not stat.S_ISREG(info.st_mode):\n        kind",
+                                                "    if False:\n        kind")]),
+    ("a second writer not refused", [("orchestrator/outputs.py", "fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)",
+                                      "fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)")]),
+    ("a sweep's points not checked first", [("orchestrator/sweep.py", "    check_points(path, sw, lines, base)\n", "")]),
+    ("recover onto its own input", [("orchestrator/runlog.py", "if dst.exists() and os.path.samefile(src, dst):",
+                                     "if False:")]),
     ("true forces without link b's gravity", [("controllers/stability.py", "V.C[k][3:], C_g[k]))", "V.C[k][3:], 0 * C_g[k]))")]),
     ("catalog deflection: K3 on the second segment", [("controllers/description/robot.py", "self.phi1 + (T - self.T1) / self.K2",
                                                        "self.phi1 + (T - self.T1) / self.K3")]),

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from orchestrator import interrupts
 
-interrupts.install()  # first: a signal during the imports below is an orderly "interrupted"
+interrupts.install()  # first: a signal during the imports below is counted, then an orderly "interrupted"
 
 import argparse  # noqa: E402
 import json  # noqa: E402
@@ -281,6 +281,8 @@ def main(argv=None) -> int:
 
     args = None
     try:
+        if not interrupts.arm():
+            raise KeyboardInterrupt  # a signal came while the CLI was starting
         args = build_parser().parse_args(argv)
         return args.func(args)
     except InputError as exc:

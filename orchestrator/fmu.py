@@ -240,6 +240,12 @@ class FMUInstance:
         _MESSAGES2.pop(id(self), None)
         self._remove_unpacked()
 
+    def __enter__(self) -> "FMUInstance":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
     def _remove_unpacked(self) -> None:
         if self._own:
             shutil.rmtree(self.unzipdir, ignore_errors=True)

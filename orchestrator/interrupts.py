@@ -1,9 +1,9 @@
-"""Ctrl-C and SIGTERM from the moment the CLI starts (installed before its heavy imports).
-
-Outside a run the first signal stops the command where it is (KeyboardInterrupt: the CLI says
-"interrupted" and exits 1) and later ones are only counted, so that a burst of them cannot break
-its clean-up into tracebacks. A run counts them instead (counting()): its supervisor decides what
-they mean (supervise.py), and no signal can cut the finishing of its log short.
+"""Ctrl-C and SIGTERM from the moment the CLI starts: counted from before its heavy imports
+(install()), then, once a command runs (arm()), the first one stops it where it is
+(KeyboardInterrupt: the CLI says "interrupted" and exits 1) and later ones are only counted, so
+that a burst of them cannot break its clean-up into tracebacks. A run counts them instead
+(counting()): its supervisor decides what they mean (supervise.py), and no signal can cut the
+finishing of its log short.
 """
 from __future__ import annotations
 
@@ -32,7 +32,15 @@ def _count(signum, frame) -> None:
 def install() -> None:
     if threading.current_thread() is threading.main_thread():
         for sig in SIGNALS:
+            signal.signal(sig, _count)
+
+
+def arm() -> bool:
+    """From now on a signal stops the command; False: one has come already (stop before starting)."""
+    if threading.current_thread() is threading.main_thread():
+        for sig in SIGNALS:
             signal.signal(sig, _stop)
+    return count == 0
 
 
 @contextmanager

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, Optional
 
 import numpy as np
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from controllers.description.schema import FileName, Strict
 from controllers.description.yamlio import InputError, Problem, key_path, problem_at, read_yaml, validate
@@ -83,13 +83,14 @@ class Sweep(Strict):
     output: Optional[str] = Field(None, description="folder of results.csv (and logs/); default runs/<name>")
     plot: Optional[PlotSpec] = None
 
-    @model_validator(mode="after")
-    def _bounded(self):
-        total = math.prod(axis.count for axis in self.axes)
+    @field_validator("axes")
+    @classmethod
+    def _bounded(cls, axes):
+        total = math.prod(axis.count for axis in axes)
         if total > MAX_POINTS:
-            raise ValueError(f"the axes make {total} runs ({' × '.join(str(a.count) for a in self.axes)}); a sweep "
+            raise ValueError(f"the axes make {total} runs ({' × '.join(str(a.count) for a in axes)}); a sweep "
                              f"has at most {MAX_POINTS}")
-        return self
+        return axes
 
 
 def _text(value) -> str:

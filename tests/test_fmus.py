@@ -297,8 +297,8 @@ def test_the_messages_are_declared_once_in_the_variable_tables():
     ({"rho_C[13]": 0.0}, "rho_C[13] = 0 must be > 0"),
 ])
 def test_bad_module_parameters_are_refused_by_name(fmus, fmi, change, message):
-    fmu = FMUInstance(fmus[("vdc_module", fmi)], "bad")
-    with pytest.raises(FMUError, match="exitInitializationMode") as info:
+    with FMUInstance(fmus[("vdc_module", fmi)], "bad") as fmu, \
+            pytest.raises(FMUError, match="exitInitializationMode") as info:
         fmu.initialize(change)
     assert message in str(info.value)
 
@@ -306,8 +306,8 @@ def test_bad_module_parameters_are_refused_by_name(fmus, fmi, change, message):
 @pytest.mark.parametrize("fmi", FMIS)
 @pytest.mark.parametrize("off", [1.0, 1e-6])  # far off, and a rotation's entry rounded to six digits
 def test_master_refuses_a_non_rotation(fmus, fmi, off):
-    fmu = FMUInstance(fmus[("vdc_master", fmi)], "bad")
-    with pytest.raises(FMUError, match=r"module\[2\]\.A_U_T\.R is not a rotation matrix"):
+    with FMUInstance(fmus[("vdc_master", fmi)], "bad") as fmu, \
+            pytest.raises(FMUError, match=r"module\[2\]\.A_U_T\.R is not a rotation matrix"):
         fmu.initialize({"module[2].A_U_T.R[1]": 1.0 + off})
 
 
@@ -322,8 +322,8 @@ def test_master_takes_a_rotation_to_rounding(fmus, fmi):
 
 @pytest.mark.parametrize("fmi", FMIS)
 def test_illegal_call_sequences_return_errors(fmus, fmi):
-    fmu = FMUInstance(fmus[("vdc_module", fmi)], "seq")
-    with pytest.raises(FMUError, match="must not be called in state Instantiated"):
+    with FMUInstance(fmus[("vdc_module", fmi)], "seq") as fmu, \
+            pytest.raises(FMUError, match="must not be called in state Instantiated"):
         fmu.do_step(0.0, 1e-3)
     fmu = FMUInstance(fmus[("vdc_module", fmi)], "seq2")
     fmu.initialize({})
@@ -337,6 +337,7 @@ def test_illegal_call_sequences_return_errors(fmus, fmi):
         fmu.do_step(0.0, 0.0)
     with pytest.raises(FMUError, match="differs from the FMU's time"):
         fmu.do_step(1.0, 1e-3)
+    fmu.close()
 
 
 @pytest.mark.parametrize("fmi", FMIS)
