@@ -268,7 +268,8 @@ WORDS = ["run", "validate", "sweep", "plot", "inspect", "recover", "export-ssp",
          "é", "--", "-"]
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=int(os.environ.get("VDCSIM_CLI_EXAMPLES", 60)), deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(argv=st.lists(st.sampled_from(WORDS) | st.text(max_size=8), max_size=6))
 def test_random_command_lines_end_with_an_exit_code_never_a_traceback(argv, tmp_path_factory, capsys):
     """Any argument vector: 0, 1 or 2 (argparse's usage errors are 2 too), never an escaping exception.
