@@ -268,9 +268,16 @@ WORDS = ["run", "validate", "sweep", "plot", "inspect", "recover", "export-ssp",
          "é", "--", "-"]
 
 
+COMMANDS = ["run", "validate", "sweep", "plot", "inspect", "recover", "export-ssp", "robot", "schema"]
+ARG = st.sampled_from(WORDS) | st.text(max_size=8)
+# mostly a command and what follows it (so that commands' own checks are reached), else anything
+ARGV = st.builds(lambda command, rest: [command, *rest], st.sampled_from(COMMANDS), st.lists(ARG, max_size=5)) | \
+    st.lists(ARG, max_size=6)
+
+
 @settings(max_examples=int(os.environ.get("VDCSIM_CLI_EXAMPLES", 60)), deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture])
-@given(argv=st.lists(st.sampled_from(WORDS) | st.text(max_size=8), max_size=6))
+@given(argv=ARGV)
 def test_random_command_lines_end_with_an_exit_code_never_a_traceback(argv, tmp_path_factory, capsys):
     """Any argument vector: 0, 1 or 2 (argparse's usage errors are 2 too), never an escaping exception.
     Outputs go to a scratch folder (the working directory), so nothing is written into the tree."""
