@@ -21,6 +21,7 @@ import mmap
 import os
 import pickle
 import signal
+import socket
 import subprocess
 import sys
 import tempfile
@@ -180,26 +181,134 @@ class _Forked:
             os.kill(self.pid, signal.SIGKILL)
 
 
+def _fork_loop(args: tuple, uplink: int, shared: int, close: tuple = ()) -> int:
+    """The loop in a forked child of this (single-threaded) process, which closes the descriptors
+    close first; its pid."""
+    pid = os.fork()
+    if pid == 0:
+        for fd in close:
+            os.close(fd)
+        code = 0
+        try:
+            _child(args, uplink, shared)
+        except BaseException:  # noqa: BLE001 - never back into the parent's code
+            traceback.print_exc()
+            code = 1
+        os._exit(code)
+    return pid
+
+
 def _start(args: tuple, uplink: int, shared: int):
     """The loop's process: forked where this process has one thread (the CLI: it starts at once,
-    with everything imported); else (a Dask worker's thread, where a fork is not safe) a fresh
-    interpreter, given its arguments on stdin and the two descriptors."""
-    if hasattr(os, "fork") and threading.active_count() == 1:
-        pid = os.fork()
-        if pid == 0:
-            code = 0
+    with everything imported); else (a Dask worker's thread, where a fork is not safe) forked by
+    this process's loop server."""
+    if threading.active_count() == 1:
+        return _Forked(_fork_loop(args, uplink, shared))
+    return _LoopServer.start(args, uplink, shared)
+
+
+def _exactly(sock: socket.socket, n: int) -> bytes:
+    data = b""
+    while len(data) < n:
+        chunk = sock.recv(n - len(data))
+        if not chunk:
+            raise EOFError
+        data += chunk
+    return data
+
+
+class _Served:
+    """A loop forked by the loop server, with the part of subprocess.Popen's interface the
+    supervisor uses: its reaper sends its pid, then its exit status (8 bytes each)."""
+
+    def __init__(self, reply: socket.socket):
+        self.reply, self.returncode = reply, None
+        reply.settimeout(60)  # a reaper forks at once: a server that cannot is an error, not a hang
+        self.pid = int.from_bytes(_exactly(reply, 8), "little", signed=True)
+
+    def _status(self, block: bool) -> None:
+        self.reply.setblocking(block)
+        try:
+            self.returncode = int.from_bytes(_exactly(self.reply, 8), "little", signed=True)
+            self.reply.close()
+        except BlockingIOError:
+            pass
+
+    def poll(self) -> int | None:
+        if self.returncode is None:
+            self._status(block=False)
+        return self.returncode
+
+    def wait(self) -> int:
+        if self.returncode is None:
+            self._status(block=True)
+        return self.returncode
+
+    def kill(self) -> None:
+        if self.returncode is None:
             try:
-                _child(args, uplink, shared)
-            except BaseException:  # noqa: BLE001 - never back into the parent's code
-                traceback.print_exc()
-                code = 1
-            os._exit(code)
-        return _Forked(pid)
-    proc = subprocess.Popen([sys.executable, "-m", "orchestrator.supervise"], stdin=subprocess.PIPE,
-                            pass_fds=(uplink, shared))
-    proc.stdin.write(pickle.dumps((args, uplink, shared), protocol=pickle.HIGHEST_PROTOCOL))
-    proc.stdin.close()
-    return proc
+                os.kill(self.pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+
+
+class _LoopServer:
+    """A fresh interpreter, started once per process that has threads, which forks the loops from
+    its one thread with everything imported (a fresh interpreter per run would cost ~0.6 s). A
+    request is the loop's arguments and three descriptors: the pipe's writing end, the activity
+    record's file and a socket for the replies. For each, a reaper is forked, which forks the loop,
+    sends its pid, waits for it and sends its exit status. The server ends when this process does
+    (its end of the socket closes)."""
+
+    lock = threading.Lock()
+    proc = sock = None
+
+    @classmethod
+    def start(cls, args: tuple, uplink: int, shared: int) -> _Served:
+        data = pickle.dumps(args, protocol=pickle.HIGHEST_PROTOCOL)
+        mine, theirs = socket.socketpair()
+        with cls.lock:
+            if cls.proc is None or cls.proc.poll() is not None:
+                ours, server = socket.socketpair()
+                cls.proc = subprocess.Popen([sys.executable, "-m", "orchestrator.supervise", str(server.fileno())],
+                                            pass_fds=(server.fileno(),))
+                server.close()
+                cls.sock = ours
+            socket.send_fds(cls.sock, [len(data).to_bytes(8, "little"), data], [uplink, shared, theirs.fileno()])
+        theirs.close()
+        return _Served(mine)
+
+
+def _serve(sock: socket.socket) -> None:
+    """The loop server's own loop (see _LoopServer)."""
+    from . import cosim  # noqa: F401 - imported once here, not in each loop
+
+    signal.signal(signal.SIGCHLD, signal.SIG_IGN)  # the reapers are reaped by the system
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, signal.SIG_IGN)
+    while True:
+        try:
+            head, fds, _, _ = socket.recv_fds(sock, 8, 3)
+        except OSError:
+            return
+        if len(head) < 8:
+            return  # the process it serves has ended
+        args = pickle.loads(_exactly(sock, int.from_bytes(head, "little")))
+        uplink, shared, reply = fds
+        if os.fork() == 0:  # the reaper
+            sock.close()
+            signal.signal(signal.SIGCHLD, signal.SIG_DFL)
+            _die_with_parent()
+            pid = _fork_loop(args, uplink, shared, close=(reply,))
+            os.close(uplink)  # the loop holds the only writing end
+            os.close(shared)
+            out = socket.socket(fileno=reply)
+            out.sendall(pid.to_bytes(8, "little", signed=True))
+            code = os.waitstatus_to_exitcode(os.waitpid(pid, 0)[1])
+            out.sendall(code.to_bytes(8, "little", signed=True))
+            os._exit(0)
+        for fd in fds:
+            os.close(fd)
 
 
 def _child(args: tuple, uplink: int, shared: int) -> None:
@@ -322,6 +431,5 @@ class Supervisor:
         return FAILED, f"{why}; it was {where}", None
 
 
-if __name__ == "__main__":  # a spawned loop (_start): its arguments on stdin
-    _args, _uplink, _shared = pickle.load(sys.stdin.buffer)
-    _child(_args, _uplink, _shared)
+if __name__ == "__main__":  # the loop server (_LoopServer), given its socket's descriptor
+    _serve(socket.socket(fileno=int(sys.argv[1])))

@@ -177,7 +177,8 @@ def test_a_problem_reads_file_line_key_reason(tmp_path):
     line = TEXT.splitlines().index(next(ln for ln in TEXT.splitlines() if "{mass: 2.0," in ln)) + 1
     assert str(p) == f"{path}:{line}: robot.modules[0].link_a.mass: Input should be greater than 0"
     (q,) = problems(write(tmp_path, "robot: [unclosed\n", "syntax.yaml"))
-    assert str(q).startswith(f"{tmp_path / 'syntax.yaml'}:2: YAML syntax error: expected ',' or ']'"), str(q)
+    assert str(q).startswith(f"{tmp_path / 'syntax.yaml'}:2: YAML syntax error: ") and \
+        str(q).endswith("expected ',' or ']'"), str(q)  # libyaml says "did not find expected ..."
 
 
 def test_a_missing_top_level_key_is_reported_where_the_document_starts(tmp_path):

@@ -52,7 +52,7 @@ def key_path(loc: Path_) -> str:
     return out
 
 
-class _Loader(yaml.SafeLoader):
+class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):  # libyaml parses ~10× faster where built
     pass
 
 
