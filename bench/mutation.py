@@ -11,7 +11,7 @@ and the tests that cover that code run for each; a mistake no test notices is a 
 
     .venv/bin/pip install -e '.[test,mutation]'
     .venv/bin/python bench/mutation.py [--sample 150] [--seed 1] [--only hand,controllers,network]
-                                       [--report mutation.json]
+                                       [--report mutation.json] [--hand NAME ...] [--tests a,b]
 
 Prints per package the mutants killed / tried with a 95 % interval, and every survivor (each
 package as it finishes, all of them at the end). The scratch copies are made from the working
@@ -179,9 +179,12 @@ def run_tests(where: Path, package: str, timeout: float) -> str:
     return "survived" if res.returncode == 0 else "killed"
 
 
-def hand_mutants(where: Path, timeout: float, log) -> list[tuple[str, str]]:
+def hand_mutants(where: Path, timeout: float, log, names=None) -> list[tuple[str, str]]:
+    """Each hand mutant (those named in names, where given) against the hand test list."""
     out = []
     for name, edits in HAND:
+        if names and name not in names:
+            continue
         originals = {}
         for file, text, new in edits:
             path = where / file
@@ -267,7 +270,12 @@ def main(argv=None) -> int:
     ap.add_argument("--only", default="hand,controllers,network", help="comma-separated: hand, controllers, network")
     ap.add_argument("--report", type=Path, help="write every mutant's fate here (JSON)")
     ap.add_argument("--timeout", type=float, default=300.0, help="s per mutant's test run")
+    ap.add_argument("--hand", action="append", metavar="NAME", help="only this hand mutant (repeatable)")
+    ap.add_argument("--tests", help="comma-separated test modules to run instead of a package's list")
     args = ap.parse_args(argv)
+    if args.tests:
+        for package in TESTS:
+            TESTS[package] = args.tests.split(",")
     wanted = args.only.split(",")
     start = time.time()
 
@@ -279,7 +287,7 @@ def main(argv=None) -> int:
             where = scratch_copy(Path(tmp))
             assert run_tests(where, package, args.timeout) == "survived", f"{package}: the unmutated code fails its tests"
             if package == "hand":
-                fates = hand_mutants(where, args.timeout, log)
+                fates = hand_mutants(where, args.timeout, log, args.hand)
             else:
                 fates = cosmic_ray(where, package, args.sample, args.seed, args.timeout, log)
         log(report(package, fates))

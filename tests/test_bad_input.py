@@ -149,6 +149,7 @@ def test_outputs_below_a_file_or_with_a_second_writer_are_refused(tmp_path):
     blocker = tmp_path / "file"
     blocker.write_text("x")
     refused(vdcsim("run", PAPER, "-o", blocker / "run.mcap", "-q"), f"{blocker / 'run.mcap'}: cannot make its folder")
+    refused(vdcsim("export-ssp", PAPER, "-o", "/sys/x.ssp"), "cannot write in /sys: ")  # no file is made there, root or not
     from orchestrator.outputs import locked
 
     out = tmp_path / "busy.mcap"
