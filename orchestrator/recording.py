@@ -1,6 +1,8 @@
 """What a run writes into its MCAP log, topic by topic."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from foxglove_schemas_protobuf.Color_pb2 import Color
 from foxglove_schemas_protobuf.CylinderPrimitive_pb2 import CylinderPrimitive
@@ -25,6 +27,21 @@ _AT = {name: i for i, name in enumerate(ports.DIAGNOSTICS)}
 TAU_STAR = _AT["tau_star"]
 ESTIMATES = slice(_AT["theta_hat_A[1]"], _AT["d_hat"] + 1)  # θ̂_A, θ̂_C, Î_m, d̂
 NU = [_AT[x] for x in ("nu_A", "nu_C", "nu_joint", "nu_m")]
+
+
+class Schedule:
+    """A topic at a rate on the period grid: due at the first period start at or after each k/rate
+    (k counted, not added up), so that it comes at the rate on average (30 Hz at 1 kHz periods:
+    every 33 or 34 ms, not every 34). A rate of 0: never."""
+
+    def __init__(self, rate: float):
+        self.dt, self.k = (1.0 / rate if rate > 0 else math.inf), 0
+
+    def __call__(self, t: float) -> bool:
+        if t < self.k * self.dt - SAME_INSTANT:
+            return False
+        self.k = math.floor((t + SAME_INSTANT) / self.dt) + 1
+        return True
 
 
 class PeriodRow:
@@ -104,8 +121,8 @@ class Recorder:
         self._block = np.full((len(RECORD), 4 * self.n), np.nan)  # the period's messages so far
         self._count, self._period = 0, None
         lg = sim.sc.logging
-        self.display_dt, self.plant_dt = 1.0 / lg.display_rate, 1.0 / lg.plant_rate
-        self.next_display = self.next_plant = self.next_power = 0.0
+        self.display_due, self.plant_due = Schedule(lg.display_rate), Schedule(lg.plant_rate)
+        self.power_due = Schedule(lg.power_flow_rate)  # (t0) → whether the power flows are due now
         self._scene()
         log.commit()  # the channels and the robot reach the file before any FMU runs
 
@@ -128,20 +145,9 @@ class Recorder:
 
     def period(self, t: float, q, qdot, qd, qd_dot, A: np.ndarray, tau: np.ndarray, diag: np.ndarray, plant) -> None:
         self.log.call("rec", "period", t, self.row.pack(qd, qd_dot, q, qdot, A, tau, diag).tobytes())
-        plant_due, display_due = t >= self.next_plant - SAME_INSTANT, t >= self.next_display - SAME_INSTANT
+        plant_due, display_due = self.plant_due(t), self.display_due(t)
         if plant_due or display_due:
-            if plant_due:
-                self.next_plant = t + self.plant_dt
-            if display_due:
-                self.next_display = t + self.display_dt
             self.log.call("rec", "plant", t, plant.snapshot(), plant_due, display_due)
-
-    def power_due(self, t0: float) -> bool:
-        rate = self.sim.sc.logging.power_flow_rate
-        if rate <= 0 or t0 < self.next_power - SAME_INSTANT:
-            return False
-        self.next_power = t0 + 1.0 / rate
-        return True
 
     def power_flows(self, t: float, *motion) -> None:
         """The virtual power flows (41), (42) at step 6 from the cycle's A and C and the true motion."""

@@ -64,7 +64,7 @@ class Sink:
     def __init__(self, path: Path):
         self.file = open(path, "wb")
         self.writer = Writer(self.file, compression=CompressionType.ZSTD)
-        self.writer.start(profile="ros2", library="vdcsim")
+        self.writer.start(profile="", library="vdcsim")  # "ros2" would promise CDR on every channel
         self.schemas: dict[tuple, int] = {}
         self.channels: dict[int, int] = {}  # the run's channel handles → the file's ids
         self.helpers: dict[str, object] = {}
@@ -306,7 +306,7 @@ def _rewrite(src: Path, dst: Path) -> int:
 
     with open(dst, "wb") as out:
         w = Writer(out, compression=CompressionType.ZSTD)
-        w.start(profile="ros2", library="vdcsim recover")
+        w.start(profile="", library="vdcsim recover")
         schema_ids, channel_ids, count = {}, {}, 0
         for schemas, channels, rec in salvage(src):
             if isinstance(rec, Message):

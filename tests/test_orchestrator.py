@@ -306,3 +306,25 @@ def test_virtual_power_flows_are_logged_and_cancel_between_modules(tmp_path, fmu
     assert np.abs(p["p_t"][:, :-1] - p["p_b"][:, 1:]).max() <= 1e-12 * scale
     assert np.abs((p["p_b"] - p["p_t"]).sum(axis=1)).max() <= 1e-12 * scale
 
+
+
+@pytest.mark.parametrize("display_rate", [30.0, 7.0])
+def test_the_log_header_matches_its_channels_and_topics_come_at_their_rates(tmp_path, fmu_cache, display_rate):
+    """The MCAP profile promises nothing the channels break (no "ros2": it requires CDR on every
+    channel, and /tf, /robot are protobuf); each channel's encoding is its schema's; /tf, /plant
+    and /power come at their configured rates over the run, a rate that does not divide the period
+    grid too."""
+    from mcap.reader import make_reader
+
+    sc, robot = load(tmp_path, duration=2.0, logging={"display_rate": display_rate})
+    out = tmp_path / "rates.mcap"
+    execute(sc, robot, out, fmu_dir=fmu_cache)
+    with open(out, "rb") as f:
+        reader = make_reader(f)
+        header, summary = reader.get_header(), reader.get_summary()
+    assert header.profile == "" and header.library == "vdcsim"
+    pairs = {(ch.message_encoding, summary.schemas[ch.schema_id].encoding) for ch in summary.channels.values()}
+    assert pairs == {("cdr", "ros2msg"), ("protobuf", "protobuf")}
+    counts = {summary.channels[c].topic: k for c, k in summary.statistics.channel_message_counts.items()}
+    assert counts["/tf"] == display_rate * 2.0  # samples at 0, 1/rate, … up to just before 2 s
+    assert counts["/plant"] == 200 and counts["/power"] == 40
