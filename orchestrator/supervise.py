@@ -10,7 +10,8 @@ stopped, naming the FMU call in progress (activity.py) and the simulated time.
 - SIGINT and SIGTERM ask the loop to stop after its period; a loop that cannot (stuck in C) is
   ended after GRACE s, and a second signal ends it at once. The loop ignores both signals: a
   terminal's Ctrl-C reaches the whole process group, and the supervisor decides.
-- The loop dies with the supervisor (Linux: PR_SET_PDEATHSIG), so a killed run leaves no orphan.
+- The loop dies with the supervisor (Linux: PR_SET_PDEATHSIG), so a killed run leaves no orphan,
+  and is the first process the out-of-memory killer takes (oom_score_adj 1000).
 """
 from __future__ import annotations
 
@@ -59,6 +60,16 @@ class Reports:
         if last or now >= self.next:
             self.progress(t, wall)
             self.next = now + PROGRESS_INTERVAL
+
+
+def _first_for_the_oom_killer() -> None:
+    """The loop is the process the system's out-of-memory killer takes first (Linux), so that an
+    FMU that eats the memory ends its loop, not the supervisor that must finish the log."""
+    try:
+        with open("/proc/self/oom_score_adj", "w") as f:
+            f.write("1000")
+    except OSError:
+        pass
 
 
 def _die_with_parent() -> None:
@@ -134,6 +145,7 @@ def _loop(sc, robot, fmu_dir, out: Path, scratch: str, uplink: Uplink, activity:
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, signal.SIG_IGN)
     _die_with_parent()
+    _first_for_the_oom_killer()
     log = RunLog(out, sc.logging.flush_interval, uplink=uplink)
     sim, outcome, message = None, FAILED, ""
     try:

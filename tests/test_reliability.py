@@ -142,7 +142,9 @@ def loop_of(proc) -> int:
 @pytest.mark.skipif(not Path("/proc/self/task").exists(), reason="finds the loop's pid in Linux's /proc")
 def test_a_loop_killed_with_sigkill_is_reported_and_its_log_finished_up_to_its_last_period(tmp_path, capsys):
     proc, out = _start(tmp_path, duration=20.0)
-    os.kill(loop_of(proc), signal.SIGKILL)  # as the out-of-memory killer would
+    loop = loop_of(proc)
+    assert Path(f"/proc/{loop}/oom_score_adj").read_text().strip() == "1000"  # the OOM killer's first choice
+    os.kill(loop, signal.SIGKILL)  # as the out-of-memory killer would
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 1 and "Traceback" not in err, err
     assert "the run's loop was killed by SIGKILL" in err and "at t = " in err, err
