@@ -32,10 +32,11 @@ class CoSimulation:
     """compiled: use the compiled tick and ideal cycle where a C compiler is at hand (False: the
     Python tick and the event handlers throughout, the same run). activity: where the loop
     announces its FMU calls and finds a stop request (shared with a supervisor; else its own);
-    scratch: where the FMUs are unpacked (ControllerNetwork)."""
+    scratch: where the FMUs are unpacked (ControllerNetwork). record: write the records (False: a
+    supervised run without a file, whose log hands over the statistics alone)."""
 
     def __init__(self, sc: Scenario, robot: Robot, log=None, fmu_dir=None, compiled: bool = True,
-                 activity: Activity | None = None, scratch=None):
+                 activity: Activity | None = None, scratch=None, record: bool = True):
         self.sc, self.robot = sc, robot
         self.activity = activity if activity is not None else Activity()
         self._start = None  # the loop's start on the wall clock
@@ -50,9 +51,11 @@ class CoSimulation:
         self.settings = module_settings(sc.controller, robot, sc.T)
         self.net = NetworkModel(sc.network, n, np.random.default_rng(sc.seed))
         self.monitor = Monitor(robot, sc.divergence.max_error, sc.T)
+        self.log = log
         if log is not None:
             log.state = self.state
-        self.recorder = Recorder(log, self) if log is not None else None  # the log's header, before the FMUs
+        # the log's header, before the FMUs; record=False: the log carries the statistics alone
+        self.recorder = Recorder(log, self) if log is not None and record else None
         self.nodes = ControllerNetwork(sc, robot, self.settings, self.fmu_files, self.activity, fmu_dir, compiled,
                                        scratch)
         self.exchange = choose(self, compiled)
@@ -76,7 +79,7 @@ class CoSimulation:
         self.monitor.check(t0, q, qdot, e)
 
     def run(self) -> Summary:
-        tl, tick, rec, activity = self.timeline, self.exchange.tick, self.recorder, self.activity
+        tl, tick, rec, activity, log = self.timeline, self.exchange.tick, self.recorder, self.activity, self.log
         per_tick = rec if rec and rec.tick_topic else None
         sensors, tau, events = self.nodes.sensors, self.nodes.tau, tl.events
         start = self._start = wallclock.perf_counter()
@@ -93,6 +96,8 @@ class CoSimulation:
                 tl.run_through(end)  # this period's messages; one arriving exactly at its deadline too
                 if rec:
                     rec.flush(end)
+                elif log is not None:
+                    log.end_period(end)
                 if activity.requested:
                     raise KeyboardInterrupt
             self.plant.advance(tl.periods * self.T)

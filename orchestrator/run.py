@@ -32,10 +32,15 @@ def versions(fmu_files: dict[str, Path], foreign: dict[str, Path]) -> dict[str, 
     return out
 
 
-def execute(sc: Scenario, robot: Robot, out: str | Path, progress=None, fmu_dir=None) -> Summary:
+def execute(sc: Scenario, robot: Robot, out: str | Path | None, progress=None, fmu_dir=None) -> Summary:
     """Run the scenario under supervision (supervise.py), writing out; the log is finished on
     success, failure, interruption and whatever ends the loop. Raises RunFailed (with the summary so
-    far in .summary) when the run cannot go on, KeyboardInterrupt when it stopped at a signal."""
+    far in .summary) when the run cannot go on, KeyboardInterrupt when it stopped at a signal.
+    out None: no log (a sweep's run whose log is not kept), the same run and summary."""
+    if out is None:
+        with interrupts.counting():
+            fmus = instances(sc, robot.n, fmu_paths(sc, robot.n, fmu_dir))
+            return Supervisor(sc, robot, None, fmus, fmu_dir, progress).run()
     with interrupts.counting(), output(Path(out), keep=True) as target:  # locked; a finished log replaces
         # what was there, and no signal cuts its finishing short (the supervisor acts on them)
         log = RunLog(target.partial, sc.logging.flush_interval)  # written here, by the supervisor

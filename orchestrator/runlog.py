@@ -121,8 +121,8 @@ class RunLog:
     in a supervised run's loop (uplink: a connection to the supervisor, supervise.py) they go to
     the supervisor in one batch per period, with the run's statistics (state()), and it writes them."""
 
-    def __init__(self, path: str | Path, flush_interval: float, uplink=None):
-        self.path = Path(path)
+    def __init__(self, path: str | Path | None, flush_interval: float, uplink=None):
+        self.path = Path(path) if path is not None else None  # None: an uplink whose run writes no file
         self.flush_interval = flush_interval
         self.next_flush = flush_interval
         self.closed = False

@@ -149,7 +149,8 @@ def _loop(sc, robot, fmu_dir, out: Path, scratch: str, uplink: Uplink, activity:
     log = RunLog(out, sc.logging.flush_interval, uplink=uplink)
     sim, outcome, message = None, FAILED, ""
     try:
-        sim = CoSimulation(sc, robot, log=log, fmu_dir=fmu_dir, activity=activity, scratch=scratch)
+        sim = CoSimulation(sc, robot, log=log, fmu_dir=fmu_dir, activity=activity, scratch=scratch,
+                           record=out is not None)
         sim.run()
         outcome = DONE
     except KeyboardInterrupt:  # the supervisor's stop request, at the end of a period
@@ -333,12 +334,14 @@ def _death(exitcode: int) -> str:
         sig = signal.Signals(-exitcode)
         oom = " (as the system's out-of-memory killer does)" if sig == signal.SIGKILL else ""
         return f"was killed by {sig.name} ({signal.strsignal(sig)}){oom}"
-    return f"exited with status {exitcode} before its end (an exit() call?)"
+    return f"exited with status {exitcode} before its end (an exit() call?)" if exitcode == 0 else \
+        f"exited with status {exitcode} before its end (an exit() call, or the error printed above)"
 
 
 class Supervisor:
     """One supervised run: run() starts the loop and watches it until it has ended, one way or
-    another. fmus: (instance name, file) of every FMU by its index (nodes.instances)."""
+    another. fmus: (instance name, file) of every FMU by its index (nodes.instances); log: where
+    the records go (None: a run without a file, whose loop hands over its statistics alone)."""
 
     def __init__(self, sc, robot, log: RunLog, fmus: list[tuple[str, Path]], fmu_dir=None, progress=None):
         self.sc, self.robot, self.log, self.fmus, self.fmu_dir = sc, robot, log, fmus, fmu_dir
@@ -363,7 +366,8 @@ class Supervisor:
                     pass  # a system limit below it: the default buffer, the loop waits more often
             self.proc = None
             try:
-                self.proc = _start((self.sc, self.robot, self.fmu_dir, self.log.path, scratch), w, shared.fileno())
+                out = self.log.path if self.log is not None else None
+                self.proc = _start((self.sc, self.robot, self.fmu_dir, out, scratch), w, shared.fileno())
                 os.close(w)  # the loop holds the only writing end: its death is this end's EOF
                 w = None
                 outcome, message, summary = self._watch(Downlink(r))
@@ -379,7 +383,8 @@ class Supervisor:
         if summary is None:
             summary = summary_of(self.state, self.sc.T, None)
         summary.stopped = {DONE: None, INTERRUPTED: "interrupted"}.get(outcome, message)
-        self.log.metadata("summary", {"json": json.dumps(summary.as_dict())})
+        if self.log is not None:
+            self.log.metadata("summary", {"json": json.dumps(summary.as_dict())})
         if outcome == DONE:
             return summary
         if outcome == INTERRUPTED:
@@ -412,10 +417,11 @@ class Supervisor:
                         report(msg[3].duration, msg[3].wall_time, last, last=True)
                     return msg[1], msg[2], msg[3]
                 _, t, state, ops = msg
-                self.log.apply(ops)
-                if t is None:
-                    self.log.flush()  # the header: on disk before the loop goes on
-                else:
+                if self.log is not None:
+                    self.log.apply(ops)
+                    if t is None:
+                        self.log.flush()  # the header: on disk before the loop goes on
+                if t is not None:
                     self.state = state
                     if report:
                         report(t, state.wall, last)

@@ -10,7 +10,6 @@ import hashlib
 import itertools
 import json
 import math
-import tempfile
 from pathlib import Path
 from typing import Annotated, Any, Literal, Optional
 
@@ -117,13 +116,11 @@ def run_one(base: str, overrides: dict, log_path: str | None) -> dict:
     row = {"run_id": run_id(overrides), **{k: _text(v) for k, v in overrides.items()}}
     try:
         sc, robot = load_scenario(base, [f"{k}={_text(v)}" for k, v in overrides.items()])
-        with tempfile.TemporaryDirectory() as tmp:
-            out = log_path or str(Path(tmp) / "run.mcap")
-            try:
-                summary, status, error = execute(sc, robot, out), "ok", ""
-            except RunFailed as exc:
-                summary, status, error = getattr(exc, "summary", None), "diverged" if "diverged" in str(exc) else \
-                    "failed", str(exc)
+        try:
+            summary, status, error = execute(sc, robot, log_path), "ok", ""  # no log_path: no log written
+        except RunFailed as exc:
+            summary, status, error = getattr(exc, "summary", None), "diverged" if "diverged" in str(exc) else \
+                "failed", str(exc)
     except InputError as exc:
         return {**row, "status": "failed", "error": str(exc)}
     except Exception as exc:  # recorded, the sweep goes on
