@@ -273,6 +273,14 @@ def build_parser() -> argparse.ArgumentParser:
     return ap
 
 
+def _starts_as_mcap(path) -> bool:
+    try:
+        with open(path, "rb") as f:
+            return f.read(8) == b"\x89MCAP0\r\n"
+    except OSError:
+        return False
+
+
 def main(argv=None) -> int:
     """Every command's errors end here: exit 2 and a message naming the input for bad input, exit 1
     and one line for a failed run or anything unexpected — never a traceback (VDCSIM_TRACEBACK=1
@@ -292,9 +300,13 @@ def main(argv=None) -> int:
     except FileNotFoundError as exc:
         eprint(f"error: {exc.filename}: no such file")
         return EXIT_BAD_INPUT
-    except McapError as exc:  # a log without its summary: a run that was killed
-        eprint(f"error: {getattr(args, 'run', '')}: not a complete MCAP file ({exc}); "
-               "a killed run's file can be rebuilt with 'vdcsim recover'")
+    except McapError as exc:
+        path = getattr(args, "run", "")
+        if not _starts_as_mcap(path):
+            eprint(f"error: {path}: not an MCAP file (expected a run's log)")
+        else:  # a log without its summary: a run that was killed
+            eprint(f"error: {path}: not a complete MCAP file ({exc}); a killed run's file can be rebuilt with "
+                   "'vdcsim recover'")
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         eprint("interrupted")

@@ -169,6 +169,7 @@ def test_logs_that_cannot_be_read_are_refused_with_what_they_are(tmp_path):
     refused(vdcsim("inspect", tmp_path), "is a folder, not an MCAP log")
     refused(vdcsim("recover", tmp_path), "is a folder, not an MCAP log")
     refused(vdcsim("plot", tmp_path), "is a folder, not an MCAP log")
+    refused(vdcsim("inspect", ROOT / "README.md"), "README.md: not an MCAP file (expected a run's log)")
     empty = tmp_path / "empty.mcap"  # a run that failed before its first period
     from orchestrator.runlog import RunLog
 
@@ -176,6 +177,9 @@ def test_logs_that_cannot_be_read_are_refused_with_what_they_are(tmp_path):
     log.metadata("scenario", {"yaml": "name: x"})
     log.close()
     refused(vdcsim("plot", empty), "the log has no period to plot")
+    cut = tmp_path / "cut.mcap"  # a log cut short: it is one, and recover can rebuild it
+    cut.write_bytes(empty.read_bytes()[:-100])
+    refused(vdcsim("inspect", cut), "not a complete MCAP file", "vdcsim recover")
 
 
 @pytest.mark.parametrize("duration", ["1e9", "nan", "-1", "0"])
