@@ -312,3 +312,12 @@ def test_unexpected_errors_are_one_line_and_the_traceback_on_request(tmp_path):
     run = subprocess.run([sys.executable, "-m", "orchestrator.cli", "plot", str(PAPER)], capture_output=True, text=True,
                          env={**env, "VDCSIM_TRACEBACK": "1"}, timeout=60)
     assert run.returncode == 1 and "Traceback" in run.stderr and "injected" in run.stderr
+
+
+def test_key_paths_are_the_users_keys_not_pydantics_member_names():
+    run = vdcsim("validate", PAPER, "--set", "network.latency={type: normal, mean: -1, std: 0}")
+    refused(run, "network.latency.mean: Input should be greater than or equal to 0")
+    assert ".normal." not in run.stderr
+    run = vdcsim("validate", PAPER, "--set", "trajectory={type: quintic, end: x, duration: 1}")
+    refused(run, "trajectory.end: Input should be a valid number; or: Input should be a valid list")
+    assert len(run.stderr.splitlines()) == 1  # one value tried as each member of a union: one problem

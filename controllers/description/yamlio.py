@@ -202,12 +202,30 @@ def problem_at(file: str, lines: dict, loc: Path_, reason: str, key: str | None 
     return Problem(file, entry, key_path(loc) if key is None else key, reason)
 
 
+def _user_loc(loc: tuple, data: Any) -> tuple:
+    """loc as the document's key path: without the tags pydantic puts in for a union's member (a
+    `type: normal` delay adds 'normal'; a validator adds 'function-…'), which are not keys."""
+    if data is None:
+        return tuple(p for p in loc if not (isinstance(p, str) and p.startswith("function-")))
+    out, node = [], data
+    for part in loc:
+        if isinstance(part, str) and part.startswith("function-"):
+            continue
+        if isinstance(node, dict) and part not in node and node.get("type") == part:
+            continue  # the discriminator's value: the member pydantic chose
+        if isinstance(part, str) and not isinstance(node, (dict, list)) and out:
+            continue  # below a scalar: the name of a union member it was tried as ('float', 'list[float]')
+        out.append(part)
+        node = node[part] if isinstance(node, dict) and part in node else (
+            node[part] if isinstance(node, list) and isinstance(part, int) and part < len(node) else None)
+    return tuple(out)
+
+
 def problems_from_validation(exc: pydantic.ValidationError, file: str, lines: dict[Path_, int],
-                             prefix: Path_ = ()) -> list[Problem]:
+                             prefix: Path_ = (), data: Any = None) -> list[Problem]:
     out = []
     for err in exc.errors(include_url=False):
-        # pydantic puts the tag of a union member into loc; it is not a key of the document
-        loc = prefix + tuple(p for p in err["loc"] if not (isinstance(p, str) and p.startswith("function-")))
+        loc = prefix + _user_loc(err["loc"], data)
         msg = err["msg"]
         if err["type"] == "extra_forbidden":
             msg = "unknown key"
@@ -216,14 +234,20 @@ def problems_from_validation(exc: pydantic.ValidationError, file: str, lines: di
         elif err["type"] == "value_error":
             msg = str(err["ctx"]["error"])  # our own validators' text, without pydantic's prefix
         out.append(problem_at(file, lines, loc, msg))
-    return out
+    merged: dict[tuple, Problem] = {}  # a value tried as each member of a union: one problem, every reason
+    for problem in out:
+        key = (problem.file, problem.line, problem.key)
+        seen = merged.get(key)
+        merged[key] = problem if seen is None else Problem(seen.file, seen.line, seen.key,
+                                                           f"{seen.reason}; or: {problem.reason}")
+    return list(merged.values())
 
 
 def validate(model: type[M], data: Any, file: str, lines: dict[Path_, int], prefix: Path_ = ()) -> M:
     try:
         return model.model_validate(data)
     except pydantic.ValidationError as exc:
-        raise InputError(problems_from_validation(exc, file, lines, prefix)) from None
+        raise InputError(problems_from_validation(exc, file, lines, prefix, data)) from None
 
 
 def load(model: type[M], path: str | Path) -> M:
