@@ -147,6 +147,8 @@ HAND = [
     ("a sweep's points not checked first", [("orchestrator/sweep.py", "    check_points(path, sw, lines, base)\n", "")]),
     ("recover onto its own input", [("orchestrator/runlog.py", "if dst.exists() and os.path.samefile(src, dst):",
                                      "if False:")]),
+    ("every FMU input declared continuous", [("fmus/variables.py",
+                                              '"continuous" if self.continuous else "discrete"', '"continuous"')]),
     ("true forces without link b's gravity", [("controllers/stability.py", "V.C[k][3:], C_g[k]))", "V.C[k][3:], 0 * C_g[k]))")]),
     ("catalog deflection: K3 on the second segment", [("controllers/description/robot.py", "self.phi1 + (T - self.T1) / self.K2",
                                                        "self.phi1 + (T - self.T1) / self.K3")]),

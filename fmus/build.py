@@ -117,9 +117,9 @@ def model_description(table: Table, fmi: int, guid: str, files: list[str]) -> st
         if s.causality == "parameter":
             attrs, start = 'causality="parameter" variability="fixed" initial="exact"', f' start="{s.start!r}"'
         elif s.causality == "input":
-            attrs, start = 'causality="input" variability="continuous"', f' start="{s.start!r}"'
+            attrs, start = f'causality="input" variability="{s.variability}"', f' start="{s.start!r}"'
         else:
-            attrs, start = 'causality="output" variability="continuous" initial="calculated"', ""
+            attrs, start = f'causality="output" variability="{s.variability}" initial="calculated"', ""
         if fmi == 2:
             body.append(f'    <ScalarVariable name="{s.name}" valueReference="{s.vr}" {attrs}{desc}>'
                         f"<Real{start}{unit}/></ScalarVariable>")
@@ -196,8 +196,12 @@ def readme(table: Table) -> str:
     lines = [f"# {ident}", "", f"{table.description}{n}.", "",
              "Generated from `fmus/variables.py` by `vdcsim build-fmus --docs`; do not edit by hand.",
              "All variables are scalar Real (FMI 2.0) / Float64 (FMI 3.0); a vector `x` of size m is the scalars",
-             "`x[1]` … `x[m]`; `[k]` is the module index 1 … N. FMI 3.0 adds `time` (value reference 0).", "",
-             "| variable | causality | size | unit | start | meaning |", "|---|---|---|---|---|---|"]
+             "`x[1]` … `x[m]`; `[k]` is the module index 1 … N. FMI 3.0 adds `time` (value reference 0).",
+             "Variability `discrete`: the value changes only at communication points, and an importer holds",
+             "it between them (one that interpolates continuous inputs must not interpolate these: a period",
+             "number of 1.5 would be a new Communication B); `continuous`: a sensor, sampled at each step.", "",
+             "| variable | causality | variability | size | unit | start | meaning |",
+             "|---|---|---|---|---|---|---|"]
     for row in table.rows:
         unit = row.unit if isinstance(row.unit, str) or row.unit is None else ", ".join(dict.fromkeys(row.unit))
         start = row.start
@@ -209,7 +213,7 @@ def readme(table: Table) -> str:
             start = ("identity" if square and np.all(np.diag(a.reshape(side, side)) == 1) else
                      f"diag({', '.join(f'{v:g}' for v in np.diag(a.reshape(side, side)))})" if square else
                      f"[{', '.join(f'{v:g}' for v in a)}]")
-        lines.append(f"| `{row.name.format(k='k')}` | {row.causality} | {row.size} | {unit or ''} | "
+        lines.append(f"| `{row.name.format(k='k')}` | {row.causality} | {row.variability} | {row.size} | {unit or ''} | "
                      f"{'' if row.causality == 'output' else start} | {row.description} |")
     return "\n".join(lines) + "\n"
 

@@ -37,6 +37,12 @@ class Row:
     description: str = ""
     per_module: bool = False  # master FMU: one block per module
     logged: bool = False  # module FMU: a diagnostic the run logs every period
+    continuous: bool = False  # an input that varies between communication points (a sensor); every
+    # other input and output changes only at communication points: discrete, held by any importer
+
+    @property
+    def variability(self) -> str:
+        return "fixed" if self.causality == "parameter" else "continuous" if self.continuous else "discrete"
 
 
 @dataclass(frozen=True)
@@ -50,6 +56,7 @@ class Scalar:
     unit: str | None
     description: str
     logged: bool = False
+    variability: str = "discrete"
 
 
 @dataclass
@@ -73,7 +80,7 @@ class Table:
                     unit = row.unit[i] if isinstance(row.unit, list) else row.unit
                     flat = (k or 0) * row.size + i
                     self.scalars.append(Scalar(vr, name, row.member, flat, row.causality, float(start), unit,
-                                               row.description, row.logged))
+                                               row.description, row.logged, row.variability))
                     vr += 1
 
     def members(self):
@@ -161,8 +168,8 @@ def module() -> Table:
         Row("truth.theta_C", "true_theta_C", "parameter", 13, 0.0, THETA, "true θ_C, for the diagnostic ν only"),
         Row("truth.I_m", "true_I_m", "parameter", 1, 0.0, "kg.m2", "true I_m, for the diagnostic ν only"),
         Row("truth.d", "true_d", "parameter", 1, 0.0, "N.m", "true d, for the diagnostic ν only"),
-        Row("q", "q", "input", 1, 0.0, "rad", "measured joint angle"),
-        Row("qdot", "qdot", "input", 1, 0.0, "rad/s", "measured joint rate"),
+        Row("q", "q", "input", 1, 0.0, "rad", "measured joint angle", continuous=True),
+        Row("qdot", "qdot", "input", 1, 0.0, "rad/s", "measured joint rate", continuous=True),
         Row("B.seq", "B_seq", "input", 1, 0.0, None, "Communication B: period number (0: none yet)"),
         Row("B.t0", "B_t0", "input", 1, 0.0, "s", "Communication B: time of the samples"),
         Row("B.qdot_r", "B_qdot_r", "input", 1, 0.0, "rad/s", "Communication B: q̇_kr"),

@@ -391,3 +391,48 @@ def test_fmu_state_get_set_and_serialize_restore_the_run(fmus, fmi):
     fmu.time = t
     assert np.array_equal(continue_run(), first)
     fmu.close()
+
+
+@pytest.mark.parametrize("fmi", FMIS)
+def test_an_importer_that_interpolates_continuous_inputs_gets_the_outputs_of_the_fmi_semantics(fmus, fmi):
+    """fmpy's simulate_fmu with an input signal, as a compliance checker feeds it from a file (its
+    times written as decimals, a bit off fmpy's n·h grid): it interpolates continuous inputs and
+    holds discrete ones. B, D and the period number are discrete, so they reach the FMU exactly (a
+    B.seq of 1.000000000000001 would be a new Communication B); the sensors are continuous. The
+    outputs equal those of the FMU stepped by hand with the same semantics, to 1e-12."""
+    from fmpy import read_model_description, simulate_fmu
+
+    path = fmus[("vdc_module", fmi)]
+    inputs = [s.name for s in variables.module().scalars if s.causality == "input"]
+    assert {v.name: v.variability for v in read_model_description(str(path)).modelVariables
+            if v.causality == "input"} == {**{n: "discrete" for n in inputs}, "q": "continuous", "qdot": "continuous"}
+    rng, settings = np.random.default_rng(4), random_settings(np.random.default_rng(9))
+    h, steps, per = 1e-4, 100, 10  # 10 periods of 10 steps
+    times = np.array([float(f"{i * h:.4f}") for i in range(steps + 1)])  # as written in a file
+    period = np.minimum(np.arange(steps + 1) // per, steps // per - 1)
+    B = {n: rng.uniform(-1, 1, steps // per)[period] for n in inputs if n.startswith("B.") or n == "D.tau_a"}
+    B["B.seq"], B["B.t0"] = period + 1.0, period * settings.T
+    signals = {**B, "q": 0.3 * np.sin(40 * times), "qdot": 12 * np.cos(40 * times)}
+    table = np.zeros(steps + 1, dtype=[("time", float)] + [(n, float) for n in signals])
+    table["time"] = times
+    for n, v in signals.items():
+        table[n] = v
+    params = module_parameters(settings)
+    out = ["tau", *names("C.A_Fstar_r", 6), *names("C.C_Fstar_r", 6), "A.q", "A.qdot", "I_m_hat", "d_hat"]
+    got = simulate_fmu(str(path), start_time=0.0, stop_time=steps * h, output_interval=h, input=table,
+                       start_values=params, output=out, validate=False)
+    with FMUInstance(path, "by hand") as fmu:
+        fmu.initialize(params)
+        want = []
+        for n in range(steps):
+            t = n * h  # fmpy's grid; the discrete value is the row at (or just before) t, as fmpy takes it
+            row = max(i for i in range(steps + 1) if times[i] <= t or np.isclose(times[i], t))
+            fmu.set(list(signals), [np.interp(t, times, v) if k in ("q", "qdot") else v[row]
+                                    for k, v in signals.items()])
+            fmu.do_step(t, h)
+            want.append(fmu.get(out))
+    got = np.array([[r[n] for n in out] for r in got[1:]])
+    want = np.array(want)
+    assert got.shape == want.shape == (steps, len(out))
+    assert np.abs(got - want).max() <= 1e-12 * max(np.abs(want).max(), 1.0), np.abs(got - want).max()
+    assert np.ptp(want[:, 0]) > 0  # the torque moves: the comparison is not of constants
