@@ -28,6 +28,12 @@ EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 MAX_ROBOT_DURATION = 600.0  # s of the paper's trajectory `vdcsim robot` evaluates (1 kHz samples)
 
 
+def console() -> Console:
+    """Rich output on a terminal; elsewhere (a file, a pipe) plain text, never wrapped or cut."""
+    return Console() if sys.stdout.isatty() else Console(width=10_000, no_color=True, soft_wrap=True,
+                                                         force_terminal=False)
+
+
 def eprint(message: str) -> None:
     """Errors go to stderr as plain lines, never wrapped: users and scripts grep them."""
     print(message, file=sys.stderr)
@@ -39,7 +45,7 @@ def cmd_robot(args) -> int:
         raise InputError([Problem("--duration", None, "", f"{args.duration:g} s: expected more than 0 and at most "
                                                           f"{MAX_ROBOT_DURATION:g} s of the paper's trajectory")])
     robot = load_robot(args.robot)
-    out = Console()
+    out = console()
     table = Table(title=f"{robot.name}: {robot.n} modules ({args.robot})",
                   caption="masses kg, I_m = N²J_m kg m², friction N m and N m s/rad, stiffness N m/rad")
     for col in ("module", "m_a", "m_b", "I_m", "N", "F_c", "b", "d", "K1/K2/K3"):
@@ -68,7 +74,7 @@ def cmd_validate(args) -> int:
     from orchestrator.scenario import load_scenario
 
     sc, robot = load_scenario(args.scenario, args.set)
-    Console().print(f"{args.scenario}: valid — '{sc.name}', {robot.n} modules, {sc.plant.variant} plant, "
+    console().print(f"{args.scenario}: valid — '{sc.name}', {robot.n} modules, {sc.plant.variant} plant, "
                     f"{sc.duration:g} s at {sc.rates.master:g} Hz master / {sc.rates.slave:g} Hz slaves, "
                     f"network {'ideal' if sc.network.ideal else sc.network.latency.type}")
     return EXIT_OK
@@ -81,9 +87,10 @@ def cmd_schema(args) -> int:
     return EXIT_OK
 
 
-def summary_table(summary, n: int) -> Table:
-    table = Table(title=f"{summary.duration:g} s simulated in {summary.wall_time:.2f} s "
-                        f"(×{summary.real_time_factor:.2f} real time)")
+def summary_parts(summary, n: int) -> list:
+    """A run's summary as printed: its timing, a table per joint, its messages (lines of their own,
+    so that no text wraps at the table's width)."""
+    table = Table()
     for col in ("joint", "max |e| µrad", "RMS e µrad", "peak |τ| N m"):
         table.add_column(col, justify="right")
     for k in range(n):
@@ -92,8 +99,8 @@ def summary_table(summary, n: int) -> Table:
     late = sum(v["late"] for v in summary.messages.values())
     lost = sum(v["lost"] for v in summary.messages.values())
     skipped = sum(v["not sent"] for v in summary.messages.values())
-    table.caption = f"messages: {late} late, {lost} lost, {skipped} not sent (skipped cycles)"
-    return table
+    return [f"{summary.duration:g} s simulated in {summary.wall_time:.2f} s (×{summary.real_time_factor:.2f} real "
+            "time)", table, f"messages: {late} late, {lost} lost, {skipped} not sent (skipped cycles)"]
 
 
 def cmd_run(args) -> int:
@@ -105,10 +112,10 @@ def cmd_run(args) -> int:
     timeout = [f"watchdog.timeout={args.timeout}"] if args.timeout is not None else []
     sc, robot = load_scenario(args.scenario, args.set + timeout)
     out = Path(args.output or Path("runs") / f"{sc.name}.mcap")
-    console = Console()
+    con = console()
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.fields[status]}"),
-                  TimeElapsedColumn(), console=console, transient=not console.is_terminal,
-                  disable=args.quiet, auto_refresh=False) as bar:  # no refresh thread: the log writer can fork
+                  TimeElapsedColumn(), console=con, transient=not con.is_terminal,
+                  disable=args.quiet, auto_refresh=False) as bar:  # no refresh thread: the loop is forked
         task = bar.add_task(sc.name, total=sc.duration, status="")
 
         def progress(t, wall):
@@ -119,8 +126,9 @@ def cmd_run(args) -> int:
             summary = execute(sc, robot, out, None if args.quiet else progress)
         except RunFailed as exc:
             eprint(f"run failed: {exc}")
-            if getattr(exc, "summary", None) is not None:
-                console.print(summary_table(exc.summary, robot.n))
+            if getattr(exc, "summary", None) is not None and not args.quiet:
+                for part in summary_parts(exc.summary, robot.n):
+                    con.print(part)
             eprint(f"the log up to the failure: {out}")
             return EXIT_FAILED
         except KeyboardInterrupt:
@@ -129,8 +137,10 @@ def cmd_run(args) -> int:
         except LogWriterFailed as exc:  # disk full, a failed writer process
             eprint(f"error: {out}: writing the log failed: {exc}")
             return EXIT_FAILED
-    console.print(summary_table(summary, robot.n))
-    console.print(f"log: {out}")
+    if not args.quiet:
+        for part in summary_parts(summary, robot.n):
+            con.print(part)
+        con.print(f"log: {out}")
     return EXIT_OK
 
 
@@ -143,21 +153,21 @@ def cmd_inspect(args) -> int:
     read_regular_mcap(path)
     with open(path, "rb") as f:
         summary = make_reader(f).get_summary()
-    console = Console()
+    con = console()
     stats = summary.statistics
-    console.print(f"{path}: {stats.message_count} messages, {len(summary.channels)} channels, "
+    con.print(f"{path}: {stats.message_count} messages, {len(summary.channels)} channels, "
                   f"{(stats.message_end_time - stats.message_start_time) / 1e9:.3f} s")
     table = Table("topic", "schema", "encoding", "messages")
     for cid, ch in sorted(summary.channels.items()):
         table.add_row(ch.topic, summary.schemas[ch.schema_id].name, ch.message_encoding,
                       str(stats.channel_message_counts.get(cid, 0)))
-    console.print(table)
+    con.print(table)
     meta = read_metadata(path)
     for name in ("versions", "summary", "log"):
         if name in meta:
-            console.print(f"[bold]{name}[/bold]: " + ", ".join(f"{k}={v}" for k, v in meta[name].items()))
+            con.print(f"[bold]{name}[/bold]: " + ", ".join(f"{k}={v}" for k, v in meta[name].items()))
     if "summary" not in meta:
-        console.print("[bold]summary[/bold]: none (the run did not end normally)")
+        con.print("[bold]summary[/bold]: none (the run did not end normally)")
     return EXIT_OK
 
 
@@ -173,19 +183,19 @@ def cmd_sweep(args) -> int:
     from orchestrator.sweep import execute_sweep, load_sweep, plot_sweep
 
     sw = load_sweep(args.sweep)
-    console = Console()
+    con = console()
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total} runs"),
-                  TimeElapsedColumn(), console=console, transient=not console.is_terminal) as bar:
+                  TimeElapsedColumn(), console=con, transient=not con.is_terminal) as bar:
         task = bar.add_task(sw.name, total=None)
         table, rows = execute_sweep(args.sweep, args.workers, args.scheduler,
                                     progress=lambda done, total: bar.update(task, completed=done, total=total))
     failed = [r for r in rows if r.get("status") == "failed"]
-    console.print(f"{len(rows)} runs in {table}: {sum(r.get('status') == 'ok' for r in rows)} ok, "
+    con.print(f"{len(rows)} runs in {table}: {sum(r.get('status') == 'ok' for r in rows)} ok, "
                   f"{sum(r.get('status') == 'diverged' for r in rows)} diverged, {len(failed)} failed")
     for r in failed[:5]:
         eprint(f"run {r['run_id']} failed: {r.get('error', '')}")
     if sw.plot:
-        console.print(f"figure: {plot_sweep(rows, sw.plot, table.with_name('results.png'))}")
+        con.print(f"figure: {plot_sweep(rows, sw.plot, table.with_name('results.png'))}")
     if failed:
         eprint(f"{len(failed)} of {len(rows)} runs failed (their reasons: the 'error' column of {table})")
         return EXIT_FAILED
@@ -198,7 +208,7 @@ def cmd_export_ssp(args) -> int:
 
     sc, robot = load_scenario(args.scenario, args.set)
     out = Path(args.output or Path("runs") / f"{sc.name}.ssp")
-    Console().print(f"SSP 1.0 package of the controller network: {export_ssp(sc, robot, out)}")
+    console().print(f"SSP 1.0 package of the controller network: {export_ssp(sc, robot, out)}")
     return EXIT_OK
 
 
@@ -209,8 +219,17 @@ def cmd_recover(args) -> int:
     stem = src.name.removesuffix(".partial").removesuffix(".mcap")
     out = Path(args.output) if args.output else src.with_name(f"{stem}.recovered.mcap")
     count = recover(src, out)
-    Console().print(f"{count} messages recovered from {args.run} into {out}")
+    console().print(f"{count} messages recovered from {args.run} into {out}")
     return EXIT_OK if count else EXIT_FAILED
+
+
+def _version() -> str:
+    from importlib import metadata
+
+    try:
+        return metadata.version("vdcsim")
+    except metadata.PackageNotFoundError:
+        return "unknown (not installed)"
 
 
 def positive_int(text: str) -> int:
@@ -225,35 +244,36 @@ def positive_int(text: str) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="vdcsim", description="Networked VDC co-simulation workbench")
+    ap.add_argument("--version", action="version", version=f"vdcsim {_version()}")
     sub = ap.add_subparsers(dest="command", required=True)
     p = sub.add_parser("run", help="run a scenario and write its MCAP log")
-    p.add_argument("scenario")
+    p.add_argument("scenario", help="scenario YAML (see 'vdcsim schema')")
     p.add_argument("-o", "--output", help="the MCAP file (default runs/<name>.mcap)")
     p.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE", help="override a scenario key")
-    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors (no progress bar, no table)")
     p.add_argument("--timeout", type=str, metavar="SECONDS",
                    help="end the run when its loop makes no progress this long (watchdog.timeout, default 30)")
     p.set_defaults(func=cmd_run)
     p = sub.add_parser("validate", help="check a scenario without running it")
-    p.add_argument("scenario")
-    p.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE")
+    p.add_argument("scenario", help="scenario YAML")
+    p.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE", help="override a scenario key")
     p.set_defaults(func=cmd_validate)
     p = sub.add_parser("schema", help="print the scenario's JSON Schema")
     p.set_defaults(func=cmd_schema)
     p = sub.add_parser("inspect", help="summarise a run's MCAP log")
-    p.add_argument("run")
+    p.add_argument("run", help="a run's .mcap log")
     p.set_defaults(func=cmd_inspect)
     p = sub.add_parser("plot", help="write PNG figures of a run (positions, errors, torques, latencies)")
-    p.add_argument("run")
+    p.add_argument("run", help="a run's .mcap log")
     p.add_argument("-o", "--output", help="folder (default: beside the log)")
     p.set_defaults(func=cmd_plot)
     p = sub.add_parser("export-ssp", help="write the controller network (FMUs, parameters, A–D) as SSP 1.0")
-    p.add_argument("scenario")
+    p.add_argument("scenario", help="scenario YAML")
     p.add_argument("-o", "--output", help="the .ssp file (default runs/<name>.ssp)")
-    p.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE")
+    p.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE", help="override a scenario key")
     p.set_defaults(func=cmd_export_ssp)
     p = sub.add_parser("recover", help="rebuild a complete, indexed MCAP from a killed run's file")
-    p.add_argument("run")
+    p.add_argument("run", help="what a killed run left (RUN.mcap.partial) or any cut MCAP file")
     p.add_argument("-o", "--output", help="default: RUN.recovered.mcap")
     p.set_defaults(func=cmd_recover)
     p = sub.add_parser("sweep", help="run a parameter sweep or Monte Carlo study on Dask")

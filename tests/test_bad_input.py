@@ -321,3 +321,16 @@ def test_key_paths_are_the_users_keys_not_pydantics_member_names():
     run = vdcsim("validate", PAPER, "--set", "trajectory={type: quintic, end: x, duration: 1}")
     refused(run, "trajectory.end: Input should be a valid number; or: Input should be a valid list")
     assert len(run.stderr.splitlines()) == 1  # one value tried as each member of a union: one problem
+
+
+def test_version_quiet_and_plain_output_where_it_is_not_a_terminal(tmp_path):
+    run = vdcsim("--version")
+    assert run.returncode == 0 and run.stdout.startswith("vdcsim ") and run.stdout.split()[1][0].isdigit()
+    run = vdcsim("run", PAPER, "-q", "-o", tmp_path / "q.mcap", "--set", "duration=0.01")
+    assert run.returncode == 0 and run.stdout == "" and run.stderr == ""  # -q: nothing but errors
+    run = vdcsim("robot", ROOT / "scenarios" / "robots" / "paper_3module.yaml")  # stdout is a pipe here
+    assert "1.3e+04/1.8e+04/2.3e+04" in run.stdout and "\x1b[" not in run.stdout  # not cut, no colour codes
+    run = vdcsim("run", PAPER, "-o", tmp_path / "t.mcap", "--set", "duration=0.01")
+    lines = run.stdout.splitlines()
+    assert any(line.startswith("0.01 s simulated in ") and line.endswith(" real time)") for line in lines)
+    assert "messages: 0 late, 0 lost, 0 not sent (skipped cycles)" in lines  # one line, not wrapped

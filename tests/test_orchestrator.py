@@ -264,7 +264,7 @@ def test_cli_run_inspect_and_plot(tmp_path, fmu_cache, monkeypatch, capsys):
     monkeypatch.setattr("orchestrator.fmu_cache.DEFAULT_OUT", fmu_cache)
     path = write(tmp_path, scenario(duration=0.02))
     out = tmp_path / "cli.mcap"
-    assert cli.main(["run", str(path), "-o", str(out), "-q"]) == 0
+    assert cli.main(["run", str(path), "-o", str(out)]) == 0
     text = capsys.readouterr().out
     assert "max |e| µrad" in text and "messages: 0 late, 0 lost" in text
     assert cli.main(["inspect", str(out)]) == 0
