@@ -314,7 +314,7 @@ def main(argv=None) -> int:
         args = build_parser().parse_args(argv)
         return args.func(args)
     except InputError as exc:
-        for problem in exc.problems:
+        for problem in sorted(exc.problems, key=lambda p: (p.file, p.line or 0)):  # in the file's order
             eprint(f"error: {problem}")
         return EXIT_BAD_INPUT
     except FileNotFoundError as exc:

@@ -319,7 +319,7 @@ def test_key_paths_are_the_users_keys_not_pydantics_member_names():
     refused(run, "network.latency.mean: Input should be greater than or equal to 0")
     assert ".normal." not in run.stderr
     run = vdcsim("validate", PAPER, "--set", "trajectory={type: quintic, end: x, duration: 1}")
-    refused(run, "trajectory.end: Input should be a valid number; or: Input should be a valid list")
+    refused(run, "trajectory.end: Input should be a valid number (got 'x'); or: Input should be a valid list")
     assert len(run.stderr.splitlines()) == 1  # one value tried as each member of a union: one problem
 
 
@@ -334,3 +334,20 @@ def test_version_quiet_and_plain_output_where_it_is_not_a_terminal(tmp_path):
     lines = run.stdout.splitlines()
     assert any(line.startswith("0.01 s simulated in ") and line.endswith(" real time)") for line in lines)
     assert "messages: 0 late, 0 lost, 0 not sent (skipped cycles)" in lines  # one line, not wrapped
+
+
+def test_messages_name_the_value_given_suggest_the_key_or_choice_meant_and_hint_at_units(tmp_path):
+    refused(vdcsim("validate", PAPER, "--set", "netwrk.loss=0.1"), "netwrk: unknown key (did you mean 'network'?)")
+    refused(vdcsim("validate", PAPER, "--set", "network.latency={type: normal, mean: 1, stdd: 0}"),
+            "network.latency.stdd: unknown key (did you mean 'std'?)")
+    refused(vdcsim("validate", PAPER, "--set", "plant.variant=complient"),
+            "(got 'complient'; did you mean 'compliant'?)")
+    refused(vdcsim("validate", PAPER, "--set", "rates.master=10 kHz"),
+            "rates.master: Input should be a valid number (got '10 kHz'); numbers are plain SI values without a unit")
+    data = scenario()
+    data["plant"]["stepp"] = 1e-4  # line 7
+    data["duration"] = -1  # line 3
+    run = vdcsim("validate", write(tmp_path, data))
+    lines = [line for line in run.stderr.splitlines() if line.startswith("error:")]
+    assert len(lines) == 2 and ":3: duration" in lines[0] and "plant.stepp: unknown key (did you mean 'step'?)" in \
+        lines[1], run.stderr  # sorted by line

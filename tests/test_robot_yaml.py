@@ -175,7 +175,7 @@ def test_a_problem_reads_file_line_key_reason(tmp_path):
     path = write(tmp_path, mutate("{mass: 2.0,", "{mass: -2.0,"))
     (p,) = problems(path)
     line = TEXT.splitlines().index(next(ln for ln in TEXT.splitlines() if "{mass: 2.0," in ln)) + 1
-    assert str(p) == f"{path}:{line}: robot.modules[0].link_a.mass: Input should be greater than 0"
+    assert str(p) == f"{path}:{line}: robot.modules[0].link_a.mass: Input should be greater than 0 (got -2.0)"
     (q,) = problems(write(tmp_path, "robot: [unclosed\n", "syntax.yaml"))
     assert str(q).startswith(f"{tmp_path / 'syntax.yaml'}:2: YAML syntax error: ") and \
         str(q).endswith("expected ',' or ']'"), str(q)  # libyaml says "did not find expected ..."

@@ -88,5 +88,5 @@ def test_an_invalid_point_refuses_the_whole_sweep_before_any_run_naming_its_axis
     line = next(i for i, text in enumerate(sweep_file.read_text().splitlines(), 1) if "controller.k_ratio" in text)
     assert res.returncode == 2 and "Traceback" not in res.stderr, res.stderr
     assert res.stderr.splitlines() == [f"error: {sweep_file}:{line}: axes[1] gives controller.k_ratio = -1.0: "
-                                       "controller.k_ratio: Input should be greater than 0"]  # once, not per point
+                                       "controller.k_ratio: Input should be greater than 0 (got -1.0)"]  # once, not per point
     assert not (sweep_file.parent / "out" / "results.csv").exists()  # no run started

@@ -5,6 +5,7 @@ failed pydantic check, as ``file:line: key.path: reason``.
 """
 from __future__ import annotations
 
+import difflib
 import os
 import re
 import stat
@@ -221,19 +222,66 @@ def _user_loc(loc: tuple, data: Any) -> tuple:
     return tuple(out)
 
 
+_QUANTITY = re.compile(r"^\s*[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*[^\d\s.,+-][^,]*$")  # "10 kHz", "2ms"
+
+
+def _keys_at(model, loc: tuple, data: Any) -> list[str]:
+    """The keys the model accepts in the mapping at loc (its YAML names), for a "did you mean"."""
+    import typing
+
+    def models_in(tp):
+        if isinstance(tp, type) and issubclass(tp, pydantic.BaseModel):
+            return [tp]
+        return [m for arg in typing.get_args(tp) for m in models_in(arg)]
+
+    candidates, node = [model], data
+    for part in loc:
+        fields = [(f.alias or name, f.annotation) for m in candidates for name, f in m.model_fields.items()]
+        if isinstance(part, int):
+            continue  # a list item or a dict entry: the same candidates' item types were taken below
+        types = [tp for key, tp in fields if key == part]
+        if not types:
+            return []
+        args = [a for tp in types for a in (typing.get_args(tp) or (tp,))]  # list[X], dict[K, X], Optional[X]
+        candidates = [m for tp in types + args for m in models_in(tp)]
+        node = node.get(part) if isinstance(node, dict) else None
+        if isinstance(node, dict) and "type" in node:  # a discriminated union: the member the data names
+            chosen = [m for m in candidates if "type" in m.model_fields and
+                      node["type"] in typing.get_args(m.model_fields["type"].annotation)]
+            candidates = chosen or candidates
+    return sorted({f.alias or name for m in candidates for name, f in m.model_fields.items()})
+
+
+def _reason(err: dict, model, loc: tuple, data: Any) -> str:
+    """pydantic's message in the user's words: the value given, a unit hint, a "did you mean"."""
+    kind = err["type"]
+    if kind == "extra_forbidden":
+        known = _keys_at(model, loc[:-1], data) if model is not None else []
+        close = difflib.get_close_matches(str(loc[-1]), known, n=1, cutoff=0.6)
+        return "unknown key" + (f" (did you mean '{close[0]}'?)" if close else "")
+    if kind == "missing":
+        return "required key is missing"
+    if kind == "value_error":
+        return str(err["ctx"]["error"])  # our own validators' text, without pydantic's prefix
+    msg, given = err["msg"], err.get("input")
+    if not isinstance(given, (str, int, float)):
+        return msg
+    shown = repr(given) if len(repr(given)) <= 40 else repr(given)[:37] + "..."
+    if kind == "literal_error" and isinstance(given, str):
+        close = difflib.get_close_matches(given, re.findall(r"'([^']+)'", msg), n=1, cutoff=0.5)
+        return msg + f" (got {shown}" + (f"; did you mean '{close[0]}'?)" if close else ")")
+    msg += f" (got {shown})"
+    if isinstance(given, str) and _QUANTITY.match(given):
+        msg += "; numbers are plain SI values without a unit (Hz, s, rad, N m: see 'vdcsim schema')"
+    return msg
+
+
 def problems_from_validation(exc: pydantic.ValidationError, file: str, lines: dict[Path_, int],
-                             prefix: Path_ = (), data: Any = None) -> list[Problem]:
+                             prefix: Path_ = (), data: Any = None, model=None) -> list[Problem]:
     out = []
     for err in exc.errors(include_url=False):
         loc = prefix + _user_loc(err["loc"], data)
-        msg = err["msg"]
-        if err["type"] == "extra_forbidden":
-            msg = "unknown key"
-        elif err["type"] == "missing":
-            msg = "required key is missing"
-        elif err["type"] == "value_error":
-            msg = str(err["ctx"]["error"])  # our own validators' text, without pydantic's prefix
-        out.append(problem_at(file, lines, loc, msg))
+        out.append(problem_at(file, lines, loc, _reason(err, model, _user_loc(err["loc"], data), data)))
     merged: dict[tuple, Problem] = {}  # a value tried as each member of a union: one problem, every reason
     for problem in out:
         key = (problem.file, problem.line, problem.key)
@@ -247,7 +295,7 @@ def validate(model: type[M], data: Any, file: str, lines: dict[Path_, int], pref
     try:
         return model.model_validate(data)
     except pydantic.ValidationError as exc:
-        raise InputError(problems_from_validation(exc, file, lines, prefix, data)) from None
+        raise InputError(problems_from_validation(exc, file, lines, prefix, data, model)) from None
 
 
 def load(model: type[M], path: str | Path) -> M:
