@@ -153,21 +153,35 @@ def cmd_inspect(args) -> int:
     read_regular_mcap(path)
     with open(path, "rb") as f:
         summary = make_reader(f).get_summary()
+    stats, meta = summary.statistics, read_metadata(path)
+    topics = [{"topic": ch.topic, "schema": summary.schemas[ch.schema_id].name, "encoding": ch.message_encoding,
+               "messages": stats.channel_message_counts.get(cid, 0)} for cid, ch in sorted(summary.channels.items())]
+    span = (stats.message_end_time - stats.message_start_time) / 1e9 if stats.message_count else 0.0
+    run = json.loads(meta["summary"]["json"]) if "summary" in meta else None
+    if args.json:
+        print(json.dumps({"file": str(path), "messages": stats.message_count, "span_s": span, "topics": topics,
+                          "versions": meta.get("versions", {}), "summary": run}, indent=2, ensure_ascii=False))
+        return EXIT_OK
     con = console()
-    stats = summary.statistics
-    con.print(f"{path}: {stats.message_count} messages, {len(summary.channels)} channels, "
-                  f"{(stats.message_end_time - stats.message_start_time) / 1e9:.3f} s")
+    con.print(f"{path}: {stats.message_count} messages on {len(topics)} topics over {span:.3f} s")
     table = Table("topic", "schema", "encoding", "messages")
-    for cid, ch in sorted(summary.channels.items()):
-        table.add_row(ch.topic, summary.schemas[ch.schema_id].name, ch.message_encoding,
-                      str(stats.channel_message_counts.get(cid, 0)))
+    for t in topics:
+        table.add_row(t["topic"], t["schema"], t["encoding"], str(t["messages"]))
     con.print(table)
-    meta = read_metadata(path)
-    for name in ("versions", "summary", "log"):
-        if name in meta:
-            con.print(f"[bold]{name}[/bold]: " + ", ".join(f"{k}={v}" for k, v in meta[name].items()))
-    if "summary" not in meta:
-        con.print("[bold]summary[/bold]: none (the run did not end normally)")
+    con.print("versions:")
+    for name, value in meta.get("versions", {}).items():
+        con.print(f"  {name}: {value}", highlight=False)
+    if run is None:
+        con.print("summary: none (the run did not end normally)")
+        return EXIT_OK
+    con.print(f"summary: {run['duration']:g} s simulated in {run['wall_time']:.2f} s "
+              f"(×{run['real_time_factor']:.2f} real time); stopped: {run['stopped'] or 'no, it ran to its end'}",
+              highlight=False)
+    for k, (e, r, tau) in enumerate(zip(run["max_error"], run["rms_error"], run["peak_torque"]), start=1):
+        con.print(f"  joint {k}: max |e| {e * 1e6:.2f} µrad, RMS e {r * 1e6:.2f} µrad, peak |τ| {tau:.3f} N m",
+                  highlight=False)
+    for kind, fates in run["messages"].items():
+        con.print(f"  {kind} messages: " + ", ".join(f"{n} {fate}" for fate, n in fates.items()), highlight=False)
     return EXIT_OK
 
 
@@ -262,6 +276,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_schema)
     p = sub.add_parser("inspect", help="summarise a run's MCAP log")
     p.add_argument("run", help="a run's .mcap log")
+    p.add_argument("--json", action="store_true", help="the same as JSON, for scripts")
     p.set_defaults(func=cmd_inspect)
     p = sub.add_parser("plot", help="write PNG figures of a run (positions, errors, torques, latencies)")
     p.add_argument("run", help="a run's .mcap log")

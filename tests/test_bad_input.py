@@ -351,3 +351,16 @@ def test_messages_name_the_value_given_suggest_the_key_or_choice_meant_and_hint_
     lines = [line for line in run.stderr.splitlines() if line.startswith("error:")]
     assert len(lines) == 2 and ":3: duration" in lines[0] and "plant.stepp: unknown key (did you mean 'step'?)" in \
         lines[1], run.stderr  # sorted by line
+
+
+def test_inspect_prints_readable_text_and_json_for_scripts(tmp_path):
+    import json
+
+    out = tmp_path / "i.mcap"
+    assert vdcsim("run", PAPER, "-q", "-o", out, "--set", "duration=0.01").returncode == 0
+    text = vdcsim("inspect", out).stdout
+    assert "summary: 0.01 s simulated in " in text and "stopped: no, it ran to its end" in text
+    assert "  joint 2: max |e| " in text and "\\u" not in text and "{" not in text  # no raw JSON
+    data = json.loads(vdcsim("inspect", out, "--json").stdout)
+    assert data["summary"] == summary_of(out) and {t["topic"] for t in data["topics"]} >= {"/joints", "/tf"}
+    assert data["versions"]["fmu.module"].startswith("vdc_module.fmu sha256:")
