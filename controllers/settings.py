@@ -14,16 +14,16 @@ from .reference import ModuleSettings
 
 
 class Adaptation(Strict):
-    enabled: bool = True
+    enabled: bool = Field(True, description="run the adaptation laws (18), (19), (32), (33); false: fixed estimates")
     rho_link: Union[Positive, Annotated[list[Positive], Field(min_length=13, max_length=13)]] = Field(
-        100.0, description="ρ of (18), (19): one value or 13")
-    rho_m: Positive = Field(1000.0, description="ρ_m of (32)")
-    rho_d: Positive = Field(1e4, description="ρ_d of (33)")
+        100.0, description="ρ of (18), (19): one value or 13; the rate of θ̂ per unit of s_A, s_C, so SI units of θ per (s · s_A)")
+    rho_m: Positive = Field(1000.0, description="ρ_m of (32): kg m² per (s · its regressor's rad²/s³)")
+    rho_d: Positive = Field(1e4, description="ρ_d of (33): N m per (s · rad/s)")
     initial_error: Annotated[float, Field(gt=-1, allow_inf_nan=False)] = Field(
         0.3, description="θ̂ and Î_m start at (1 + initial_error) × truth; d̂ at 0")
     bound_width: Positive = Field(1.0, description="bounds are truth ± bound_width·|truth| ± bound_floor "
                                                   "(I_m's lower bound at least 1e-3 × truth: an inertia stays positive)")
-    bound_floor: NonNegative = Field(0.05, description="absolute margin of every bound, SI units of the parameter")
+    bound_floor: NonNegative = Field(0.05, description="absolute margin of every bound, in the unit of each parameter (kg, kg m, kg m², N m)")
     step: Positive = Field(1e-4, description="internal step of the adaptation laws, s")
 
     @model_validator(mode="after")
@@ -46,12 +46,13 @@ Gain6 = Union[Annotated[list[Positive], Field(min_length=6, max_length=6)],
 
 class Controller(Strict):
     lambda_: Positive = Field(50.0, alias="lambda", description="λ of (1), 1/s")
-    K_A: Gain6 = Field([200.0, 200.0, 200.0, 2.0, 2.0, 2.0], description="K_A of (10): a diagonal (6) or 6×6 rows (36)")
-    K_C: Gain6 = Field([200.0, 200.0, 200.0, 2.0, 2.0, 2.0], description="K_C of (11)")
+    K_A: Gain6 = Field([200.0, 200.0, 200.0, 2.0, 2.0, 2.0], description="K_A of (10): a diagonal (6) or 6×6 rows (36); N s/m for the force rows, N m s/rad for the moment rows")
+    K_C: Gain6 = Field([200.0, 200.0, 200.0, 2.0, 2.0, 2.0], description="K_C of (11), as K_A: N s/m, N m s/rad")
     k: Optional[PerJoint] = Field(None, description="k_k of (29), N m s/rad; default k_ratio × I_m")
     k_ratio: Positive = Field(300.0, description="k_k / I_mk when k is not given, 1/s")
-    adaptation: Adaptation = Adaptation()
-    friction_compensation: FrictionCompensation = FrictionCompensation()
+    adaptation: Adaptation = Field(Adaptation(), description="the parameter adaptation (18), (19), (32), (33)")
+    friction_compensation: FrictionCompensation = Field(
+        FrictionCompensation(), description="the friction the controller compensates (spec §5.3)")
 
 
 def _gain(values) -> np.ndarray:

@@ -82,8 +82,9 @@ def cmd_validate(args) -> int:
 
 def cmd_schema(args) -> int:
     from orchestrator.scenario import Scenario
+    from orchestrator.schema_doc import json_schema, markdown
 
-    print(json.dumps(Scenario.model_json_schema(by_alias=True), indent=2))
+    print(markdown(Scenario) if args.markdown else json_schema(Scenario))
     return EXIT_OK
 
 
@@ -272,7 +273,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("scenario", help="scenario YAML")
     p.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE", help="override a scenario key")
     p.set_defaults(func=cmd_validate)
-    p = sub.add_parser("schema", help="print the scenario's JSON Schema")
+    p = sub.add_parser("schema", help="print the scenario's JSON Schema (or its reference as Markdown)")
+    p.add_argument("--markdown", action="store_true", help="every key with its type, default and meaning")
     p.set_defaults(func=cmd_schema)
     p = sub.add_parser("inspect", help="summarise a run's MCAP log")
     p.add_argument("run", help="a run's .mcap log")

@@ -29,12 +29,12 @@ MAX_STEPS_PER_SECOND = 1e7  # of the plant, and of each module's adaptation: ~20
 
 # -- delays -----------------------------------------------------------------------------------
 class Fixed(Strict):
-    type: Literal["fixed"]
+    type: Literal["fixed"] = Field(description="every message takes the same time")
     value: NonNegative = Field(description="s")
 
 
 class Uniform(Strict):
-    type: Literal["uniform"]
+    type: Literal["uniform"] = Field(description="a latency drawn uniformly from [low, high]")
     low: NonNegative = Field(description="s")
     high: NonNegative = Field(description="s")
 
@@ -48,7 +48,7 @@ class Uniform(Strict):
 class Normal(Strict):
     """Normal jitter, truncated at zero."""
 
-    type: Literal["normal"]
+    type: Literal["normal"] = Field(description="a normal latency, truncated at zero")
     mean: NonNegative = Field(description="s")
     std: NonNegative = Field(description="s")
 
@@ -62,7 +62,7 @@ class Bus(Strict):
     B and D in one frame; a frame takes (header + payload bits)/bit_rate on the wire plus one
     hop_delay per module it passes, so far modules wait longer."""
 
-    type: Literal["bus"]
+    type: Literal["bus"] = Field(description="a daisy-chained bus, frame by frame")
     bit_rate: Positive = Field(100e6, description="bit/s")
     hop_delay: NonNegative = Field(0.6e-6, description="per module passed, s")
     header_bits: Annotated[int, Field(ge=0)] = Field(64, description="per frame")
@@ -71,7 +71,8 @@ class Bus(Strict):
 
 
 class Network(Strict):
-    latency: Annotated[Union[Fixed, Uniform, Normal, Bus], Field(discriminator="type")] = ZERO
+    latency: Annotated[Union[Fixed, Uniform, Normal, Bus], Field(discriminator="type")] = Field(
+        ZERO, description="how long each message takes (its `type` picks the model), s")
     loss: Annotated[float, Field(ge=0, lt=1)] = Field(0.0, description="probability that a message is lost")
     deadline: Annotated[float, Field(gt=0, le=1)] = Field(
         1.0, description="fraction of the period by which a cycle's messages must arrive; later ones are late")
@@ -115,15 +116,15 @@ class Rates(Strict):
 
 # -- trajectory -------------------------------------------------------------------------------
 class Quintic(Strict):
-    type: Literal["quintic"]
+    type: Literal["quintic"] = Field(description="a quintic blend from start to end, at rest at both")
     start: PerJoint = Field(0.0, description="rad")
     end: PerJoint = Field(description="rad")
     duration: Positive = Field(description="s; held at end afterwards")
 
 
 class Sinusoid(Strict):
-    type: Literal["sinusoid"]
-    offset: PerJoint = 0.0
+    type: Literal["sinusoid"] = Field(description="offset + amplitude sin(2π frequency t + phase)")
+    offset: PerJoint = Field(0.0, description="rad")
     amplitude: PerJoint = Field(description="rad")
     frequency: PerJoint = Field(description="Hz")
     phase: PerJoint = Field(0.0, description="rad")
@@ -135,9 +136,10 @@ class Segment(Strict):
 
 
 class Segments(Strict):
-    type: Literal["segments"]
-    start: PerJoint = 0.0
-    segments: Annotated[list[Segment], Field(min_length=1, max_length=MAX_SEGMENTS)]
+    type: Literal["segments"] = Field(description="quintic blends through waypoints, at rest at each")
+    start: PerJoint = Field(0.0, description="rad")
+    segments: Annotated[list[Segment], Field(min_length=1, max_length=MAX_SEGMENTS)] = Field(
+        description="the waypoints in order, each with its blend's duration")
 
 
 Trajectory = Annotated[Union[Quintic, Sinusoid, Segments], Field(discriminator="type")]
@@ -150,11 +152,11 @@ class ForeignFMU(Strict):
     path: str = Field(description="the .fmu file, relative to the scenario")
     mapping: dict[str, str] = Field(default_factory=dict,
                                     description="our port (e.g. q, tau, B.qd, A[1].q) → the FMU's variable name")
-    parameters: dict[str, Finite] = Field(default_factory=dict, description="FMU variable name → start value")
+    parameters: dict[str, Finite] = Field(default_factory=dict, description="FMU variable name → start value, in the unit the FMU declares for it")
 
 
 class FMUs(Strict):
-    fmi_version: Literal[2, 3] = 2
+    fmi_version: Literal[2, 3] = Field(2, description="FMI version of vdcsim's own FMUs (2.0 or 3.0)")
     master: Optional[Union[str, ForeignFMU]] = Field(
         None, description="a master FMU: a path (vdcsim's variable names) or a foreign FMU with its mapping; "
                           "default: vdcsim's, built for n modules")
@@ -202,20 +204,20 @@ class Scenario(Strict):
     """``extends: base.yaml`` (a key of the file, not of this model) starts from another scenario."""
 
     name: FileName = Field(description="names the run's files (runs/<name>.mcap): a plain file name")
-    description: str = ""
-    seed: Annotated[int, Field(ge=0)] = 0
+    description: str = Field("", description="free text, kept in the log")
+    seed: Annotated[int, Field(ge=0)] = Field(0, description="seeds every random draw of the run (latencies, loss)")
     duration: Annotated[float, Field(gt=0, le=MAX_DURATION, allow_inf_nan=False)] = Field(
         description=f"simulated s (at most {MAX_DURATION:g}, and at most {MAX_PERIODS:.0e} periods)")
     robot: Union[str, Robot] = Field(description="a robot YAML (path relative to the scenario) or the robot inline")
-    plant: PlantSettings = PlantSettings()
-    controller: Controller = Controller()
-    network: Network = Network()
-    rates: Rates = Rates()
-    trajectory: Trajectory
-    fmus: FMUs = FMUs()
-    logging: Logging = Logging()
-    divergence: Divergence = Divergence()
-    watchdog: Watchdog = Watchdog()
+    plant: PlantSettings = Field(PlantSettings(), description="the Exudyn arm: variant, integrator, step, friction, encoders")
+    controller: Controller = Field(Controller(), description="the VDC gains, adaptation and friction compensation")
+    network: Network = Field(Network(), description="how A–D travel: latency, loss, deadline, policy, coupling")
+    rates: Rates = Field(Rates(), description="the master's and the slaves' rates, Hz")
+    trajectory: Trajectory = Field(description="the desired joint motion q_d(t); its `type` picks the form")
+    fmus: FMUs = Field(FMUs(), description="which controller FMUs run: vdcsim's (FMI 2 or 3) or your own")
+    logging: Logging = Field(Logging(), description="what the MCAP log holds and how often it is flushed")
+    divergence: Divergence = Field(Divergence(), description="when a run is declared diverged and stopped")
+    watchdog: Watchdog = Field(Watchdog(), description="when a loop that makes no progress is ended")
 
     @property
     def T(self) -> float:

@@ -26,4 +26,4 @@ class PlantSettings(Strict):
     step: Positive = Field(1e-4, description="integration step, s; every exchange interval is a multiple of it")
     friction: bool = Field(True, description="joint friction and drive damping (off: a conservative arm)")
     disturbance: bool = Field(True, description="the constant joint disturbance d_k")
-    encoder: Encoder = Encoder()
+    encoder: Encoder = Field(Encoder(), description="what the controllers measure (motor or link side, resolution)")

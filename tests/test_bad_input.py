@@ -2,6 +2,7 @@
 sweep's axis), no traceback, in bounded time; no command loses or corrupts a file. One test per
 kind, driving the CLI as a user would (in a subprocess where a hang or a crash is what is tested)."""
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -364,3 +365,31 @@ def test_inspect_prints_readable_text_and_json_for_scripts(tmp_path):
     data = json.loads(vdcsim("inspect", out, "--json").stdout)
     assert data["summary"] == summary_of(out) and {t["topic"] for t in data["topics"]} >= {"/joints", "/tf"}
     assert data["versions"]["fmu.module"].startswith("vdc_module.fmu sha256:")
+
+
+UNIT = re.compile(r"(\b(s|Hz|rad|deg|m|kg|N|J|bit|bits)\b|/s|kg m|N m|m/s|rad/s|probability|fraction|dimensionless|"
+                  r"scale|ratio|× |multiple|factor|count|the unit the FMU declares)")
+
+
+def test_the_schema_names_every_key_with_its_meaning_and_every_quantity_with_its_unit():
+    import json
+
+    from orchestrator.scenario import Scenario
+    from orchestrator.schema_doc import all_models
+
+    missing, unitless = [], []
+    for model in all_models(Scenario):
+        for name, field in model.model_fields.items():
+            where = f"{model.__name__}.{field.alias or name}"
+            if not field.description:
+                missing.append(where)
+            elif "float" in str(field.annotation) and not UNIT.search(field.description):
+                unitless.append(f"{where}: {field.description}")
+    assert missing == [] and unitless == [], (missing, unitless)
+    run = vdcsim("schema")
+    schema = json.loads(run.stdout)
+    assert schema["$schema"].startswith("https://json-schema.org/")
+    assert "\\\\u" not in run.stdout and "θ" in run.stdout  # UTF-8, not escapes
+    page = vdcsim("schema", "--markdown").stdout
+    assert page == (ROOT / "docs" / "scenario-reference.md").read_text().rstrip("\n") + "\n", \
+        "docs/scenario-reference.md is stale: vdcsim schema --markdown > docs/scenario-reference.md"

@@ -26,9 +26,10 @@ Row3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
 class Rotation(Strict):
     """One of: ``rpy`` (rad), ``rpy_deg`` (degrees), both R = Rz(y) Ry(p) Rx(r); or ``matrix``."""
 
-    rpy: Optional[Vec3] = None
-    rpy_deg: Optional[Vec3] = None
-    matrix: Optional[Annotated[list[Row3], Field(min_length=3, max_length=3)]] = None
+    rpy: Optional[Vec3] = Field(None, description="roll, pitch, yaw about the fixed x, y, z axes, rad")
+    rpy_deg: Optional[Vec3] = Field(None, description="the same in degrees, deg")
+    matrix: Optional[Annotated[list[Row3], Field(min_length=3, max_length=3)]] = Field(
+        None, description="the rotation matrix, row by row (dimensionless, proper orthogonal)")
 
     @model_validator(mode="after")
     def _one_form(self):
@@ -53,8 +54,8 @@ class Rotation(Strict):
 class Transform(Strict):
     """A constant frame pair XUY: ``rotation`` XRY and ``translation`` XrXY (origin of Y in X), m."""
 
-    rotation: Rotation = Rotation(rpy=[0.0, 0.0, 0.0])
-    translation: Vec3 = [0.0, 0.0, 0.0]
+    rotation: Rotation = Field(Rotation(rpy=[0.0, 0.0, 0.0]), description="the child frame's orientation in the parent")
+    translation: Vec3 = Field([0.0, 0.0, 0.0], description="origin of the child frame in the parent, m")
 
     @cached_property
     def U(self) -> np.ndarray:
@@ -64,12 +65,12 @@ class Transform(Strict):
 class Inertia(Strict):
     """Inertia tensor about the centre of mass, kg m² (tensor entries: xy = −∫xy dm)."""
 
-    xx: Positive
-    yy: Positive
-    zz: Positive
-    xy: Finite = 0.0
-    xz: Finite = 0.0
-    yz: Finite = 0.0
+    xx: Positive = Field(description="I_xx about the centre of mass, kg m²")
+    yy: Positive = Field(description="I_yy about the centre of mass, kg m²")
+    zz: Positive = Field(description="I_zz about the centre of mass, kg m²")
+    xy: Finite = Field(0.0, description="the tensor's entry I_xy = −∫xy dm, kg m²")
+    xz: Finite = Field(0.0, description="the tensor's entry I_xz = −∫xz dm, kg m²")
+    yz: Finite = Field(0.0, description="the tensor's entry I_yz = −∫yz dm, kg m²")
 
     @model_validator(mode="after")
     def _physical(self):
@@ -90,7 +91,7 @@ class Inertia(Strict):
 class Link(Strict):
     mass: Positive = Field(description="kg")
     com: Vec3 = Field(description="centre of mass in the link's frame, m")
-    inertia: Inertia
+    inertia: Inertia = Field(description="inertia tensor about the centre of mass, kg m²")
 
     @cached_property
     def theta(self) -> np.ndarray:
@@ -175,21 +176,22 @@ class HarmonicDrive(Strict):
 
 
 class Module(Strict):
-    name: str
+    name: str = Field(description="the module's name (unique in the robot)")
     B_U_C: Transform = Field(Transform(), description="B_kU_C_k: {C_k} in {B_k}")
     A_U_T: Transform = Field(Transform(), description="A_kU_T_k: {T_k} in {A_k}")
     T_U_Bnext: Transform = Field(Transform(), description="T_kU_B(k+1): {B_k+1} in {T_k}, the interface")
     link_a: Link = Field(description="distal link, driven by the joint; data in {A_k}")
     link_b: Link = Field(description="proximal link with the motor housing; data in {C_k}")
-    joint: Joint
-    harmonic_drive: Optional[HarmonicDrive] = None
+    joint: Joint = Field(description="the joint: motor inertia, gear, friction, limits")
+    harmonic_drive: Optional[HarmonicDrive] = Field(
+        None, description="the drive's compliance, rotor and gear data; needed by the compliant plant")
 
 
 class Robot(Strict):
-    name: str
+    name: str = Field(description="the robot's name")
     gravity: Vec3 = Field([0.0, 0.0, 9.8], description="Ig, the upward gravity vector in {I}, m/s² (spec §3)")
     base: Transform = Field(Transform(), description="IU_B1: the base interface {B_1} in the inertial frame")
-    modules: Annotated[list[Module], Field(min_length=1)]
+    modules: Annotated[list[Module], Field(min_length=1)] = Field(description="the modules, base first")
 
     @model_validator(mode="after")
     def _unique_names(self):
