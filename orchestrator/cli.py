@@ -189,7 +189,7 @@ def cmd_inspect(args) -> int:
 def cmd_plot(args) -> int:
     from orchestrator.plots import plot_run
 
-    for f in plot_run(args.run, args.output):
+    for f in plot_run(args.run, args.output, args.format):
         print(f)
     return EXIT_OK
 
@@ -280,9 +280,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("run", help="a run's .mcap log")
     p.add_argument("--json", action="store_true", help="the same as JSON, for scripts")
     p.set_defaults(func=cmd_inspect)
-    p = sub.add_parser("plot", help="write PNG figures of a run (positions, errors, torques, latencies)")
+    p = sub.add_parser("plot", help="write figures of a run (positions, errors, torques, latencies)")
     p.add_argument("run", help="a run's .mcap log")
     p.add_argument("-o", "--output", help="folder (default: beside the log)")
+    p.add_argument("--format", default="png", help="png (default), pdf or svg")
     p.set_defaults(func=cmd_plot)
     p = sub.add_parser("export-ssp", help="write the controller network (FMUs, parameters, A–D) as SSP 1.0")
     p.add_argument("scenario", help="scenario YAML")

@@ -1,33 +1,64 @@
-"""Figures of a run, like the paper's Figs. 4–6, plus the network's latency histograms."""
+"""Figures of a run, like the paper's Figs. 4–6, plus the network's latency histograms: every axis
+names its quantity and unit, the time a run diverged is marked, and the first milliseconds' torque
+transient does not set the torque axes (it is clipped, and the figure says so)."""
 from __future__ import annotations
 
+import json
+import re
 from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
 
 from controllers.description.yamlio import InputError, Problem  # noqa: E402
 
 from .network import DELIVERED, KINDS  # noqa: E402
 from .outputs import output  # noqa: E402
-from .runlog import messages, read_regular_mcap, read_topics  # noqa: E402
+from .runlog import messages, read_metadata, read_regular_mcap, read_topics  # noqa: E402
+
+FORMATS = ("png", "pdf", "svg")
+TRANSIENT = 0.02  # s at the start left out of the torque axes' range
 
 
-def _per_joint(ax_list, t, series, ylabel):
+def _per_joint(ax_list, t, series, ylabel, diverged=None):
     for k, ax in enumerate(ax_list):
         for y, label, style in series(k):
-            ax.plot(t, y, style, label=label, lw=1.2)
-        ax.set_ylabel(ylabel)
+            ax.plot(t, y, label=label, **style)
+        ax.set_ylabel(ylabel.format(k=k + 1))
         ax.grid(alpha=0.3)
+        if diverged is not None:
+            ax.axvline(diverged, color="red", lw=1, ls="--", label=f"diverged, t = {diverged:.4g} s")
         ax.legend(loc="best", fontsize=8)
-    ax_list[-1].set_xlabel("time (s)")
+    ax_list[-1].set_xlabel("time t (s)")
 
 
-def plot_run(path: str | Path, out_dir: str | Path | None = None) -> list[Path]:
+def _diverged_at(path: Path) -> float | None:
+    meta = read_metadata(path)
+    stopped = json.loads(meta["summary"]["json"]).get("stopped") if "summary" in meta else None
+    m = re.search(r"diverged: .* at t = ([0-9.eE+-]+) s", stopped or "")
+    return float(m.group(1)) if m else None
+
+
+def _without_transient(ax, t, *series) -> bool:
+    """The y range of the series after the first TRANSIENT s (with a margin); True if that clips."""
+    late = t > TRANSIENT
+    if late.sum() < 2:
+        return False
+    lo = min(np.nanmin(y[late]) for y in series)
+    hi = max(np.nanmax(y[late]) for y in series)
+    pad = 0.1 * (hi - lo) if hi > lo else 0.1 * max(abs(hi), 1e-9)
+    ax.set_ylim(lo - pad, hi + pad)
+    return any(np.nanmin(y) < lo - pad or np.nanmax(y) > hi + pad for y in series)
+
+
+def plot_run(path: str | Path, out_dir: str | Path | None = None, fmt: str = "png") -> list[Path]:
     path = Path(path)
     out_dir = Path(out_dir) if out_dir else path.parent
+    if fmt not in FORMATS:
+        raise InputError([Problem("--format", None, "", f"'{fmt}': expected one of {', '.join(FORMATS)}")])
     read_regular_mcap(path)
     d = read_topics(path)
     if "/joints" not in d or len(d["/joints"]["t"]) == 0 or "/torques" not in d:
@@ -35,45 +66,63 @@ def plot_run(path: str | Path, out_dir: str | Path | None = None) -> list[Path]:
                                                       "records): the run ended before its first period")])
     j, tq = d["/joints"], d["/torques"]
     t, n = j["t"], j["q"].shape[1]
+    diverged = _diverged_at(path)
     files = []
 
     def save(fig, name):
-        f = out_dir / f"{path.stem}_{name}.png"
+        f = out_dir / f"{path.stem}_{name}.{fmt}"
         fig.tight_layout()
         with output(f) as target:
-            fig.savefig(target.partial, dpi=120, format="png")
+            fig.savefig(target.partial, dpi=120, format=fmt)
             target.commit()
         plt.close(fig)
         files.append(f)
 
+    desired = {"color": "k", "lw": 2.2, "alpha": 0.35}
     fig, axes = plt.subplots(n, 1, figsize=(7, 2.2 * n), sharex=True, squeeze=False)
-    _per_joint(axes[:, 0], t, lambda k: [(j["qd"][:, k], f"joint {k + 1} desired", "--"),
-                                         (j["q"][:, k], f"joint {k + 1} measured", "-")], "(rad)")
+    _per_joint(axes[:, 0], t, lambda k: [(j["qd"][:, k], r"desired $q_{%dd}$" % (k + 1), desired),
+                                         (j["q"][:, k], r"measured $q_{%d}$" % (k + 1), {"color": "C0", "lw": 1.0})],
+               "joint {k} angle (rad)", diverged)
     axes[0, 0].set_title("Position tracking")
     save(fig, "positions")
 
     fig, axes = plt.subplots(n, 1, figsize=(7, 2.2 * n), sharex=True, squeeze=False)
-    _per_joint(axes[:, 0], t, lambda k: [(j["error"][:, k] * 1e6, f"joint {k + 1}", "-")], "error (µrad)")
-    axes[0, 0].set_title("Position tracking errors q_d − q")
+    _per_joint(axes[:, 0], t, lambda k: [(j["error"][:, k] * 1e6, r"$q_{%dd} - q_{%d}$" % (k + 1, k + 1),
+                                          {"color": "C0", "lw": 1.0})], "joint {k} error (µrad)", diverged)
+    axes[0, 0].set_title("Position tracking errors")
     save(fig, "errors")
 
     fig, axes = plt.subplots(n, 1, figsize=(7, 2.2 * n), sharex=True, squeeze=False)
-    _per_joint(axes[:, 0], tq["t"], lambda k: [(tq["tau"][:, k], f"τ_{k + 1}", "-"),
-                                               (tq["tau_a"][:, k], f"τ_a{k + 1}", ":")], "(N m)")
-    axes[0, 0].set_title("Joint control torques")
+    tt = tq["t"]
+    _per_joint(axes[:, 0], tt, lambda k: [
+        (tq["tau"][:, k], r"$\tau_{%d}$ applied" % (k + 1), {"color": "C0", "lw": 1.2}),
+        (tq["tau_star"][:, k], r"$\tau^*_{%d}$ (29)" % (k + 1), {"color": "C2", "lw": 1.0, "ls": "--"}),
+        (tq["tau_a"][:, k], r"$\tau_{a%d}$ from D" % (k + 1), {"color": "C1", "lw": 1.0, "ls": ":"})],
+        "joint {k} torque (N m)", diverged)
+    clipped = [_without_transient(ax, tt, *(tq[x][:, k] for x in ("tau", "tau_star", "tau_a")
+                                            if np.isfinite(tq[x][:, k]).any()))
+               for k, ax in enumerate(axes[:, 0])]
+    axes[0, 0].set_title("Joint control torques" + (f" (the first {TRANSIENT * 1e3:g} ms' transient is off the "
+                                                    "axes)" if any(clipped) else ""))
     save(fig, "torques")
 
     if "/network" in d:
         net = messages(d)
-        fig, axes = plt.subplots(1, 4, figsize=(12, 3), squeeze=False)
         ok = net["fate"] == DELIVERED
-        for i, kind in enumerate(KINDS):
-            ax = axes[0, i]
-            sel = ok & (net["kind"] == i)
-            lat = (net["t_arrival"][sel] - net["t_send"][sel]) * 1e6
-            ax.hist(lat, bins=40, color="C0")
-            lost = int(((net["kind"] == i) & ~ok).sum())
-            ax.set_title(f"{kind}: latency (µs), {lost} lost/late")
-            ax.set_xlabel("µs")
-        save(fig, "latency")
+        lat = (net["t_arrival"] - net["t_send"]) * 1e6
+        if np.ptp(lat[ok]) > 0 if ok.any() else False:  # a histogram only where there is a distribution
+            fig, axes = plt.subplots(1, 4, figsize=(12, 3), squeeze=False)
+            for i, kind in enumerate(KINDS):
+                ax = axes[0, i]
+                sel = ok & (net["kind"] == i)
+                lo, hi = (lat[sel].min(), lat[sel].max()) if sel.any() else (0.0, 0.0)
+                bins = np.linspace(lo, hi, 41) if hi > lo else np.linspace(lo - 0.5, lo + 0.5, 41)
+                for m in np.unique(net["module"][sel]).astype(int):  # one bins for all: a bus's spikes show
+                    ax.hist(lat[sel & (net["module"] == m)], bins=bins, alpha=0.6, label=f"module {m}")
+                lost = int(((net["kind"] == i) & ~ok).sum())
+                ax.set_title(f"{kind}: {lost} lost or late", fontsize=10)
+                ax.set_xlabel("latency (µs)")
+                ax.set_ylabel("messages")
+                ax.legend(fontsize=7)
+            save(fig, "latency")
     return files

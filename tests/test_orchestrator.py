@@ -11,10 +11,10 @@ from tests.support.scenarios import scenario, write
 from controllers import reference as ref
 from controllers import kinematics as kin
 from orchestrator import cli
-from orchestrator.cosim import CoSimulation
+from orchestrator.cosim import CoSimulation, RunFailed
 from orchestrator.network import KINDS
 from orchestrator.run import execute
-from orchestrator.runlog import messages, read_topics
+from orchestrator.runlog import messages, read_topics, summary_of
 from orchestrator.scenario import desired, load_scenario
 from controllers.settings import module_settings
 from plant_exudyn.plant import Plant
@@ -271,7 +271,23 @@ def test_cli_run_inspect_and_plot(tmp_path, fmu_cache, monkeypatch, capsys):
     assert "/joints" in capsys.readouterr().out
     assert cli.main(["plot", str(out), "-o", str(tmp_path / "fig")]) == 0
     pngs = sorted(p.name for p in (tmp_path / "fig").iterdir())
-    assert pngs == ["cli_errors.png", "cli_latency.png", "cli_positions.png", "cli_torques.png"]
+    assert pngs == ["cli_errors.png", "cli_positions.png", "cli_torques.png"]  # an ideal network: no histogram
+    assert cli.main(["plot", str(out), "-o", str(tmp_path / "svg"), "--format", "svg"]) == 0
+    assert all((tmp_path / "svg" / f"cli_{x}.svg").read_text().lstrip().startswith("<?xml")
+               for x in ("positions", "errors", "torques"))
+
+
+def test_a_bus_run_gets_its_latency_histograms_and_a_diverged_run_its_divergence_marked(tmp_path, fmu_cache):
+    from orchestrator.plots import _diverged_at, plot_run
+
+    sc, robot = load(tmp_path, duration=0.02, network={"latency": {"type": "bus"}})
+    execute(sc, robot, tmp_path / "bus.mcap", fmu_dir=fmu_cache)
+    assert [f.name for f in plot_run(tmp_path / "bus.mcap")][-1] == "bus_latency.png"
+    sc, robot = load(tmp_path, duration=0.05, divergence={"max_error": 2e-6})
+    with pytest.raises(RunFailed):
+        execute(sc, robot, tmp_path / "div.mcap", fmu_dir=fmu_cache)
+    assert _diverged_at(tmp_path / "div.mcap") == pytest.approx(summary_of(tmp_path / "div.mcap")["duration"],
+                                                                abs=2e-3)
 
 
 def test_cli_run_with_its_progress_bar_forks_its_loop_and_ends_at_the_summary(tmp_path, fmu_cache, monkeypatch, capsys):
