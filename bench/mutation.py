@@ -140,8 +140,8 @@ HAND = [
     ("FMU step not announced", [("orchestrator/fmu.py", "        a.call = self._codes[act.DO_STEP]\n", "")]),
     # bad input: what keeps a careless input from hanging, and a file from being lost
     ("inputs not checked for a regular file", [("controllers/description/yamlio.py",
-                                                "    if not stat.S_ISREG(info.st_mode):\n        kind",
-                                                "    if False:\n        kind")]),
+                                                "    if not stat.S_ISREG(info.st_mode):\n        return",
+                                                "    if False:\n        return")]),
     ("a second writer not refused", [("orchestrator/outputs.py", "fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)",
                                       "fcntl.flock(fd, fcntl.LOCK_SH | fcntl.LOCK_NB)")]),
     ("a sweep's points not checked first", [("orchestrator/sweep.py", "    check_points(path, sw, lines, base)\n", "")]),

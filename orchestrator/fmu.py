@@ -18,7 +18,7 @@ from fmpy.fmi3 import FMU3Slave
 from fmpy.logging import addLoggerProxy
 
 from . import activity as act
-from .portmap import fmu_problem
+from .portmap import archive_problem
 
 
 def _text(message) -> str:
@@ -72,7 +72,7 @@ class FMUInstance:
         self.messages: list[str] = []
         self.clock = None  # (array, index) holding its time where a batch call advances it
         self.time = 0.0
-        why = fmu_problem(self.path)  # not a file, not a zip, too large to unpack: before a byte is written
+        why = archive_problem(self.path)  # not a file, not a zip, too large to unpack: before a byte is written
         if why is not None:
             raise FMUError(f"FMU '{instance_name}' ({self.path}): {why}")
         try:

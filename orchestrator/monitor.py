@@ -47,6 +47,11 @@ class State(NamedTuple):
     wall: float  # s of wall time in the loop
 
 
+def empty_state(n: int) -> State:
+    """The statistics of a run of n modules before its first period."""
+    return State(0, np.zeros((3, n)).tobytes(), np.zeros((len(KINDS), len(FATES)), np.int64).tobytes(), 0.0)
+
+
 def summary_of(state: State, T: float, stopped: str | None) -> Summary:
     max_error, sq_error, peak = np.frombuffer(state.stats).reshape(3, -1)
     table = np.frombuffer(state.counts, dtype=np.int64).reshape(len(KINDS), len(FATES))

@@ -82,10 +82,11 @@ class ControllerNetwork:
                   else {port: port for port in port_table("master", n)})
         self.master, self.modules, self.ports = None, [], []
         files = instances(sc, n, paths)
-        try:
-            def into(name):
-                return None if scratch is None else Path(scratch) / name
 
+        def into(name):
+            return None if scratch is None else Path(scratch) / name
+
+        try:
             self.master = FMUInstance(files[0][1], "master", into("master"), activity=activity, index=0)
             self.master.initialize(dict(foreign.parameters) if foreign else master_parameters(robot, sc.controller.lambda_))
             own = {port: port for port in port_table("module", n)}

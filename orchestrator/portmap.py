@@ -2,13 +2,12 @@
 the right causality, and a unit compatible with ours where the FMU declares one."""
 from __future__ import annotations
 
-import os
-import stat
 import zipfile
 from functools import lru_cache
 
 from fmpy import read_model_description
 
+from controllers.description.yamlio import file_problem
 from fmus import variables
 
 from . import ports as P
@@ -19,17 +18,11 @@ MAX_UNPACKED_BYTES = 1 << 30  # what an FMU may unpack to (every run unpacks eac
 MAX_MEMBERS = 100_000  # files in an FMU
 
 
-def fmu_problem(path) -> str | None:
-    """Why a file cannot be a co-simulation FMU (None: it can): not a regular file, too large, not a
-    zip archive, unpacking to too much, its modelDescription.xml missing or malformed."""
-    try:
-        info = os.stat(path)
-    except OSError as exc:
-        return f"cannot read it: {exc.strerror}"
-    if not stat.S_ISREG(info.st_mode):
-        return "is a folder, not an FMU file" if stat.S_ISDIR(info.st_mode) else "is not a regular file"
-    if info.st_size > MAX_FMU_BYTES:
-        return f"is {info.st_size} bytes; an FMU is at most {MAX_FMU_BYTES}"
+def archive_problem(path) -> str | None:
+    """Why a file cannot be unpacked as an FMU (None: it can): not a regular file, too large, not a
+    zip archive, unpacking to too much, no modelDescription.xml."""
+    if (why := file_problem(path, "an FMU file", MAX_FMU_BYTES)) is not None:
+        return why
     try:
         with zipfile.ZipFile(path) as z:
             members = z.infolist()
@@ -41,6 +34,14 @@ def fmu_problem(path) -> str | None:
                 f"files, {MAX_UNPACKED_BYTES} bytes")
     if "modelDescription.xml" not in {m.filename for m in members}:
         return "is not an FMU: it has no modelDescription.xml"
+    return None
+
+
+def fmu_problem(path) -> str | None:
+    """Why a file cannot be a co-simulation FMU (None: it can): archive_problem's, or its
+    modelDescription.xml malformed or without co-simulation."""
+    if (why := archive_problem(path)) is not None:
+        return why
     try:
         md = read_model_description(str(path))
     except Exception as exc:  # noqa: BLE001 - lxml's, fmpy's own, a missing attribute: all the file's fault

@@ -12,7 +12,6 @@ from __future__ import annotations
 import json
 import os
 import pickle
-import stat
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -329,15 +328,10 @@ def _rewrite(src: Path, dst: Path) -> int:
 
 def read_regular_mcap(path: str | Path) -> None:
     """A log to read must be a regular file (not a folder, a FIFO or a device)."""
-    from controllers.description.yamlio import InputError, Problem
+    from controllers.description.yamlio import InputError, Problem, file_problem
 
-    try:
-        info = os.stat(path)
-    except FileNotFoundError:
-        raise InputError([Problem(str(path), None, "", "no such file (expected an MCAP log)")]) from None
-    if not stat.S_ISREG(info.st_mode):
-        raise InputError([Problem(str(path), None, "", "is a folder, not an MCAP log" if stat.S_ISDIR(info.st_mode)
-                                  else "is not a regular file; expected an MCAP log")])
+    if (why := file_problem(path, "an MCAP log")) is not None:
+        raise InputError([Problem(str(path), None, "", why)])
 
 
 def read_metadata(path: str | Path) -> dict[str, dict[str, str]]:

@@ -247,13 +247,13 @@ def apply_overrides(data: dict, overrides: list[str], lines: dict, sources: list
             problems.append(Problem(source, None, key, f"the value is not YAML: {exc}"))
             continue
         parts, node, loc = key.split("."), data, ()
-        for i, part in enumerate(parts):
+        for depth, part in enumerate(parts):
             if not isinstance(node, dict):
                 problems.append(Problem(source, None, key, f"'{key_path(loc)}' is not a mapping"))
                 break
             part = _key(node, part)
             loc += (part,)
-            if i < len(parts) - 1:
+            if depth < len(parts) - 1:
                 lines.setdefault(loc, (source, None))  # a mapping the file lacks: this --set made it
                 node = node.setdefault(part, {})
                 continue

@@ -3,19 +3,13 @@ Markdown page of every key with its type, default and meaning (`vdcsim schema --
 from __future__ import annotations
 
 import json
-import typing
 
 from pydantic import BaseModel
 from pydantic_core import PydanticUndefined
 
+from controllers.description.yamlio import models_in
+
 JSON_SCHEMA = "https://json-schema.org/draft/2020-12/schema"
-
-
-def models_in(tp) -> list[type[BaseModel]]:
-    """The models a field's type refers to (through Optional, Union, list, dict, Annotated)."""
-    if isinstance(tp, type) and issubclass(tp, BaseModel):
-        return [tp]
-    return [m for arg in typing.get_args(tp) for m in models_in(arg)]
 
 
 def all_models(root: type[BaseModel]) -> list[type[BaseModel]]:

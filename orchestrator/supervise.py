@@ -36,8 +36,7 @@ import numpy as np
 
 from . import interrupts
 from .activity import Activity, describe
-from .monitor import RunFailed, State, Summary, summary_of
-from .network import FATES, KINDS
+from .monitor import RunFailed, Summary, empty_state, summary_of
 from .runlog import LogWriterFailed, RunLog
 
 GRACE = 0.5  # s a stop request gives the loop to finish its period
@@ -346,8 +345,7 @@ class Supervisor:
     def __init__(self, sc, robot, log: RunLog, fmus: list[tuple[str, Path]], fmu_dir=None, progress=None):
         self.sc, self.robot, self.log, self.fmus, self.fmu_dir = sc, robot, log, fmus, fmu_dir
         self.progress, self.timeout = progress, sc.watchdog.timeout
-        n = robot.n
-        self.state = State(0, np.zeros((3, n)).tobytes(), np.zeros((len(KINDS), len(FATES)), np.int64).tobytes(), 0.0)
+        self.state = empty_state(robot.n)
 
     def run(self) -> Summary:
         """The loop's summary; raises RunFailed (with .summary) for a loop that failed or was ended,

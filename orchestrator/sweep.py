@@ -24,7 +24,7 @@ SCHEDULER_TIMEOUT = 10  # s to reach a given Dask scheduler
 METRICS = ("max_error", "rms_error", "peak_torque", "messages_lost", "messages_late", "stable", "precise")
 
 
-MAX_POINTS = 10_000  # runs of one sweep: each is checked before any starts (~20 ms a point)
+MAX_POINTS = 10_000  # runs of one sweep: each is checked before any starts (~10 ms a point)
 
 
 class Range(Strict):

@@ -9,6 +9,7 @@ import difflib
 import os
 import re
 import stat
+import typing
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TypeVar
@@ -121,21 +122,29 @@ def parse_value(text: str) -> Any:
         loader.dispose()
 
 
-def read_regular(path: str | Path, limit: int, what: str) -> bytes:
-    """The bytes of an input file, which must be a regular file (not a folder, FIFO or device, which
-    could block or never end) of at most limit bytes; raises InputError naming it otherwise."""
-    name = str(path)
+def file_problem(path: str | Path, what: str, limit: int | None = None) -> str | None:
+    """Why path cannot be read as what (None: it can): missing, unreadable, not a regular file (a
+    folder; a FIFO or a device, which could block or never end), or over limit bytes."""
     try:
         info = os.stat(path)
     except FileNotFoundError:
-        raise InputError([Problem(name, None, "", f"no such file (expected {what})")]) from None
+        return f"no such file (expected {what})"
     except OSError as exc:
-        raise InputError([Problem(name, None, "", f"cannot read it: {exc.strerror}")]) from None
+        return f"cannot read it: {exc.strerror}"
+    if stat.S_ISDIR(info.st_mode):
+        return f"is a folder, not {what}"
     if not stat.S_ISREG(info.st_mode):
-        kind = "a folder" if stat.S_ISDIR(info.st_mode) else "not a regular file (a FIFO, a device, a socket)"
-        raise InputError([Problem(name, None, "", f"is {kind}; expected {what}")])
-    if info.st_size > limit:
-        raise InputError([Problem(name, None, "", f"is {info.st_size} bytes; {what} is at most {limit}")])
+        return f"is not a regular file (a FIFO, a device, a socket); expected {what}"
+    if limit is not None and info.st_size > limit:
+        return f"is {info.st_size} bytes; {what} is at most {limit}"
+    return None
+
+
+def read_regular(path: str | Path, limit: int, what: str) -> bytes:
+    """The bytes of an input file (file_problem's checks first); raises InputError naming it otherwise."""
+    name = str(path)
+    if (why := file_problem(path, what, limit)) is not None:
+        raise InputError([Problem(name, None, "", why)])
     try:
         with open(path, "rb") as f:
             data = f.read(limit + 1)
@@ -225,31 +234,30 @@ def _user_loc(loc: tuple, data: Any) -> tuple:
 _QUANTITY = re.compile(r"^\s*[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?\s*[^\d\s.,+-][^,]*$")  # "10 kHz", "2ms"
 
 
+def models_in(tp) -> list[type[pydantic.BaseModel]]:
+    """The models a field's type refers to (through Optional, Union, list, dict, Annotated)."""
+    if isinstance(tp, type) and issubclass(tp, pydantic.BaseModel):
+        return [tp]
+    return [m for arg in typing.get_args(tp) for m in models_in(arg)]
+
+
 def _keys_at(model, loc: tuple, data: Any) -> list[str]:
     """The keys the model accepts in the mapping at loc (its YAML names), for a "did you mean"."""
-    import typing
-
-    def models_in(tp):
-        if isinstance(tp, type) and issubclass(tp, pydantic.BaseModel):
-            return [tp]
-        return [m for arg in typing.get_args(tp) for m in models_in(arg)]
-
     candidates, node = [model], data
     for part in loc:
-        fields = [(f.alias or name, f.annotation) for m in candidates for name, f in m.model_fields.items()]
+        node = node[part] if isinstance(node, (dict, list)) and _has(node, part) else None
         if isinstance(part, int):
-            continue  # a list item or a dict entry: the same candidates' item types were taken below
-        types = [tp for key, tp in fields if key == part]
-        if not types:
-            return []
-        args = [a for tp in types for a in (typing.get_args(tp) or (tp,))]  # list[X], dict[K, X], Optional[X]
-        candidates = [m for tp in types + args for m in models_in(tp)]
-        node = node.get(part) if isinstance(node, dict) else None
+            continue  # a list item or a dict entry: models_in took the item type already
+        candidates = [m for c in candidates for name, f in c.model_fields.items() if (f.alias or name) == part
+                      for m in models_in(f.annotation)]
         if isinstance(node, dict) and "type" in node:  # a discriminated union: the member the data names
-            chosen = [m for m in candidates if "type" in m.model_fields and
-                      node["type"] in typing.get_args(m.model_fields["type"].annotation)]
-            candidates = chosen or candidates
+            candidates = [m for m in candidates if "type" in m.model_fields and
+                          node["type"] in typing.get_args(m.model_fields["type"].annotation)] or candidates
     return sorted({f.alias or name for m in candidates for name, f in m.model_fields.items()})
+
+
+def _has(node, part) -> bool:
+    return part in node if isinstance(node, dict) else isinstance(part, int) and 0 <= part < len(node)
 
 
 def _reason(err: dict, model, loc: tuple, data: Any) -> str:
