@@ -39,6 +39,14 @@ def eprint(message: str) -> None:
     print(message, file=sys.stderr)
 
 
+def warn(path, sc, robot) -> None:
+    """A scenario's warnings (valid, but probably not meant), one line each on stderr."""
+    from orchestrator.scenario import warnings
+
+    for text in warnings(sc, robot):
+        eprint(f"warning: {path}: {text}")
+
+
 def cmd_robot(args) -> int:
     """Validate a robot description and report its data and the torques of the paper's motion."""
     if not (0 < args.duration <= MAX_ROBOT_DURATION):
@@ -74,6 +82,7 @@ def cmd_validate(args) -> int:
     from orchestrator.scenario import load_scenario
 
     sc, robot = load_scenario(args.scenario, args.set)
+    warn(args.scenario, sc, robot)
     console().print(f"{args.scenario}: valid — '{sc.name}', {robot.n} modules, {sc.plant.variant} plant, "
                     f"{sc.duration:g} s at {sc.rates.master:g} Hz master / {sc.rates.slave:g} Hz slaves, "
                     f"network {'ideal' if sc.network.ideal else sc.network.latency.type}")
@@ -100,8 +109,13 @@ def summary_parts(summary, n: int) -> list:
     late = sum(v["late"] for v in summary.messages.values())
     lost = sum(v["lost"] for v in summary.messages.values())
     skipped = sum(v["not sent"] for v in summary.messages.values())
-    return [f"{summary.duration:g} s simulated in {summary.wall_time:.2f} s (×{summary.real_time_factor:.2f} real "
-            "time)", table, f"messages: {late} late, {lost} lost, {skipped} not sent (skipped cycles)"]
+    parts = [f"{summary.duration:g} s simulated in {summary.wall_time:.2f} s (×{summary.real_time_factor:.2f} real "
+             "time)", table, f"messages: {late} late, {lost} lost, {skipped} not sent (skipped cycles)"]
+    if summary.saturated.any():
+        parts.append("torque limit reached: " + ", ".join(
+            f"joint {k + 1} at {int(c)} period starts"
+            for k, c in enumerate(summary.saturated) if c))
+    return parts
 
 
 def cmd_run(args) -> int:
@@ -112,6 +126,8 @@ def cmd_run(args) -> int:
 
     timeout = [f"watchdog.timeout={args.timeout}"] if args.timeout is not None else []
     sc, robot = load_scenario(args.scenario, args.set + timeout)
+    if not args.quiet:
+        warn(args.scenario, sc, robot)
     out = Path(args.output or Path("runs") / f"{sc.name}.mcap")
     con = console()
     with Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.fields[status]}"),
@@ -181,6 +197,9 @@ def cmd_inspect(args) -> int:
     for k, (e, r, tau) in enumerate(zip(run["max_error"], run["rms_error"], run["peak_torque"]), start=1):
         con.print(f"  joint {k}: max |e| {e * 1e6:.2f} µrad, RMS e {r * 1e6:.2f} µrad, peak |τ| {tau:.3f} N m",
                   highlight=False)
+    if any(run.get("saturated", ())):
+        con.print("  torque limit reached at period starts: " + ", ".join(
+            f"joint {k} {c}" for k, c in enumerate(run["saturated"], start=1) if c), highlight=False)
     for kind, fates in run["messages"].items():
         con.print(f"  {kind} messages: " + ", ".join(f"{n} {fate}" for fate, n in fates.items()), highlight=False)
     return EXIT_OK

@@ -23,7 +23,8 @@ class Summary:
     wall_time: float
     max_error: np.ndarray
     rms_error: np.ndarray
-    peak_torque: np.ndarray
+    peak_torque: np.ndarray  # of the commanded τ_k
+    saturated: np.ndarray  # periods that started with τ_k beyond the joint's torque_limit
     messages: dict  # kind -> {fate: count}
     stopped: str | None = None
 
@@ -34,7 +35,11 @@ class Summary:
     def as_dict(self) -> dict:
         return {"duration": self.duration, "wall_time": self.wall_time, "real_time_factor": self.real_time_factor,
                 "max_error": self.max_error.tolist(), "rms_error": self.rms_error.tolist(),
-                "peak_torque": self.peak_torque.tolist(), "messages": self.messages, "stopped": self.stopped}
+                "peak_torque": self.peak_torque.tolist(), "saturated": self.saturated.astype(int).tolist(),
+                "messages": self.messages, "stopped": self.stopped}
+
+
+STATS = 4  # rows of Monitor.stats: max |e|, Σe², peak |τ|, periods saturated
 
 
 class State(NamedTuple):
@@ -49,23 +54,24 @@ class State(NamedTuple):
 
 def empty_state(n: int) -> State:
     """The statistics of a run of n modules before its first period."""
-    return State(0, np.zeros((3, n)).tobytes(), np.zeros((len(KINDS), len(FATES)), np.int64).tobytes(), 0.0)
+    return State(0, np.zeros((STATS, n)).tobytes(), np.zeros((len(KINDS), len(FATES)), np.int64).tobytes(), 0.0)
 
 
 def summary_of(state: State, T: float, stopped: str | None) -> Summary:
-    max_error, sq_error, peak = np.frombuffer(state.stats).reshape(3, -1)
+    max_error, sq_error, peak, saturated = np.frombuffer(state.stats).reshape(STATS, -1)
     table = np.frombuffer(state.counts, dtype=np.int64).reshape(len(KINDS), len(FATES))
     msgs = {kind: {FATES[f]: int(c) for f, c in enumerate(row)} for kind, row in zip(KINDS, table)}
     rms = np.sqrt(sq_error / max(state.periods, 1))
-    return Summary(state.periods * T, state.wall, max_error.copy(), rms, peak.copy(), msgs, stopped)
+    return Summary(state.periods * T, state.wall, max_error.copy(), rms, peak.copy(), saturated.copy(), msgs, stopped)
 
 
 class Monitor:
     def __init__(self, robot: Robot, max_error: float, T: float):
         n = robot.n
         self.T, self.max_error_bound = T, max_error
-        self.periods, self.stats = 0, np.zeros((3, n))
-        self.max_error, self.sq_error, self.peak = self.stats  # views: updated in place
+        self.periods, self.stats = 0, np.zeros((STATS, n))
+        self.max_error, self.sq_error, self.peak, self.saturated = self.stats  # views: updated in place
+        self.torque_limit = robot.torque_limits
         joints = [m.joint for m in robot.modules]
         self.q_lo = np.array([j.position_limits[0] for j in joints])
         self.q_hi = np.array([j.position_limits[1] for j in joints])
@@ -76,11 +82,13 @@ class Monitor:
         self._hi = np.concatenate([self.q_hi, self.qdot_max, e_max])
 
     def period(self, q, e, tau) -> None:
-        """One period's start: the error e = q_d − q and the torques applied."""
+        """One period's start: the error e = q_d − q and the torques commanded."""
         self.periods += 1
         np.maximum(self.max_error, np.abs(e), out=self.max_error)
         self.sq_error += e * e
-        np.maximum(self.peak, np.abs(tau), out=self.peak)
+        magnitude = np.abs(tau)
+        np.maximum(self.peak, magnitude, out=self.peak)
+        self.saturated += magnitude > self.torque_limit
 
     def check(self, t: float, q, qdot, e) -> None:
         """Stop at the first declared bound a joint crosses, naming it (the log keeps the way there)."""

@@ -94,11 +94,13 @@ def plot_run(path: str | Path, out_dir: str | Path | None = None, fmt: str = "pn
 
     fig, axes = plt.subplots(n, 1, figsize=(7, 2.2 * n), sharex=True, squeeze=False)
     tt = tq["t"]
+    limited = [k for k in range(n) if "tau_applied" in tq and np.any(tq["tau_applied"][:, k] != tq["tau"][:, k])]
     _per_joint(axes[:, 0], tt, lambda k: [
-        (tq["tau"][:, k], r"$\tau_{%d}$ applied" % (k + 1), {"color": "C0", "lw": 1.2}),
+        (tq["tau"][:, k], r"$\tau_{%d}$ commanded" % (k + 1), {"color": "C0", "lw": 1.2}),
         (tq["tau_star"][:, k], r"$\tau^*_{%d}$ (29)" % (k + 1), {"color": "C2", "lw": 1.0, "ls": "--"}),
-        (tq["tau_a"][:, k], r"$\tau_{a%d}$ from D" % (k + 1), {"color": "C1", "lw": 1.0, "ls": ":"})],
-        "joint {k} torque (N m)", diverged)
+        (tq["tau_a"][:, k], r"$\tau_{a%d}$ from D" % (k + 1), {"color": "C1", "lw": 1.0, "ls": ":"})] + (
+        [(tq["tau_applied"][:, k], r"$\tau_{%d}$ applied (torque limit)" % (k + 1), {"color": "C3", "lw": 1.0})]
+        if k in limited else []), "joint {k} torque (N m)", diverged)
     clipped = [_without_transient(ax, tt, *(tq[x][:, k] for x in ("tau", "tau_star", "tau_a")
                                             if np.isfinite(tq[x][:, k]).any()))
                for k, ax in enumerate(axes[:, 0])]

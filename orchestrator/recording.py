@@ -191,7 +191,9 @@ class RecordWriter:
         self.joints = log.topic("/joints", [("t", 1), ("qd", n), ("qd_dot", n), ("q", n), ("qdot", n),
                                             ("q_measured", n), ("qdot_measured", n), ("error", n)],
                                 "vdcsim/msg/Joints")
-        self.torques = log.topic("/torques", [("t", 1), ("tau", n), ("tau_star", n), ("tau_a", n)], "vdcsim/msg/Torques")
+        # tau: the controllers' command; tau_applied: what the actuators deliver (clipped to the torque limits)
+        self.torques = log.topic("/torques", [("t", 1), ("tau", n), ("tau_star", n), ("tau_a", n), ("tau_applied", n)],
+                                 "vdcsim/msg/Torques")
         self.adaptation = [log.topic(f"/module{k + 1}/estimates", [("t", 1), ("theta_hat_a", 13), ("theta_hat_c", 13),
                                                                     ("i_m_hat", 1), ("d_hat", 1)],
                                      "vdcsim/msg/Estimates") for k in range(n)]
@@ -219,7 +221,8 @@ class RecordWriter:
         log.write(self.joints, t, j)
         tr = self._torques
         tr[0], tr[1:1 + n], tr[1 + n:1 + 2 * n] = t, row[at["tau"]], diag[:, TAU_STAR]
-        tr[1 + 2 * n:] = tr[1:1 + n] - tr[1 + n:1 + 2 * n]
+        tr[1 + 2 * n:1 + 3 * n] = tr[1:1 + n] - tr[1 + n:1 + 2 * n]
+        tr[1 + 3 * n:] = self.robot.applied(tr[1:1 + n])
         log.write(self.torques, t, tr)
         es = self._estimates
         es[:, 0], es[:, 1:] = t, diag[:, ESTIMATES]

@@ -449,6 +449,22 @@ def load_scenario(path: str | Path, overrides: list[str] = (), sources: list[str
     return sc, robot
 
 
+START_AT_REST = 1e-6  # rad/s: a desired velocity at t = 0 above this starts the arm moving
+
+
+def warnings(sc: Scenario, robot: Robot) -> list[str]:
+    """What is valid but probably not meant: a trajectory that does not start at rest (the run puts
+    the arm in that motion at t = 0, which no real arm does; the controller answers with a torque
+    transient that the peak torque and the first periods' errors then hold)."""
+    _, qd_dot0, _ = desired(sc, robot.n)(0.0)
+    moving = [f"joint {k + 1}: {v:.4g} rad/s" for k, v in enumerate(qd_dot0) if abs(v) > START_AT_REST]
+    if not moving:
+        return []
+    return [f"trajectory: the desired velocity at t = 0 is not zero ({', '.join(moving)}); the arm is started "
+            "moving at it, as no real arm starts, and the controller answers with a torque transient at t = 0. "
+            "A trajectory that starts at rest avoids it (a quintic or segments; a sinusoid with phase ±π/2)"]
+
+
 def resolved(sc: Scenario, robot: Robot) -> dict:
     """The scenario with the robot inline and every default filled in: what a log stores."""
     out = sc.model_dump(mode="json", by_alias=True)

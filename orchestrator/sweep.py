@@ -136,6 +136,7 @@ def run_one(base: str, overrides: dict, log_path: str | None) -> dict:
         row["max_error"] = float(summary.max_error.max())
         row["rms_error"] = float(summary.rms_error.max())
         row["peak_torque"] = float(summary.peak_torque.max())
+        row["saturated"] = int(summary.saturated.sum())  # periods that started at a torque limit
         row["messages_lost"] = sum(m["lost"] for m in summary.messages.values())
         row["messages_late"] = sum(m["late"] for m in summary.messages.values())
         row["simulated"] = summary.duration

@@ -26,7 +26,7 @@ class Outputs:
     qdot: np.ndarray
     theta: np.ndarray  # reflected motor angles θ_m/N (= q when rigid)
     theta_dot: np.ndarray
-    tau: np.ndarray  # the held joint torque command τ_k
+    tau: np.ndarray  # the joint torque the actuators hold: τ_k clipped to the torque limits
     deflection: np.ndarray  # φ = θ − q (zero when rigid)
     spring_torque: np.ndarray  # torque the flexspline transmits (rigid: none, zeros)
     kinetic_energy: float
@@ -93,6 +93,7 @@ class Plant:
         self.d = np.array([j.disturbance for j in joints]) if settings.disturbance else np.zeros(n)
         self.encoders = Encoders(settings.encoder, np.array([j.gear_ratio for j in joints]))
         self._tau = np.zeros(n)
+        self._applied, self._limited = robot.applied, bool(np.isfinite(robot.torque_limits).any())
         self._motor_side = settings.encoder.side == "motor"
         self._force_item, self._force_name = self.model.force
         q0 = np.zeros(n) if q0 is None else np.asarray(q0, dtype=float)
@@ -118,8 +119,9 @@ class Plant:
 
     # -- the co-simulation interface -------------------------------------------------------------
     def set_torque(self, tau) -> None:
-        """Hold the joint torque command τ_k (zero-order hold until the next call)."""
-        self._tau = np.array(tau, dtype=float)
+        """Hold the joint torque command τ_k, clipped to the joints' torque limits (zero-order hold
+        until the next call)."""
+        self._tau = self._applied(tau) if self._limited else np.array(tau, dtype=float)
         self._mbs.SetObjectParameter(self._force_item, self._force_name, self._tau - self.d)
 
     def advance(self, t_end: float) -> None:
@@ -149,7 +151,7 @@ class Plant:
 
     @property
     def torque(self) -> np.ndarray:
-        """The held joint torque command τ_k."""
+        """The held joint torque: τ_k as the actuators deliver it."""
         return self._tau.copy()
 
     # -- checks and helpers ----------------------------------------------------------------------

@@ -393,3 +393,20 @@ def test_the_schema_names_every_key_with_its_meaning_and_every_quantity_with_its
     page = vdcsim("schema", "--markdown").stdout
     assert page == (ROOT / "docs" / "scenario-reference.md").read_text().rstrip("\n") + "\n", \
         "docs/scenario-reference.md is stale: vdcsim schema --markdown > docs/scenario-reference.md"
+
+
+def test_a_trajectory_that_does_not_start_at_rest_is_valid_but_warned_about(tmp_path):
+    """A sinusoid at phase 0 puts the arm in motion at t = 0 (the torque transient a real start
+    would not have): validate and run say so on stderr, -q does not; at phase π/2 it starts at rest."""
+    moving = "trajectory={type: sinusoid, amplitude: 0.01, frequency: 1.0}"
+    at_rest = "trajectory={type: sinusoid, amplitude: 0.01, frequency: 1.0, phase: 1.5707963267948966}"
+    warned = vdcsim("validate", PAPER, "--set", moving)
+    assert warned.returncode == 0
+    assert re.search(r"^warning: .*paper_3module.yaml: trajectory: the desired velocity at t = 0 is not zero "
+                     r"\(joint 1: 0.06283 rad/s, joint 2: 0.06283 rad/s, joint 3: 0.06283 rad/s\)", warned.stderr,
+                     re.M), warned.stderr
+    assert vdcsim("validate", PAPER, "--set", at_rest).stderr == ""
+    quiet = vdcsim("run", PAPER, "-q", "--set", moving, "--set", "duration=0.01", "-o", tmp_path / "q.mcap")
+    assert (quiet.returncode, quiet.stdout, quiet.stderr) == (0, "", "")
+    loud = vdcsim("run", PAPER, "--set", moving, "--set", "duration=0.01", "-o", tmp_path / "l.mcap")
+    assert loud.returncode == 0 and "warning:" in loud.stderr

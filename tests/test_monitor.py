@@ -45,6 +45,6 @@ def test_statistics_of_no_period_and_of_some(monitor):
 
 
 def test_real_time_factor():
-    s = Summary(2.0, 0.5, np.zeros(1), np.zeros(1), np.zeros(1), {})
+    s = Summary(2.0, 0.5, np.zeros(1), np.zeros(1), np.zeros(1), np.zeros(1), {})
     assert s.real_time_factor == 4.0 and s.as_dict()["real_time_factor"] == 4.0
-    assert Summary(2.0, 0.0, np.zeros(1), np.zeros(1), np.zeros(1), {}).real_time_factor == float("inf")
+    assert Summary(2.0, 0.0, np.zeros(1), np.zeros(1), np.zeros(1), np.zeros(1), {}).real_time_factor == float("inf")

@@ -41,6 +41,35 @@ def test_rigid_friction_and_disturbance_follow_the_joint_model(rng):
         assert np.abs(plant.accelerations(q, qdot, tau) - expected).max() <= 1e-9 * np.abs(expected).max()
 
 
+@pytest.mark.parametrize("variant", ["rigid", "compliant"])
+def test_the_actuators_deliver_the_command_clipped_to_each_joints_torque_limit(variant, rng):
+    """joint.torque_limit: the plant's accelerations under a command beyond ±limit are Pinocchio's
+    under the limit itself (rigid), or the same as under the limit (compliant: the torque drives the
+    rotor); within the limit the command acts as given."""
+    data = load_robot(PAPER_ROBOT).model_dump()
+    limits = [3.0, None, 0.5]
+    for mod, limit in zip(data["modules"], limits):
+        mod["joint"]["torque_limit"] = limit
+    robot = Robot.model_validate(data)
+    plant = Plant(robot, PlantSettings(variant=variant, friction=False, disturbance=False))
+    model = build(robot)
+    model.armature = np.array([m.joint.I_m for m in robot.modules])
+    pdata = model.createData()
+    for _ in range(10):
+        q, qdot = rng.uniform(-1, 1, 3), rng.normal(scale=0.1, size=3)
+        tau = rng.normal(scale=2, size=3) + np.array([12.0, 0.0, -12.0]) * rng.choice([-1, 1])
+        delivered = np.array([np.clip(t, -lim, lim) if lim else t for t, lim in zip(tau, limits)])
+        assert np.abs(delivered[[0, 2]]).tolist() == [3.0, 0.5] and delivered[1] == tau[1]
+        a = plant.accelerations(q, qdot, tau)
+        assert np.array_equal(plant.torque, delivered)
+        if variant == "rigid":
+            expected = pin.aba(model, pdata, q, qdot, delivered)
+            assert np.abs(a - expected).max() <= 1e-9 * np.abs(expected).max()
+        else:
+            assert np.array_equal(a, plant.accelerations(q, qdot, delivered))
+            assert not np.allclose(a, plant.accelerations(q, qdot, tau * 0.5))
+
+
 def free_motion_energy_drift(variant, step, duration=2.0):
     robot = load_robot(PAPER_ROBOT)
     plant = Plant(robot, PlantSettings(variant=variant, step=step, **CONSERVATIVE),

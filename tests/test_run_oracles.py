@@ -12,6 +12,7 @@ from orchestrator.runlog import messages, read_topics, summary_of
 from orchestrator.scenario import load_scenario
 
 PERIODS = 150
+LIMIT = 6.0  # N m: joint 2 of the paper motion needs more in its first periods (8.4 N m peak)
 
 
 @pytest.fixture(scope="module")
@@ -114,3 +115,26 @@ def test_the_logged_latencies_are_the_declared_distribution(tmp_path, fmu_cache)
         assert np.allclose(send[kinds == 1], arrive[kinds == 0].max(), rtol=0, atol=1e-15)
         assert np.allclose(send[kinds == 2], arrive[kinds == 1], rtol=0, atol=1e-15)
         assert np.allclose(send[kinds == 3], arrive[kinds == 2].max(), rtol=0, atol=1e-15)
+
+
+def test_a_torque_limit_is_applied_counted_and_logged_where_it_acts(tmp_path, fmu_cache):
+    """Joint 2 limited below the paper motion's torque: the log shows the command and the delivered
+    torque apart exactly where the command is beyond the limit, the summary counts those periods, the
+    joints without a limit are untouched, and the error grows where the actuator falls short."""
+    import yaml
+
+    from tests.support.scenarios import ROBOT
+
+    data = yaml.safe_load(open(ROBOT))
+    data["robot"]["modules"][1]["joint"]["torque_limit"] = LIMIT
+    (tmp_path / "limited_robot.yaml").write_text(yaml.safe_dump(data))
+    free, d_free, _ = run(tmp_path, fmu_cache, "free")
+    summary, d, _ = run(tmp_path, fmu_cache, "limited", robot=str(tmp_path / "limited_robot.yaml"))
+    tq = d["/torques"]
+    beyond = np.abs(tq["tau"]) > np.array([np.inf, LIMIT, np.inf])
+    assert beyond[:, 1].sum() > 0 and not beyond[:, [0, 2]].any()
+    assert np.array_equal(summary.saturated, beyond.sum(axis=0))
+    assert np.array_equal(tq["tau_applied"][~beyond], tq["tau"][~beyond])
+    assert np.all(np.abs(tq["tau_applied"][beyond[:, 1], 1]) == LIMIT)
+    assert not free.saturated.any() and np.array_equal(d_free["/torques"]["tau_applied"], d_free["/torques"]["tau"])
+    assert summary.max_error[1] > free.max_error[1]

@@ -111,6 +111,9 @@ class Joint(Strict):
     position_limits: Annotated[list[Finite], Field(min_length=2, max_length=2)] = Field(
         [-np.pi, np.pi], description="[lower, upper], rad")
     velocity_limit: Positive = Field(10.0, description="|q̇| bound, rad/s")
+    torque_limit: Optional[Positive] = Field(
+        None, description="the actuator's peak torque at the joint: the plant clips the commanded τ_k to "
+                          "±torque_limit (the controller is not told; the log's /torques shows both), N m")
 
     @field_validator("position_limits")
     @classmethod
@@ -208,6 +211,16 @@ class Robot(Strict):
     @property
     def g(self) -> np.ndarray:
         return np.array(self.gravity, dtype=float)
+
+    @cached_property
+    def torque_limits(self) -> np.ndarray:
+        """Each joint's torque_limit, N m (inf where none is given)."""
+        return np.array([np.inf if m.joint.torque_limit is None else m.joint.torque_limit for m in self.modules])
+
+    def applied(self, tau) -> np.ndarray:
+        """The torque the actuators deliver for a command τ: τ clipped to ±torque_limit."""
+        limit = self.torque_limits
+        return np.clip(tau, -limit, limit)
 
 
 def load_robot(path: str | Path) -> Robot:
