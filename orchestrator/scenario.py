@@ -30,13 +30,13 @@ MAX_STEPS_PER_SECOND = 1e7  # of the plant, and of each module's adaptation: ~20
 # -- delays -----------------------------------------------------------------------------------
 class Fixed(Strict):
     type: Literal["fixed"] = Field(description="every message takes the same time")
-    value: NonNegative = Field(description="s")
+    value: NonNegative = Field(description="the time every draw gives, s")
 
 
 class Uniform(Strict):
     type: Literal["uniform"] = Field(description="a latency drawn uniformly from [low, high]")
-    low: NonNegative = Field(description="s")
-    high: NonNegative = Field(description="s")
+    low: NonNegative = Field(description="the shortest time, s")
+    high: NonNegative = Field(description="the longest time, s")
 
     @model_validator(mode="after")
     def _ordered(self):
@@ -49,8 +49,8 @@ class Normal(Strict):
     """Normal jitter, truncated at zero."""
 
     type: Literal["normal"] = Field(description="a normal latency, truncated at zero")
-    mean: NonNegative = Field(description="s")
-    std: NonNegative = Field(description="s")
+    mean: NonNegative = Field(description="the mean before truncation, s")
+    std: NonNegative = Field(description="the standard deviation before truncation, s")
 
 
 Delay = Annotated[Union[Fixed, Uniform, Normal], Field(discriminator="type")]

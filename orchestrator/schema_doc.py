@@ -3,6 +3,8 @@ Markdown page of every key with its type, default and meaning (`vdcsim schema --
 from __future__ import annotations
 
 import json
+import types
+import typing
 
 from pydantic import BaseModel
 from pydantic_core import PydanticUndefined
@@ -33,12 +35,39 @@ def json_schema(root: type[BaseModel]) -> str:
     return json.dumps(schema, indent=2, ensure_ascii=False)
 
 
+_BOUNDS = {"gt": ">", "ge": "≥", "lt": "<", "le": "≤"}
+
+
+def _limits(metadata) -> str:
+    """Annotated's constraints as a reader says them: ` (> 0)`, ` (3 items)`; empty where none."""
+    limits, length = [], {}
+    for meta in metadata:
+        for m in getattr(meta, "metadata", [meta]):  # a Field(...) holds its constraints in .metadata
+            limits += [f"{sign} {getattr(m, k):g}" for k, sign in _BOUNDS.items() if getattr(m, k, None) is not None]
+            length.update({k: getattr(m, k) for k in ("min_length", "max_length") if getattr(m, k, None) is not None})
+    if length:
+        lo, hi = length.get("min_length", 0), length.get("max_length")
+        limits.append(f"{lo} items" if lo == hi else f"{lo}–{'…' if hi is None else hi} items")
+    return f" ({', '.join(limits)})" if limits else ""
+
+
 def _type_text(tp) -> str:
-    text = str(tp).replace("typing.", "")
-    for m in models_in(tp):
-        text = text.replace(f"{m.__module__}.{m.__qualname__}", f"[{m.__name__}](#{m.__name__.lower()})")
-    return (text.replace("<class '", "").replace("'>", "").replace("Annotated[", "[")
-            .replace("NoneType", "None"))
+    """A field's type as a reader says it: `float > 0`, `float or list of float`, `one of 'a', 'b'`,
+    a model as a link to its section."""
+    origin, args = typing.get_origin(tp), typing.get_args(tp)
+    if isinstance(tp, type) and issubclass(tp, BaseModel):
+        return f"[{tp.__name__}](#{tp.__name__.lower()})"
+    if origin is typing.Annotated:
+        return _type_text(args[0]) + _limits(args[1:])
+    if origin in (typing.Union, types.UnionType):
+        return " or ".join("none" if a is type(None) else _type_text(a) for a in args)
+    if origin is typing.Literal:
+        return "one of " + ", ".join(repr(a) for a in args) if len(args) > 1 else repr(args[0])
+    if origin is list:
+        return f"list of {_type_text(args[0])}"
+    if origin is dict:
+        return f"mapping {_type_text(args[0])} → {_type_text(args[1])}"
+    return "any" if tp is typing.Any else getattr(tp, "__name__", str(tp))
 
 
 def markdown(root: type[BaseModel]) -> str:
@@ -55,7 +84,7 @@ def markdown(root: type[BaseModel]) -> str:
             default = "required" if f.default is PydanticUndefined and f.default_factory is None else (
                 "(empty)" if f.default_factory is not None else f"`{f.default!r}`" if not isinstance(
                     f.default, BaseModel) else "(defaults)")
-            lines.append(f"| `{f.alias or name}` | {_type_text(f.annotation)} | {default} | "
+            lines.append(f"| `{f.alias or name}` | {_type_text(f.annotation)}{_limits(f.metadata)} | {default} | "
                          f"{(f.description or '').replace('|', '/')} |")
         lines.append("")
     return "\n".join(lines).rstrip("\n")

@@ -10,6 +10,7 @@ import hashlib
 import itertools
 import json
 import math
+import re
 from pathlib import Path
 from typing import Annotated, Any, Literal, Optional
 
@@ -17,7 +18,7 @@ import numpy as np
 from pydantic import Field, field_validator, model_validator
 
 from controllers.description.schema import FileName, Strict
-from controllers.description.yamlio import InputError, Problem, key_path, problem_at, read_yaml, validate
+from controllers.description.yamlio import InputError, Problem, field_at, key_path, problem_at, read_yaml, validate
 from orchestrator.outputs import locked
 
 SCHEDULER_TIMEOUT = 10  # s to reach a given Dask scheduler
@@ -259,11 +260,47 @@ def _run_points(sw: Sweep, base: str, table: Path, workers, scheduler, progress)
     return rows
 
 
+# metric → (its name on an axis, unit, factor from the table's SI value, log scale)
+METRIC_AXES = {"max_error": ("max |e| of the worst joint", "µrad", 1e6, True),
+               "rms_error": ("RMS e of the worst joint", "µrad", 1e6, True),
+               "peak_torque": ("peak |τ| of the strongest joint", "N m", 1.0, False),
+               "messages_lost": ("messages lost", "count", 1.0, False),
+               "stable": ("runs that did not diverge", "fraction", 1.0, False)}
+UNITS = ("N m s/rad", "N m/rad", "N m", "kg m²", "rad/s", "bit/s", "rad", "Hz", "kg", "m", "s")
+PRECISION = 1e-4  # rad: the paper's precision
+
+
+def unit_of(description: str) -> str | None:
+    """A key's unit as its description states it: the last ", unit" or a leading unit."""
+    text = description.strip()
+    for unit in UNITS:  # the longest first: "N m/rad" before "N m", "rad/s" before "rad"
+        if re.search(rf"(?:^|, ){re.escape(unit)}(?=$|[;:,.)]| \()", text):
+            return unit
+    return "probability" if text.startswith("probability") else None
+
+
+def key_axis(key: str, values) -> tuple[str, float]:
+    """An axis of a swept key: a readable name, the unit (a time in ms or µs where it is small) and
+    the key as written, and the factor from the key's SI values to the axis."""
+    from orchestrator.scenario import Scenario
+
+    field = field_at(Scenario, key)
+    unit, factor = unit_of(field.description or "") if field is not None else None, 1.0
+    largest = max((abs(v) for v in values if np.isfinite(v)), default=0.0)
+    if unit == "s" and 0 < largest < 1e-3:
+        unit, factor = "µs", 1e6
+    elif unit == "s" and 0 < largest < 1:
+        unit, factor = "ms", 1e3
+    name = " ".join(key.split(".")[-2:]).replace("_", " ")
+    return f"{name}{f' ({unit})' if unit else ''}\n{key}", factor
+
+
 def plot_sweep(rows: list[dict], spec: PlotSpec, out: Path) -> Path:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.colors import LogNorm
 
     def num(v):
         try:
@@ -271,23 +308,27 @@ def plot_sweep(rows: list[dict], spec: PlotSpec, out: Path) -> Path:
         except (TypeError, ValueError):
             return np.nan
 
+    what, unit, scale, log = METRIC_AXES[spec.metric]
+    metric_label = f"{what} ({unit})"
     x = np.array([num(r.get(spec.x)) for r in rows])
-    m = np.array([num(r.get(spec.metric)) for r in rows])
-    fig, ax = plt.subplots(figsize=(6.5, 4))
+    m = np.array([num(r.get(spec.metric)) for r in rows]) * scale
+    x_label, fx = key_axis(spec.x, x)
+    fig, ax = plt.subplots(figsize=(6.5, 4.4))
     if spec.y is None:
         xs = np.unique(x[~np.isnan(x)])
         for xv in xs:
             sel = x == xv
-            ax.plot(np.full(sel.sum(), xv), m[sel], "o", color="C0", alpha=0.5)
-        ax.plot(xs, [np.nanmean(m[x == xv]) for xv in xs], "-", color="C1", label="mean")
-        ax.set_xlabel(spec.x)
-        ax.set_ylabel(spec.metric)
-        if spec.metric in ("max_error", "rms_error"):
+            ax.plot(np.full(sel.sum(), xv * fx), m[sel], "o", color="C0", alpha=0.5)
+        ax.plot(xs * fx, [np.nanmean(m[x == xv]) for xv in xs], "-", color="C1", label="mean of the runs")
+        ax.set_xlabel(x_label)
+        ax.set_ylabel(metric_label)
+        if log:
             ax.set_yscale("log")
-            ax.axhline(1e-4, ls="--", color="k", lw=0.8, label="paper: 1e-4 rad")
+            ax.axhline(PRECISION * scale, ls="--", color="k", lw=0.8, label=f"the paper's precision, {PRECISION:g} rad")
         ax.legend()
     else:
         y = np.array([num(r.get(spec.y)) for r in rows])
+        y_label, fy = key_axis(spec.y, y)
         xs, ys = np.unique(x[~np.isnan(x)]), np.unique(y[~np.isnan(y)])
         grid = np.full((len(ys), len(xs)), np.nan)
         for i, yv in enumerate(ys):
@@ -295,19 +336,21 @@ def plot_sweep(rows: list[dict], spec: PlotSpec, out: Path) -> Path:
                 sel = (x == xv) & (y == yv)
                 if sel.any():
                     grid[i, j] = np.nanmean(m[sel])
-        if spec.metric in ("max_error", "rms_error"):
-            grid = np.log10(grid)
-        im = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis")
-        ax.set_xticks(range(len(xs)), [f"{v:.3g}" for v in xs], rotation=45)
-        ax.set_yticks(range(len(ys)), [f"{v:.3g}" for v in ys])
-        for i, yv in enumerate(ys):  # mark cells with a diverged run
+        positive = grid[np.isfinite(grid) & (grid > 0)]
+        norm = LogNorm(positive.min(), positive.max()) if log and positive.size else None
+        im = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis", norm=norm)
+        ax.set_xticks(range(len(xs)), [f"{v * fx:.3g}" for v in xs], rotation=45)
+        ax.set_yticks(range(len(ys)), [f"{v * fy:.3g}" for v in ys])
+        for i, yv in enumerate(ys):  # each cell's value; × where a run diverged
             for j, xv in enumerate(xs):
                 if any(r.get("status") == "diverged" for r, a, b in zip(rows, x, y) if a == xv and b == yv):
                     ax.text(j, i, "×", ha="center", va="center", color="w", fontsize=14)
-        fig.colorbar(im, ax=ax, label=("log10 " if spec.metric in ("max_error", "rms_error") else "") + spec.metric)
-        ax.set_xlabel(spec.x)
-        ax.set_ylabel(spec.y)
-        ax.set_title("mean over the runs of each cell; × : a run diverged")
+                elif np.isfinite(grid[i, j]):
+                    ax.text(j, i, f"{grid[i, j]:.3g}", ha="center", va="center", color="w", fontsize=8)
+        fig.colorbar(im, ax=ax, label=metric_label + (", log scale" if norm is not None else ""))
+        ax.set_xlabel(x_label)
+        ax.set_ylabel(y_label)
+        ax.set_title("mean over the runs of each cell; ×: a run diverged", fontsize=10)
     fig.tight_layout()
     fig.savefig(out, dpi=120)
     plt.close(fig)

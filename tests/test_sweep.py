@@ -90,3 +90,22 @@ def test_an_invalid_point_refuses_the_whole_sweep_before_any_run_naming_its_axis
     assert res.stderr.splitlines() == [f"error: {sweep_file}:{line}: axes[1] gives controller.k_ratio = -1.0: "
                                        "controller.k_ratio: Input should be greater than 0 (got -1.0)"]  # once, not per point
     assert not (sweep_file.parent / "out" / "results.csv").exists()  # no run started
+
+def test_the_sweep_figure_names_each_axis_by_its_quantity_unit_and_key(tmp_path):
+    """A swept key's axis: a name, the unit its schema description gives (small times in µs or ms,
+    the tick values scaled to match), and the key as written; errors in µrad on a log colour scale."""
+    from orchestrator.sweep import PlotSpec, key_axis, plot_sweep
+
+    assert key_axis("network.latency.mean", [0.0, 2.5e-4]) == ("latency mean (µs)\nnetwork.latency.mean", 1e6)
+    assert key_axis("network.latency.std", [0.0, 0.02]) == ("latency std (ms)\nnetwork.latency.std", 1e3)
+    assert key_axis("network.loss", [0.0, 0.1]) == ("network loss (probability)\nnetwork.loss", 1.0)
+    assert key_axis("rates.slave", [1e3, 1e4]) == ("rates slave (Hz)\nrates.slave", 1.0)
+    assert key_axis("plant.step", [1e-4]) == ("plant step (µs)\nplant.step", 1e6)
+    assert key_axis("seed", [1, 2]) == ("seed\nseed", 1.0)
+    rows = [{"network.latency.mean": m, "seed": s, "max_error": 1e-5 * (1 + m * 1e4) * s, "status": "ok"}
+            for m in (0.0, 1e-4) for s in (1, 2)]
+    out = plot_sweep(rows, PlotSpec(x="network.latency.mean", y="seed"), tmp_path / "map.svg")
+    svg = out.read_text()
+    for text in ("latency mean (µs)", "network.latency.mean", "max |e| of the worst joint (µrad), log scale",
+                 "<!-- 100 -->", "<!-- 10 -->", "<!-- 20 -->", "<!-- 40 -->"):  # tick at 100 µs; cells in µrad
+        assert text in svg, text  # matplotlib's SVG keeps each text as a comment beside its glyphs

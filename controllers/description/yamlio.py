@@ -256,6 +256,21 @@ def _keys_at(model, loc: tuple, data: Any) -> list[str]:
     return sorted({f.alias or name for m in candidates for name, f in m.model_fields.items()})
 
 
+def field_at(model, key: str):
+    """The field a dotted key names (``network.latency.mean``), through unions (the first member
+    that has it) and lists or mappings of models; None where no model declares it."""
+    candidates, found = [model], None
+    for part in key.split("."):
+        if part.isdigit():
+            continue  # a list item or a dict entry: models_in took the item type already
+        fields = [f for c in candidates for name, f in c.model_fields.items() if (f.alias or name) == part]
+        if not fields:
+            return None
+        found = fields[0]
+        candidates = [m for f in fields for m in models_in(f.annotation)]
+    return found
+
+
 def _has(node, part) -> bool:
     return part in node if isinstance(node, dict) else isinstance(part, int) and 0 <= part < len(node)
 
