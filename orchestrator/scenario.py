@@ -335,7 +335,9 @@ def check_against_robot(sc: Scenario, robot: Robot, file: str, lines) -> None:
         if path is None:
             return
         if not Path(path).exists():
-            problems.append(problem_at(file, lines, loc, f"FMU file '{path}' not found"))
+            builder = Path(path).with_name("build.py")  # an example shipped as its source and build script
+            hint = f"; it is built by: python {_shown(builder)}" if builder.exists() else ""
+            problems.append(problem_at(file, lines, loc, f"FMU file '{path}' not found{hint}"))
             return
         if (why := fmu_problem(path)) is not None:
             problems.append(problem_at(file, lines, loc, f"{path}: {why}"))
@@ -373,6 +375,14 @@ def _integration_problems(sc: Scenario, robot: Robot, file: str, lines) -> list:
     except ValueError as exc:
         return [problem_at(file, lines, ("plant", "step"), str(exc))]
     return []
+
+
+def _shown(path: Path) -> str:
+    """A path as a user types it: relative to the working folder where it lies below it."""
+    try:
+        return str(path.resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
 
 
 def _merge(base, child):

@@ -116,6 +116,22 @@ def test_an_fmu_that_unpacks_to_too_much_is_refused_before_a_byte_is_written(tmp
     assert not (tmp_path / "unpacked").exists()
 
 
+def test_a_missing_example_fmu_is_named_with_the_command_that_builds_it(tmp_path, capsys):
+    example = tmp_path / "pd_controller"
+    example.mkdir()
+    (example / "build.py").write_text("")  # an example shipped as source: its FMU is not built yet
+    data = yaml.safe_load((ROOT / "scenarios" / "mixed_toolchain.yaml").read_text())
+    data["extends"], data["fmus"]["modules"][3]["path"] = str(PAPER), str(example / "pd_controller.fmu")
+    path = tmp_path / "mixed.yaml"
+    path.write_text(yaml.safe_dump(data))
+    assert cli.main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert f"pd_controller.fmu' not found; it is built by: python {example / 'build.py'}" in err, err
+    (example / "build.py").unlink()
+    assert cli.main(["validate", str(path)]) == 2
+    assert "pd_controller.fmu' not found\n" in capsys.readouterr().err
+
+
 def test_what_validate_accepts_the_run_accepts_parameters_and_master_size(tmp_path):
     from orchestrator.fmu_cache import default_fmu
 
@@ -410,3 +426,11 @@ def test_a_trajectory_that_does_not_start_at_rest_is_valid_but_warned_about(tmp_
     assert (quiet.returncode, quiet.stdout, quiet.stderr) == (0, "", "")
     loud = vdcsim("run", PAPER, "--set", moving, "--set", "duration=0.01", "-o", tmp_path / "l.mcap")
     assert loud.returncode == 0 and "warning:" in loud.stderr
+
+
+def test_a_scenario_given_where_a_robot_is_asked_for_is_named_as_one_with_its_robot():
+    run = vdcsim("robot", PAPER)
+    refused(run, "paper_3module.yaml: this is a scenario (keys ", "not a robot description; its robot is ",
+            "scenarios/robots/paper_3module.yaml")
+    assert len(run.stderr.splitlines()) == 1 and "unknown key" not in run.stderr
+    refused(vdcsim("robot", ROOT / "scenarios" / "paper_3module_compliant.yaml"), "this is a scenario (keys ")

@@ -223,9 +223,19 @@ class Robot(Strict):
         return np.clip(tau, -limit, limit)
 
 
+SCENARIO_KEYS = {"duration", "rates", "trajectory", "controller", "network", "plant", "extends"}
+
+
 def load_robot(path: str | Path) -> Robot:
     """Load a robot YAML (top-level key ``robot``); raises yamlio.InputError naming file, line, key."""
     data, lines = yamlio.read_yaml(path)
+    if isinstance(data, dict) and (set(data) & SCENARIO_KEYS or isinstance(data.get("robot"), str)):
+        robot = data.get("robot")  # a scenario given where a robot is asked for: say so, and where its robot is
+        where = (f"; its robot is {(Path(path).parent / robot).as_posix()}" if isinstance(robot, str) else
+                 "; its robot is inline" if robot is not None else "")
+        keys = sorted(map(str, set(data) - {"robot"}))
+        raise yamlio.InputError([yamlio.Problem(str(path), None, "", f"this is a scenario (keys {', '.join(keys[:4])}"
+                                                f"{', …' if len(keys) > 4 else ''}), not a robot description{where}")])
     if not isinstance(data, dict) or "robot" not in data:
         raise yamlio.InputError([yamlio.Problem(str(path), 1, "robot", "expected a mapping with the key 'robot'")])
     extra = sorted(set(data) - {"robot"}, key=str)
