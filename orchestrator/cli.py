@@ -54,6 +54,14 @@ def cmd_robot(args) -> int:
                                                           f"{MAX_ROBOT_DURATION:g} s of the paper's trajectory")])
     robot = load_robot(args.robot)
     out = console()
+    if args.urdf:
+        from controllers.description.urdf import urdf
+        from orchestrator.outputs import output
+
+        with output(Path(args.urdf)) as target:
+            target.partial.write_text(urdf(robot))
+            target.commit()
+        out.print(f"URDF: {args.urdf}")
     table = Table(title=f"{robot.name}: {robot.n} modules ({args.robot})",
                   caption="masses kg, I_m = N²J_m kg m², friction N m and N m s/rad, stiffness N m/rad")
     for col in ("module", "m_a", "m_b", "I_m", "N", "F_c", "b", "d", "K1/K2/K3"):
@@ -257,6 +265,27 @@ def cmd_recover(args) -> int:
     return EXIT_OK if count else EXIT_FAILED
 
 
+def cmd_layout(args) -> int:
+    try:
+        from orchestrator.foxglove_layout import layout
+        text = layout(args.modules)
+    except ModuleNotFoundError as exc:
+        if exc.name != "foxglove" and not (exc.name or "").startswith("foxglove."):
+            raise
+        raise InputError([Problem("--modules", None, "", "the layout is made with foxglove-sdk, which is not "
+                                  "installed: pip install -c constraints.txt -e '.[layout]' (make test installs it)")])
+    if args.output is None:
+        sys.stdout.write(text)
+        return EXIT_OK
+    from orchestrator.outputs import output
+
+    with output(Path(args.output)) as target:
+        target.partial.write_text(text)
+        target.commit()
+    console().print(f"Foxglove layout for {args.modules}-module logs: {args.output}")
+    return EXIT_OK
+
+
 def _version() -> str:
     from importlib import metadata
 
@@ -321,7 +350,12 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("robot", help="validate a robot YAML and show its data and the paper's torques")
     p.add_argument("robot", help="robot description YAML (top-level key 'robot')")
     p.add_argument("--duration", type=float, default=2.0, help="seconds of the paper's trajectory (default 2)")
+    p.add_argument("--urdf", metavar="OUT.urdf", help="also write the arm as URDF (links C<k>, A<k> as in the log's /tf)")
     p.set_defaults(func=cmd_robot)
+    p = sub.add_parser("layout", help="write a Foxglove layout for the logs (3D arm, errors, torques, network)")
+    p.add_argument("--modules", type=positive_int, default=3, help="the arm's module count (default 3)")
+    p.add_argument("-o", "--output", help="the layout JSON file (default: print it)")
+    p.set_defaults(func=cmd_layout)
     for name, module, text in (("build-fmus", fmu_build, "build the controller FMUs (FMI 2.0 and 3.0)"),
                                ("codegen", codegen, "generate the CasADi regressor C code into fmus/generated")):
         p = sub.add_parser(name, help=text, description=text)

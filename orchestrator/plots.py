@@ -15,6 +15,7 @@ import numpy as np  # noqa: E402
 
 from controllers.description.yamlio import InputError, Problem  # noqa: E402
 
+from .arm_view import draw, read_view, visuals  # noqa: E402
 from .network import DELIVERED, KINDS  # noqa: E402
 from .outputs import output  # noqa: E402
 from .runlog import messages, read_metadata, read_regular_mcap, read_topics  # noqa: E402
@@ -107,6 +108,26 @@ def plot_run(path: str | Path, out_dir: str | Path | None = None, fmt: str = "pn
     axes[0, 0].set_title("Joint control torques" + (f" (the first {TRANSIENT * 1e3:g} ms' transient is off the "
                                                     "axes)" if any(clipped) else ""))
     save(fig, "torques")
+
+    description, views = read_view(path)
+    if description and views:  # the arm as a viewer shows it: the URDF posed by /tf, at its start and end
+        fig = plt.figure(figsize=(6, 6))
+        ax = fig.add_subplot(projection="3d")
+        shapes = visuals(description)
+        for (tv, poses), alpha in zip((views[0], views[-1]), (0.35, 1.0)):
+            draw(ax, shapes, poses, alpha)
+        ends = np.array([p for _, poses in views for _, p in poses.values()])
+        centre, half = ends.mean(axis=0), max(np.ptp(ends, axis=0).max() / 2 + 0.1, 0.2)
+        for setter, c in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), centre):
+            setter(c - half, c + half)
+        ax.set_box_aspect((1, 1, 1))
+        ax.set_xlabel("x (m)")
+        ax.set_ylabel("y (m)")
+        ax.set_zlabel("z (m)")
+        ax.view_init(elev=20, azim=-60)
+        ax.set_title(f"The arm from the log's URDF and /tf: t = {views[0][0]:g} s (faint) and "
+                     f"t = {views[-1][0]:.3g} s", fontsize=10)
+        save(fig, "arm")
 
     if "/network" in d:
         net = messages(d)

@@ -15,6 +15,8 @@ from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
 from foxglove_schemas_protobuf.Vector3_pb2 import Vector3
 from google.protobuf.timestamp_pb2 import Timestamp
 
+from controllers.description.spatial import segment
+from controllers.description.urdf import fixed_joints, shapes, urdf
 from controllers.stability import virtual_power_flows
 
 from . import ports
@@ -85,21 +87,10 @@ def _stamp(t: float) -> Timestamp:
 
 def _cylinder(p0, p1, diameter, rgba) -> CylinderPrimitive:
     """A cylinder from p0 to p1 (in its frame): Foxglove's cylinders stand on their z axis."""
-    p0, p1 = np.asarray(p0, dtype=float), np.asarray(p1, dtype=float)
-    d = p1 - p0
-    length = float(np.linalg.norm(d))
-    z = np.array([0.0, 0.0, 1.0])
-    axis = np.cross(z, d / length) if length > 0 else np.zeros(3)
-    s, c = np.linalg.norm(axis), (d @ z) / length if length > 0 else 1.0
-    if s < 1e-12:
-        q = (0.0, 0.0, 0.0, 1.0) if c > 0 else (1.0, 0.0, 0.0, 0.0)
-    else:
-        half = 0.5 * np.arctan2(s, c)
-        ax = axis / s * np.sin(half)
-        q = (float(ax[0]), float(ax[1]), float(ax[2]), float(np.cos(half)))
-    mid = 0.5 * (p0 + p1)
+    mid, R, length = segment(p0, p1)
+    x, y, z, w = quaternion(R)
     return CylinderPrimitive(pose=Pose(position=Vector3(x=mid[0], y=mid[1], z=mid[2]),
-                                       orientation=Quaternion(x=q[0], y=q[1], z=q[2], w=q[3])),
+                                       orientation=Quaternion(x=x, y=y, z=z, w=w)),
                              size=Vector3(x=diameter, y=diameter, z=max(length, 1e-3)),
                              bottom_scale=1.0, top_scale=1.0, color=Color(r=rgba[0], g=rgba[1], b=rgba[2], a=rgba[3]))
 
@@ -127,21 +118,14 @@ class Recorder:
         log.commit()  # the channels and the robot reach the file before any FMU runs
 
     def _scene(self) -> None:
-        """The links as Foxglove primitives, each fixed in its frame: link b in {C_k}, link a in {A_k}."""
-        entities = []
-        for k, mod in enumerate(self.sim.robot.modules):
-            p_BC = np.array(mod.B_U_C.translation)
-            R_BC = mod.B_U_C.rotation.R
-            back = -R_BC.T @ p_BC  # {B_k}'s origin in {C_k}
-            entities.append(SceneEntity(timestamp=_stamp(0.0), frame_id=f"C{k + 1}", id=f"module{k + 1}/link_b",
-                                        frame_locked=True,
-                                        cylinders=[_cylinder(back, [0, 0, 0], 0.07, (0.35, 0.4, 0.45, 1.0)),
-                                                   _cylinder([0, 0, -0.04], [0, 0, 0.04], 0.09, (0.9, 0.5, 0.1, 1.0))]))
-            entities.append(SceneEntity(timestamp=_stamp(0.0), frame_id=f"A{k + 1}", id=f"module{k + 1}/link_a",
-                                        frame_locked=True,
-                                        cylinders=[_cylinder([0, 0, 0], mod.A_U_T.translation, 0.06,
-                                                             (0.75, 0.78, 0.8, 1.0))]))
+        """The links as Foxglove primitives, each fixed in its frame (the URDF's visuals)."""
+        entities = [SceneEntity(timestamp=_stamp(0.0), frame_id=link, id=f"{link}/{i}", frame_locked=True,
+                                cylinders=[_cylinder(s.p0, s.p1, s.diameter, s.rgba)])
+                    for i, (link, s) in enumerate((s.link, s) for s in shapes(self.sim.robot))]
         self.log.write_proto("/robot", 0.0, SceneUpdate(entities=entities))
+        description = urdf(self.sim.robot)  # the same arm for viewers that draw a URDF posed by /tf
+        self.log.attach("robot.urdf", "application/xml", description.encode())
+        self.log.write_text("/robot_description", 0.0, description)
 
     def period(self, t: float, q, qdot, qd, qd_dot, A: np.ndarray, tau: np.ndarray, diag: np.ndarray, plant) -> None:
         self.log.call("rec", "period", t, self.row.pack(qd, qd_dot, q, qdot, A, tau, diag).tobytes())
@@ -187,6 +171,7 @@ class RecordWriter:
         n = self.n = sim.n
         self.T, self.robot, self.chain, self.row = sim.T, sim.robot, sim.chain, row
         self.outputs = sim.plant.outputs_model
+        self._fixed = [(f, quaternion(f.R)) for f in fixed_joints(sim.robot)]  # the URDF's constant transforms
         self.lam = sim.sc.controller.lambda_
         self.joints = log.topic("/joints", [("t", 1), ("qd", n), ("qd_dot", n), ("q", n), ("qdot", n),
                                             ("q_measured", n), ("qdot_measured", n), ("error", n)],
@@ -240,16 +225,17 @@ class RecordWriter:
                                                             out.total_energy], out.theta, out.deflection,
                                                            out.spring_torque]))
         if display_due:
-            self._poses(log, t, out.poses)
+            self._poses(log, t, out.q)
 
-    def _poses(self, log: RunLog, t: float, poses) -> None:
-        tfs = []
-        for k in range(self.n):
-            for name, R, p in ((f"C{k + 1}", poses.R_C[k], poses.p_C[k]), (f"A{k + 1}", poses.R_A[k], poses.p_C[k])):
-                x, y, z, w = quaternion(R)
-                tfs.append(FrameTransform(timestamp=_stamp(t), parent_frame_id="world", child_frame_id=name,
-                                          translation=Vector3(x=p[0], y=p[1], z=p[2]),
-                                          rotation=Quaternion(x=x, y=y, z=z, w=w)))
+    def _poses(self, log: RunLog, t: float, q) -> None:
+        """/tf as the URDF's tree: its fixed joints and each joint's turn Rz(q_k) of {A_k} in {C_k}."""
+        stamp = _stamp(t)
+        tfs = [FrameTransform(timestamp=stamp, parent_frame_id=f.parent, child_frame_id=f.child,
+                              translation=Vector3(x=f.p[0], y=f.p[1], z=f.p[2]),
+                              rotation=Quaternion(x=x, y=y, z=z, w=w)) for f, (x, y, z, w) in self._fixed]
+        for k, qk in enumerate(q, start=1):
+            tfs.append(FrameTransform(timestamp=stamp, parent_frame_id=f"C{k}", child_frame_id=f"A{k}",
+                                      rotation=Quaternion(x=0.0, y=0.0, z=math.sin(qk / 2), w=math.cos(qk / 2))))
         log.write_proto("/tf", t, FrameTransforms(transforms=tfs))
 
     def power(self, log: RunLog, t, q_A, qd, qd_dot, A_Fstar_r, C_Fstar_r, q, qdot, qddot) -> None:

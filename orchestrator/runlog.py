@@ -22,6 +22,7 @@ from mcap.writer import CompressionType, Writer
 from mcap_protobuf.schema import build_file_descriptor_set
 
 CDR_HEADER = b"\x00\x01\x00\x00"  # CDR, little endian
+NUMERIC = "vdcsim/msg/"  # the schemas of the numeric topics: float64 fields only
 NS = 1_000_000_000
 
 
@@ -170,6 +171,13 @@ class RunLog:
         else:
             self._batch.append((WRITE, topic.channel, stamp, payload))
 
+    def write_text(self, name: str, t: float, text: str) -> None:
+        """One std_msgs/msg/String record (ROS 2's CDR: a uint32 length with the NUL, the UTF-8
+        bytes, NUL): the convention viewers read a robot_description from."""
+        data = text.encode() + b"\0"
+        channel = self._channel(name, "std_msgs/msg/String", "ros2msg", b"string data", "cdr")
+        self._emit((WRITE, channel, ns(t), CDR_HEADER + len(data).to_bytes(4, "little") + data))
+
     # -- protobuf (Foxglove) ---------------------------------------------------------------------
     def write_proto(self, name: str, t: float, msg) -> None:
         if name not in self._protos:
@@ -246,7 +254,7 @@ def read_topics(path: str | Path, recover: bool = False) -> dict[str, dict[str, 
     layout: dict[str, list[tuple[str, int]]] = {}
 
     def add(schema, channel, data):
-        if channel.message_encoding == "cdr":
+        if channel.message_encoding == "cdr" and schema.name.startswith(NUMERIC):
             layout.setdefault(channel.topic, parse_schema(schema.data.decode()))
             raw.setdefault(channel.topic, []).append(data[4:])
 

@@ -256,7 +256,7 @@ def test_run_writes_an_mcap_that_reads_back_completely_with_the_declared_schemas
         attachments = [a.name for a in reader.iter_attachments()]
     assert counts["/joints"] == 50 and counts["/network"] == 50
     assert len(messages(read_topics(out))["kind"]) == 50 * 4 * 3
-    assert {"scenario", "versions", "summary"} <= meta and attachments == ["scenario.yaml"]
+    assert {"scenario", "versions", "summary"} <= meta and sorted(attachments) == ["robot.urdf", "scenario.yaml"]
 
 
 @pytest.mark.slow

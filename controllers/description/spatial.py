@@ -51,3 +51,28 @@ def rotation_from_rpy(rpy) -> np.ndarray:
         [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
         [-sp, cp * sr, cp * cr],
     ])
+
+
+def rpy_from_rotation(R: np.ndarray) -> np.ndarray:
+    """(roll, pitch, yaw) with rotation_from_rpy(rpy) = R; at pitch ±π/2, roll 0."""
+    pitch = np.arctan2(-R[2, 0], np.hypot(R[0, 0], R[1, 0]))
+    if np.hypot(R[0, 0], R[1, 0]) < 1e-12:
+        return np.array([0.0, pitch, np.arctan2(-R[0, 1], R[1, 1])])
+    return np.array([np.arctan2(R[2, 1], R[2, 2]), pitch, np.arctan2(R[1, 0], R[0, 0])])
+
+
+def segment(p0, p1) -> tuple[np.ndarray, np.ndarray, float]:
+    """A body standing on its z axis (a cylinder) from p0 to p1: its centre, the rotation that turns
+    z onto p1 − p0, and its length."""
+    p0, p1 = np.asarray(p0, dtype=float), np.asarray(p1, dtype=float)
+    d = p1 - p0
+    length = float(np.linalg.norm(d))
+    if length == 0:
+        return 0.5 * (p0 + p1), np.eye(3), 0.0
+    u = d / length
+    axis, c = np.cross(_z_hat, u), float(u @ _z_hat)
+    s = float(np.linalg.norm(axis))
+    if s < 1e-12:  # along z: no turn, or half a turn about x
+        return 0.5 * (p0 + p1), np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0]), length
+    K = skew(axis / s)
+    return 0.5 * (p0 + p1), np.eye(3) + s * K + (1 - c) * K @ K, length  # Rodrigues
