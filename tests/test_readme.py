@@ -25,14 +25,15 @@ def test_every_command_example_of_the_readme_runs_as_written(tmp_path):
     examples = commands(README.read_text())
     assert len(examples) >= 12 and {c.split()[1] for c in examples} >= {
         "run", "plot", "inspect", "validate", "schema", "sweep", "export-ssp", "recover", "build-fmus", "robot",
-        "codegen", "--version"}
+        "codegen", "layout", "--version"}
     (tmp_path / "scenarios").symlink_to(ROOT / "scenarios")  # the clone's layout; its outputs land here
     for command in examples:
         run = subprocess.run([sys.executable, "-m", "orchestrator.cli", *shlex.split(command)[1:]], cwd=tmp_path,
                              capture_output=True, text=True, timeout=300)
         assert run.returncode == 0 and "Traceback" not in run.stderr, (command, run.stdout[-2000:], run.stderr)
     for made in ("runs/paper_3module.mcap", "runs/lossy_torques.svg", "runs/network_study_quick/results.png",
-                 "runs/paper_3module.ssp", "runs/lossy.recovered.mcap", "build/my-fmus"):
+                 "runs/paper_3module.ssp", "runs/lossy.recovered.mcap", "build/my-fmus", "runs/paper_3module.urdf",
+                 "runs/layout.json", "runs/lossy_arm.svg"):
         assert (tmp_path / made).exists(), made
 
 
