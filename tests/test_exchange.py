@@ -48,6 +48,40 @@ def test_mixed_toolchain_example_runs_and_logs_the_foreign_torques(tmp_path, pd_
     assert np.abs(j["error"][:, 2]).max() < 0.01  # the PD holds its joint, coarsely
 
 
+def test_a_pythonfmu_controller_drives_a_module_by_its_own_law_one_tick_behind(tmp_path):
+    """The pythonfmu example in module 3's place (scenarios/mixed_python.yaml): at every slave tick
+    the torque it gives is its PD law on the sensors of the tick before and the B it held then (its
+    outputs change in doStep only); fmpy validate finds pythonfmu's one flaw (no InitialUnknowns)
+    and nothing of ours."""
+    from fmpy.validation import validate_fmu
+
+    from tests.support.foreign import python_pd_builder
+
+    fmu = python_pd_builder()(tmp_path / "PythonPD.fmu")
+    assert validate_fmu(str(fmu)) == ["ModelStructure/InitialUnknowns does not contain the expected set of "
+                                      "variables. Expected {torque} but was {}."]
+    data = yaml.safe_load((ROOT / "scenarios" / "mixed_python.yaml").read_text())
+    data.update(extends=str(ROOT / "scenarios" / "paper_3module.yaml"), duration=0.2, logging={"sensors": True})
+    data["fmus"]["modules"][3]["path"] = str(fmu)
+    path, out = tmp_path / "mixed_python.yaml", tmp_path / "mixed_python.mcap"
+    path.write_text(yaml.safe_dump(data))
+    assert cli.main(["run", str(path), "-o", str(out), "-q"]) == 0
+    d = read_topics(out)
+    s, j = d["/sensors"], d["/joints"]
+    p = data["fmus"]["modules"][3]["parameters"]
+    tick = np.round(s["t"] / 1e-4).astype(int)  # tick i at t = i h, h = 1e-4 s; ten per 1 ms period
+    assert np.array_equal(tick, np.arange(2000))
+    period, first = tick // 10, tick % 10 == 0
+    b = period - first  # the B it holds at its doStep: its period's, set after the period's first tick
+    i = tick[1:]
+    law = p["tau_ff"] + p["kp"] * (j["qd"][b[i], 2] - s["q"][i - 1, 2]) + p["kd"] * (
+        j["qd_dot"][b[i], 2] - s["qdot"][i - 1, 2])  # the sensors of the tick before
+    assert np.abs(s["tau"][i, 2] - law).max() < 1e-12
+    same_tick = p["tau_ff"] + p["kp"] * (j["qd"][b[i], 2] - s["q"][i, 2]) + p["kd"] * (j["qd_dot"][b[i], 2] - s["qdot"][i, 2])
+    assert np.abs(s["tau"][i, 2] - same_tick).max() > 1e-6  # what a direct-feedthrough PD would give
+    assert np.abs(j["error"][:, 2]).max() < 0.01
+
+
 @pytest.mark.parametrize("mapping, message", [
     ({"q": "angle", "qdot": "rate", "tau": "torq"}, "port 'tau': the FMU has no variable 'torq'"),
     ({"q": "angle", "qdot": "rate", "tau": "q_ref"}, "port 'tau': variable 'q_ref' has causality 'input', expected 'output'"),
