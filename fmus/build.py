@@ -65,15 +65,16 @@ def config_h(table: Table, guid: str) -> str:
     if table.state_header:
         lines.append(f'#include "{table.state_header}"')
     lines += ["", "typedef struct {", "    double time;"]
-    lines += [f"    double {decl};" for _, decl in table.members()]
+    lines += [f"    {decl};" for _, decl in table.members()]
     if table.state_header:
         lines.append("    ModelState state;")
     lines += ["} ModelData;", "", "static const VariableInfo VARIABLES[] = {"]
     for s in table.scalars:
         caus = {"parameter": "CausalityParameter", "input": "CausalityInput", "output": "CausalityOutput"}[s.causality]
         var = "VariabilityFixed" if s.causality == "parameter" else "VariabilityContinuous"
-        lines.append(f'    {{{s.vr}, "{s.name}", offsetof(ModelData, {s.member}) + {s.index} * sizeof(double), '
-                     f"{caus}, {var}, {s.start!r}}},")
+        ctype, vtype = ("int64_t", "TypeInteger") if s.integer else ("double", "TypeReal")
+        lines.append(f'    {{{s.vr}, "{s.name}", offsetof(ModelData, {s.member}) + {s.index} * sizeof({ctype}), '
+                     f"{caus}, {var}, {vtype}, {s.start!r}}},")
     lines += ["};", "", "#endif", ""]
     return "\n".join(lines)
 
@@ -114,17 +115,19 @@ def model_description(table: Table, fmi: int, guid: str, files: list[str]) -> st
     for s in table.scalars:
         desc = f" description={quoteattr(s.description)}" if s.description else ""
         unit = f' unit="{s.unit}"' if s.unit else ""
+        value = str(int(s.start)) if s.integer else repr(s.start)
         if s.causality == "parameter":
-            attrs, start = 'causality="parameter" variability="fixed" initial="exact"', f' start="{s.start!r}"'
+            attrs, start = 'causality="parameter" variability="fixed" initial="exact"', f' start="{value}"'
         elif s.causality == "input":
-            attrs, start = f'causality="input" variability="{s.variability}"', f' start="{s.start!r}"'
+            attrs, start = f'causality="input" variability="{s.variability}"', f' start="{value}"'
         else:
             attrs, start = f'causality="output" variability="{s.variability}" initial="calculated"', ""
+        kind = ("Integer" if fmi == 2 else "Int64") if s.integer else ("Real" if fmi == 2 else "Float64")
         if fmi == 2:
             body.append(f'    <ScalarVariable name="{s.name}" valueReference="{s.vr}" {attrs}{desc}>'
-                        f"<Real{start}{unit}/></ScalarVariable>")
+                        f"<{kind}{start}{unit}/></ScalarVariable>")
         else:
-            body.append(f'    <Float64 name="{s.name}" valueReference="{s.vr}" {attrs}{start}{unit}{desc}/>')
+            body.append(f'    <{kind} name="{s.name}" valueReference="{s.vr}" {attrs}{start}{unit}{desc}/>')
     body.append("  </ModelVariables>")
     outputs = [s for s in table.scalars if s.causality == "output"]
     body.append("  <ModelStructure>")
@@ -195,13 +198,14 @@ def readme(table: Table) -> str:
     n = f" (built for N_MODULES = {table.n_modules}; `--modules N` builds another)" if table.n_modules else ""
     lines = [f"# {ident}", "", f"{table.description}{n}.", "",
              "Generated from `fmus/variables.py` by `vdcsim build-fmus --docs`; do not edit by hand.",
-             "All variables are scalar Real (FMI 2.0) / Float64 (FMI 3.0); a vector `x` of size m is the scalars",
-             "`x[1]` … `x[m]`; `[k]` is the module index 1 … N. FMI 3.0 adds `time` (value reference 0).",
+             "Every variable is a scalar: Real (FMI 2.0) / Float64 (FMI 3.0), except the period counters",
+             "(type Integer / Int64 below); a vector `x` of size m is the scalars `x[1]` … `x[m]`; `[k]` is",
+             "the module index 1 … N. FMI 3.0 adds `time` (value reference 0).",
              "Variability `discrete`: the value changes only at communication points, and an importer holds",
              "it between them (one that interpolates continuous inputs must not interpolate these: a period",
              "number of 1.5 would be a new Communication B); `continuous`: a sensor, sampled at each step.", "",
-             "| variable | causality | variability | size | unit | start | meaning |",
-             "|---|---|---|---|---|---|---|"]
+             "| variable | type | causality | variability | size | unit | start | meaning |",
+             "|---|---|---|---|---|---|---|---|"]
     for row in table.rows:
         unit = row.unit if isinstance(row.unit, str) or row.unit is None else ", ".join(dict.fromkeys(row.unit))
         start = row.start
@@ -213,7 +217,9 @@ def readme(table: Table) -> str:
             start = ("identity" if square and np.all(np.diag(a.reshape(side, side)) == 1) else
                      f"diag({', '.join(f'{v:g}' for v in np.diag(a.reshape(side, side)))})" if square else
                      f"[{', '.join(f'{v:g}' for v in a)}]")
-        lines.append(f"| `{row.name.format(k='k')}` | {row.causality} | {row.variability} | {row.size} | {unit or ''} | "
+        kind = "Integer / Int64" if row.integer else "Real / Float64"
+        lines.append(f"| `{row.name.format(k='k')}` | {kind} | {row.causality} | {row.variability} | {row.size} | "
+                     f"{unit or ''} | "
                      f"{'' if row.causality == 'output' else start} | {row.description} |")
     return "\n".join(lines) + "\n"
 

@@ -39,6 +39,7 @@ class Row:
     logged: bool = False  # module FMU: a diagnostic the run logs every period
     continuous: bool = False  # an input that varies between communication points (a sensor); every
     # other input and output changes only at communication points: discrete, held by any importer
+    integer: bool = False  # a counter: FMI 2 Integer / FMI 3 Int64 (an int64_t in ModelData); else Real / Float64
 
     @property
     def variability(self) -> str:
@@ -57,6 +58,7 @@ class Scalar:
     description: str
     logged: bool = False
     variability: str = "discrete"
+    integer: bool = False
 
 
 @dataclass
@@ -80,17 +82,16 @@ class Table:
                     unit = row.unit[i] if isinstance(row.unit, list) else row.unit
                     flat = (k or 0) * row.size + i
                     self.scalars.append(Scalar(vr, name, row.member, flat, row.causality, float(start), unit,
-                                               row.description, row.logged, row.variability))
+                                               row.description, row.logged, row.variability, row.integer))
                     vr += 1
 
     def members(self):
-        """(member, C declarator) in declaration order."""
+        """(member, C declaration) in declaration order."""
         out = []
         for row in self.rows:
-            if row.per_module:
-                out.append((row.member, f"{row.member}[N_MODULES]" + (f"[{row.size}]" if row.size > 1 else "")))
-            else:
-                out.append((row.member, row.member + (f"[{row.size}]" if row.size > 1 else "")))
+            ctype = "int64_t" if row.integer else "double"
+            dims = ("[N_MODULES]" if row.per_module else "") + (f"[{row.size}]" if row.size > 1 else "")
+            out.append((row.member, f"{ctype} {row.member}{dims}"))
         return out
 
     def vr(self, name: str) -> int:
@@ -114,7 +115,7 @@ def master(n: int) -> Table:
         Row("module[{k}].A_U_T.p", "AT_p", "parameter", 3, 0.0, "m", "origin of {T_k} in {A_k}", **m),
         Row("module[{k}].T_U_Bnext.R", "TB_R", "parameter", 9, EYE3, None, "T_kRB_k+1, row by row", **m),
         Row("module[{k}].T_U_Bnext.p", "TB_p", "parameter", 3, 0.0, "m", "origin of {B_k+1} in {T_k}", **m),
-        Row("seq", "seq", "input", 1, 0.0, None, "number of the period (1, 2, ...); B carries it"),
+        Row("seq", "seq", "input", 1, 0, None, "number of the period (1, 2, ...); B carries it", integer=True),
         Row("t0", "t0", "input", 1, 0.0, "s", "start time of the period, when the trajectory samples hold"),
         Row("A[{k}].q", "q", "input", 1, 0.0, "rad", "Communication A: joint angle q_k", **m),
         Row("A[{k}].qdot", "qdot", "input", 1, 0.0, "rad/s", "Communication A: joint rate q̇_k", **m),
@@ -123,7 +124,7 @@ def master(n: int) -> Table:
         Row("traj[{k}].qd_ddot", "qd_ddot", "input", 1, 0.0, "rad/s2", "desired acceleration at t0", **m),
         Row("C[{k}].A_Fstar_r", "A_Fs_r", "input", 6, 0.0, F6, "Communication C: A_kF*_r", **m),
         Row("C[{k}].C_Fstar_r", "C_Fs_r", "input", 6, 0.0, F6, "Communication C: C_kF*_r", **m),
-        Row("B[{k}].seq", "B_seq", "output", 1, 0.0, None, "Communication B: period number", **m),
+        Row("B[{k}].seq", "B_seq", "output", 1, 0, None, "Communication B: period number", integer=True, **m),
         Row("B[{k}].t0", "B_t0", "output", 1, 0.0, "s", "Communication B: time of the samples", **m),
         Row("B[{k}].qdot_r", "B_qdot_r", "output", 1, 0.0, "rad/s", "Communication B: q̇_kr (1)", **m),
         Row("B[{k}].C_V", "B_C_V", "output", 6, 0.0, V6, "Communication B: C_kV (2)", **m),
@@ -170,7 +171,7 @@ def module() -> Table:
         Row("truth.d", "true_d", "parameter", 1, 0.0, "N.m", "true d, for the diagnostic ν only"),
         Row("q", "q", "input", 1, 0.0, "rad", "measured joint angle", continuous=True),
         Row("qdot", "qdot", "input", 1, 0.0, "rad/s", "measured joint rate", continuous=True),
-        Row("B.seq", "B_seq", "input", 1, 0.0, None, "Communication B: period number (0: none yet)"),
+        Row("B.seq", "B_seq", "input", 1, 0, None, "Communication B: period number (0: none yet)", integer=True),
         Row("B.t0", "B_t0", "input", 1, 0.0, "s", "Communication B: time of the samples"),
         Row("B.qdot_r", "B_qdot_r", "input", 1, 0.0, "rad/s", "Communication B: q̇_kr"),
         Row("B.C_V", "B_C_V", "input", 6, 0.0, V6, "Communication B: C_kV"),

@@ -44,17 +44,35 @@ class FMUError(RuntimeError):
     pass
 
 
-class Port:
-    """A fixed list of value references with preallocated C arrays: the fast path of a co-simulation
-    step reads and writes these without building ctypes objects per call."""
+REAL_TYPES, INTEGER_TYPES = {"Real", "Float64"}, {"Integer", "Int64"}  # what a port can carry
+
+
+class Block:
+    """One type's value references of a port, with preallocated C arrays."""
 
     __slots__ = ("vrs", "n", "vr", "buf", "view")
 
-    def __init__(self, vrs: list[int]):
+    def __init__(self, vrs: list[int], ctype):
         self.vrs, self.n = list(vrs), len(vrs)
         self.vr = (ctypes.c_uint32 * max(self.n, 1))(*self.vrs)
-        self.buf = (ctypes.c_double * max(self.n, 1))()
+        self.buf = (ctype * max(self.n, 1))()
         self.view = np.ctypeslib.as_array(self.buf)[: self.n]
+
+
+class Port:
+    """A fixed list of value references with preallocated C arrays: the fast path of a co-simulation
+    step reads and writes these without building ctypes objects per call. Its values travel as
+    float64 in the order given; its Real (Float64) and Integer (FMI 2) / Int64 (FMI 3) variables go
+    through their own FMI functions (`integer` None: a port of Reals alone)."""
+
+    __slots__ = ("vrs", "n", "real", "integer", "real_at", "integer_at")
+
+    def __init__(self, vrs: list[int], integer_flags=(), integer_ctype=ctypes.c_int32):
+        self.vrs, self.n = list(vrs), len(vrs)
+        flags = np.array(list(integer_flags) or [False] * self.n, dtype=bool)
+        self.real_at, self.integer_at = np.flatnonzero(~flags), np.flatnonzero(flags)
+        self.real = Block([v for v, f in zip(self.vrs, flags) if not f], ctypes.c_double)
+        self.integer = Block([v for v, f in zip(self.vrs, flags) if f], integer_ctype) if flags.any() else None
 
 
 class FMUInstance:
@@ -111,6 +129,8 @@ class FMUInstance:
         dll = self.fmu.dll
         self._raw_set = getattr(dll, f"{prefix}SetFloat64" if self.fmi3 else "fmi2SetReal")
         self._raw_get = getattr(dll, f"{prefix}GetFloat64" if self.fmi3 else "fmi2GetReal")
+        self._raw_set_int = getattr(dll, f"{prefix}SetInt64" if self.fmi3 else "fmi2SetInteger")
+        self._raw_get_int = getattr(dll, f"{prefix}GetInt64" if self.fmi3 else "fmi2GetInteger")
         self._raw_step = getattr(dll, f"{prefix}DoStep")
         if self.fmi3:
             self._step_out = [ctypes.c_bool(), ctypes.c_bool(), ctypes.c_bool(), ctypes.c_double()]
@@ -170,18 +190,10 @@ class FMUInstance:
         self._call("exitInitializationMode", self.fmu.exitInitializationMode, act.EXIT_INIT)
 
     def set(self, names_or_vrs, values) -> None:
-        vrs = self.vrs(names_or_vrs) if names_or_vrs and isinstance(names_or_vrs[0], str) else list(names_or_vrs)
-        values = [float(v) for v in values]
-        if self.fmi3:
-            self._call("setFloat64", lambda: self.fmu.setFloat64(vrs, values), act.SET)
-        else:
-            self._call("setReal", lambda: self.fmu.setReal(vrs, values), act.SET)
+        self.write(self.port(names_or_vrs), values)
 
     def get(self, names_or_vrs) -> np.ndarray:
-        vrs = self.vrs(names_or_vrs) if names_or_vrs and isinstance(names_or_vrs[0], str) else list(names_or_vrs)
-        if self.fmi3:
-            return np.array(self._call("getFloat64", lambda: self.fmu.getFloat64(vrs), act.GET))
-        return np.array(self._call("getReal", lambda: self.fmu.getReal(vrs), act.GET))
+        return self.read(self.port(names_or_vrs))
 
     def do_step(self, t: float, h: float) -> None:
         self._call("doStep", lambda: self.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h),
@@ -190,32 +202,57 @@ class FMUInstance:
 
     # -- the fast path: the same C calls through preallocated arrays ------------------------------
     def port(self, names_or_vrs) -> Port:
-        vrs = self.vrs(names_or_vrs) if names_or_vrs and isinstance(names_or_vrs[0], str) else list(names_or_vrs)
-        return Port(vrs)
+        if names_or_vrs and isinstance(names_or_vrs[0], str):
+            names = list(names_or_vrs)
+            vrs = self.vrs(names)
+        else:  # a value reference the description lacks goes to the FMU as a Real: it answers for it
+            vrs = list(names_or_vrs)
+            by_vr = {v.valueReference: v.name for v in self.md.modelVariables}
+            names = [by_vr.get(vr) for vr in vrs]
+        kinds = [self.variables[nm].type if nm is not None else "Real" for nm in names]
+        odd = [(nm, k) for nm, k in zip(names, kinds) if k not in REAL_TYPES | INTEGER_TYPES]
+        if odd:
+            raise FMUError(f"FMU '{self.name}' ({self.path.name}): variable '{odd[0][0]}' is of type {odd[0][1]}; "
+                           "vdcsim's ports carry Real/Float64 and Integer/Int64 variables")
+        return Port(vrs, [k in INTEGER_TYPES for k in kinds], ctypes.c_int64 if self.fmi3 else ctypes.c_int32)
 
     def _failed(self, what: str):
         detail = self.messages[-1] if self.messages else "the FMU returned an error"
         raise FMUError(f"FMU '{self.name}' ({self.path.name}): {what} failed at t = {self.time:.9g} s: {detail}")
 
-    def write(self, port: Port, values) -> None:
-        port.view[:] = values
+    def _transfer(self, fn, block: Block, what: str) -> None:
         c, a = self.fmu.component, self.activity
-        a.call = self._codes[act.SET]
-        status = (self._raw_set(c, port.vr, port.n, port.buf, port.n) if self.fmi3
-                  else self._raw_set(c, port.vr, port.n, port.buf))
+        a.call = self._codes[act.SET if what.startswith("set") else act.GET]
+        status = fn(c, block.vr, block.n, block.buf, block.n) if self.fmi3 else fn(c, block.vr, block.n, block.buf)
         a.call = 0
         if status > 1:
-            self._failed("setFloat64" if self.fmi3 else "setReal")
+            self._failed(what)
+
+    def write(self, port: Port, values) -> None:
+        real = port.real
+        if port.integer is None:  # the fast path: Reals alone, one C call
+            real.view[:] = values
+        else:
+            values = np.asarray(values, dtype=float)
+            counts = values[port.integer_at]
+            if not np.array_equal(counts, np.round(counts)):
+                raise FMUError(f"FMU '{self.name}' ({self.path.name}): an Integer variable given {counts} at "
+                               f"t = {self.time:.9g} s")
+            real.view[:], port.integer.view[:] = values[port.real_at], counts
+            self._transfer(self._raw_set_int, port.integer, "setInt64" if self.fmi3 else "setInteger")
+        if real.n:
+            self._transfer(self._raw_set, real, "setFloat64" if self.fmi3 else "setReal")
 
     def read(self, port: Port) -> np.ndarray:
-        c, a = self.fmu.component, self.activity
-        a.call = self._codes[act.GET]
-        status = (self._raw_get(c, port.vr, port.n, port.buf, port.n) if self.fmi3
-                  else self._raw_get(c, port.vr, port.n, port.buf))
-        a.call = 0
-        if status > 1:
-            self._failed("getFloat64" if self.fmi3 else "getReal")
-        return port.view.copy()
+        real = port.real
+        if real.n:
+            self._transfer(self._raw_get, real, "getFloat64" if self.fmi3 else "getReal")
+        if port.integer is None:
+            return real.view.copy()
+        self._transfer(self._raw_get_int, port.integer, "getInt64" if self.fmi3 else "getInteger")
+        out = np.empty(port.n)
+        out[port.real_at], out[port.integer_at] = real.view, port.integer.view
+        return out
 
     def step(self, t: float, h: float) -> None:
         a = self.activity

@@ -138,9 +138,12 @@ class ControllerNetwork:
         def groups(p):
             return (p.A, p.B, p.C, p.D, p.tau) + ((p.diag,) if diagnostics else ())
 
-        # the C cycle addresses every module by module 1's value references: they must all have them
+        # the C cycle addresses every module by module 1's value references (and types): they must all
+        # have them; Integer variables only where the cycle moves them (B)
         if not self.compiled or m.fmi3 != self.modules[0].fmi3 or not all(
-                g[2] and g[1].vrs == g0[1].vrs for p in self.ports for g, g0 in zip(groups(p), groups(p0))):
+                g[2] and g[1].vrs == g0[1].vrs and np.array_equal(g[1].integer_at, g0[1].integer_at)
+                for p in self.ports for g, g0 in zip(groups(p), groups(p0))) or any(
+                g[1].integer is not None for g in groups(p0) if g is not p0.B):
             return None
         return BatchCycle(m, self.modules, {**self._every, "cycle": self.master_cycle}, p0.A[1],
                           p0.diag[1] if diagnostics else None, p0.B[1], p0.C[1], p0.D[1], p0.tau[1], self._cache)

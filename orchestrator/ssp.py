@@ -12,6 +12,8 @@ import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
+from fmpy import read_model_description
+
 from controllers.description.robot import Robot
 from controllers.settings import module_settings
 from fmus.parameters import master_parameters, module_parameters
@@ -44,13 +46,20 @@ def _parameter_set(name: str, values: dict[str, float]) -> bytes:
     return ET.tostring(root, xml_declaration=True, encoding="UTF-8")
 
 
-def _component(parent, name: str, source: str, connectors: list[tuple[str, str]], ssv: str):
+def _types(fmu: Path) -> dict[str, str]:
+    """The SSP connector type of each of an FMU's variables: Real (FMI 2 Real, FMI 3 Float64/32) or
+    Integer (FMI 2 Integer, FMI 3 Int*/UInt*)."""
+    return {v.name: "Real" if v.type in ("Real", "Float64", "Float32") else "Integer"
+            for v in read_model_description(str(fmu)).modelVariables}
+
+
+def _component(parent, name: str, source: str, connectors: list[tuple[str, str]], ssv: str, types: dict[str, str]):
     comp = ET.SubElement(parent, _q(SSD, "Component"), {"name": name, "type": "application/x-fmu-sharedlibrary",
                                                         "source": source})
     cons = ET.SubElement(comp, _q(SSD, "Connectors"))
     for cname, kind in connectors:
         c = ET.SubElement(cons, _q(SSD, "Connector"), {"name": cname, "kind": kind})
-        ET.SubElement(c, _q(SSC, "Real"))
+        ET.SubElement(c, _q(SSC, types[cname]))  # the FMU variable's own type: importers check they agree
     binds = ET.SubElement(comp, _q(SSD, "ParameterBindings"))
     ET.SubElement(binds, _q(SSD, "ParameterBinding"), {"source": ssv})
     return comp
@@ -82,7 +91,7 @@ def export_ssp(sc: Scenario, robot: Robot, out: str | Path, fmu_dir=None) -> Pat
         master_cons += [(name_m[v], "output") for kind in "BD" for v in ports.master_names(kind, k)]
     files["resources/master.ssv"] = _parameter_set(
         "master", dict(spec_m.parameters) if spec_m else master_parameters(robot, sc.controller.lambda_))
-    _component(elements, "master", master_source, master_cons, "resources/master.ssv")
+    _component(elements, "master", master_source, master_cons, "resources/master.ssv", _types(paths["master"]))
     for k, s in enumerate(settings, start=1):
         spec = sc.fmus.modules.get(k)
         name = f"module{k}"
@@ -100,7 +109,7 @@ def export_ssp(sc: Scenario, robot: Robot, out: str | Path, fmu_dir=None) -> Pat
         own = {"input": ports.module_names("B") + ports.module_names("D"),
                "output": ports.module_names("A") + ports.module_names("C")}
         cons = [(resolved[p], kind) for kind, names in own.items() for p in names if resolved.get(p)]
-        _component(elements, name, source, cons, f"resources/{name}.ssv")
+        _component(elements, name, source, cons, f"resources/{name}.ssv", _types(files[source]))
         for kind in KINDS:  # A and C up to the master, B and D down to the module
             for ours, theirs in zip(ports.module_names(kind), ports.master_names(kind, k)):
                 if not resolved.get(ours):

@@ -170,9 +170,11 @@ def test_exported_ssp_validates_and_libcosim_runs_it_like_our_fmus(tmp_path):
                   **{f"module{k}": {"q": rec["q_measured"][i, k - 1], "qdot": rec["qdot_measured"][i, k - 1]}
                      for k in (1, 2, 3)}}
         for name, values in forced.items():
-            vrs = fm[name].vrs(list(values))
-            man.slave_real_values(idx[name], vrs, list(map(float, values.values())))
-            fm[name].set(vrs, list(values.values()))
+            counters = [x for x in values if fm[name].variables[x].type == "Integer"]  # the period number
+            reals = [x for x in values if x not in counters]
+            man.slave_real_values(idx[name], fm[name].vrs(reals), [float(values[x]) for x in reals])
+            man.slave_integer_values(idx[name], fm[name].vrs(counters), [int(values[x]) for x in counters])
+            fm[name].set(list(values), list(values.values()))
         for src, out, dst, inp in wires:
             fm[dst].set([inp], [latest[(src, out)]])
         assert ex.step()
@@ -231,8 +233,9 @@ def test_libcosim_replaying_the_recorded_plant_side_gives_our_orchestrators_outp
             qd, qd_dot, qd_ddot = traj(t)
             p = i // ticks
             assert np.allclose([log["/joints"]["qd"][p], log["/joints"]["qd_dot"][p]], [qd, qd_dot], rtol=0, atol=1e-15)
-            names = ["seq", "t0"] + [f"traj[{k}].{x}" for x in ("qd", "qd_dot", "qd_ddot") for k in (1, 2, 3)]
-            man.slave_real_values(idx["master"], fm["master"].vrs(names), [p + 1.0, t, *qd, *qd_dot, *qd_ddot])
+            names = ["t0"] + [f"traj[{k}].{x}" for x in ("qd", "qd_dot", "qd_ddot") for k in (1, 2, 3)]
+            man.slave_real_values(idx["master"], fm["master"].vrs(names), [t, *qd, *qd_dot, *qd_ddot])
+            man.slave_integer_values(idx["master"], fm["master"].vrs(["seq"]), [p + 1])  # a counter: an Integer
         for k in (1, 2, 3):
             man.slave_real_values(idx[f"module{k}"], [vr[f"module{k}"]["q"], vr[f"module{k}"]["qdot"]],
                                   [sensors["q"][i, k - 1], sensors["qdot"][i, k - 1]])

@@ -171,6 +171,9 @@ def test_module_fmu_equals_reference_with_adaptation(fmus, fmi, tight):
 
 
 # -- libcosim ----------------------------------------------------------------------------------
+COUNTERS = {s.name for t in (variables.master(N), variables.module()) for s in t.scalars if s.integer}
+
+
 def test_fmus_run_unchanged_in_libcosim(fmus):
     """libcosim (FMI 2 only) drives the master and a module FMU; outputs equal fmpy's."""
     from libcosimpy.CosimExecution import CosimExecution
@@ -206,14 +209,21 @@ def test_fmus_run_unchanged_in_libcosim(fmus):
             x = rng.normal(size=n_in)
             x[inputs[ident].index("seq" if ident == "vdc_master" else "B.seq")] = step + 1
             x[inputs[ident].index("t0" if ident == "vdc_master" else "B.t0")] = step * h
-            vrs = fm[ident].vrs(inputs[ident])
-            man.slave_real_values(idx[ident], vrs, list(x))
-            fm[ident].set(vrs, x)
+            counter = np.array([name in COUNTERS for name in inputs[ident]])  # Integer: their own setter
+            vrs = np.array(fm[ident].vrs(inputs[ident]))
+            man.slave_real_values(idx[ident], vrs[~counter].tolist(), x[~counter].tolist())
+            man.slave_integer_values(idx[ident], vrs[counter].tolist(), [int(v) for v in x[counter]])
+            fm[ident].set(vrs.tolist(), x)
         assert ex.step()
         for ident in fm:
             fm[ident].do_step(step * h, h)
-            vrs = fm[ident].vrs(outputs[ident])
-            a, b = np.array(obs.last_real_values(idx[ident], vrs)), fm[ident].get(vrs)
+            counter = np.array([name in COUNTERS for name in outputs[ident]])
+            vrs = np.array(fm[ident].vrs(outputs[ident]))
+            a = np.empty(len(vrs))
+            a[~counter] = obs.last_real_values(idx[ident], vrs[~counter].tolist())
+            if counter.any():
+                a[counter] = obs.last_integer_values(idx[ident], vrs[counter].tolist())
+            b = fm[ident].get(vrs.tolist())
             assert np.all(np.abs(a - b) <= 1e-12 * np.maximum(np.abs(b), 1.0)), ident
             worst = max(worst, np.abs(a - b).max())
     print(f"\nlibcosim vs fmpy: worst absolute difference {worst:.1e}")
@@ -338,6 +348,34 @@ def test_illegal_call_sequences_return_errors(fmus, fmi):
     with pytest.raises(FMUError, match="differs from the FMU's time"):
         fmu.do_step(1.0, 1e-3)
     fmu.close()
+
+
+@pytest.mark.parametrize("fmi", FMIS)
+def test_the_period_counters_are_integers_every_other_value_a_real(fmus, fmi):
+    """seq, B[k].seq and B.seq are FMI 2 Integer / FMI 3 Int64 (discrete); the rest Real / Float64.
+    Through the other type's functions they are refused by name, and a count that is not whole is
+    never passed on."""
+    from fmpy import read_model_description
+
+    integer, real = ("Integer", "Real") if fmi == 2 else ("Int64", "Float64")
+    for ident, counters in (("vdc_master", {"seq", *(f"B[{k}].seq" for k in range(1, N + 1))}),
+                            ("vdc_module", {"B.seq"})):
+        md = read_model_description(str(fmus[(ident, fmi)]))
+        kinds = {v.name: (v.type, v.variability) for v in md.modelVariables if v.causality in ("input", "output")}
+        assert {name for name, (kind, _) in kinds.items() if kind == integer} == counters
+        assert all(kinds[name][1] == "discrete" for name in counters)
+        assert {kind for name, (kind, _) in kinds.items() if name not in counters} == {real}
+    with FMUInstance(fmus[("vdc_module", fmi)], "types") as fmu:
+        fmu.initialize({})
+        vr = fmu.vrs(["B.seq"])[0]
+        set_real = fmu.fmu.setFloat64 if fmi == 3 else fmu.fmu.setReal
+        with pytest.raises(Exception):
+            set_real([vr], [3.0])
+        assert "'B.seq' is of type Integer (Int64), not Real (Float64)" in fmu.messages[-1]
+        with pytest.raises(FMUError, match="an Integer variable given"):
+            fmu.set(["B.seq", "B.t0"], [2.5, 0.0])
+        fmu.set(["B.seq", "B.t0"], [7, 0.5])
+        assert fmu.get(["B.seq", "B.t0"]).tolist() == [7.0, 0.5]
 
 
 @pytest.mark.parametrize("fmi", FMIS)

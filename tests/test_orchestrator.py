@@ -271,7 +271,7 @@ def test_cli_run_inspect_and_plot(tmp_path, fmu_cache, monkeypatch, capsys):
     assert "/joints" in capsys.readouterr().out
     assert cli.main(["plot", str(out), "-o", str(tmp_path / "fig")]) == 0
     pngs = sorted(p.name for p in (tmp_path / "fig").iterdir())
-    assert pngs == ["cli_errors.png", "cli_positions.png", "cli_torques.png"]  # an ideal network: no histogram
+    assert pngs == ["cli_arm.png", "cli_errors.png", "cli_positions.png", "cli_torques.png"]  # ideal: no histogram
     assert cli.main(["plot", str(out), "-o", str(tmp_path / "svg"), "--format", "svg"]) == 0
     assert all((tmp_path / "svg" / f"cli_{x}.svg").read_text().lstrip().startswith("<?xml")
                for x in ("positions", "errors", "torques"))

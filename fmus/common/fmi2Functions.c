@@ -1,4 +1,5 @@
 /* FMI 2.0 co-simulation: a thin adapter from the FMI 2 API to instance.c. */
+#include <limits.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
@@ -97,7 +98,32 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
     return (fmi2Status)instance_set_reals(INST, "fmi2SetReal", vr, nvr, value);
 }
 
-/* This FMU has Real variables only. */
+/* fmi2Integer is 32 bits wide: a counter beyond it cannot be read through FMI 2. */
+fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Integer value[]) {
+    size_t i;
+    int64_t v;
+    if (!c) return fmi2Error;
+    for (i = 0; i < nvr; i++) {
+        if (instance_get_integer(INST, "fmi2GetInteger", vr[i], &v) != StatusOK) return fmi2Error;
+        if (v < INT_MIN || v > INT_MAX) {
+            instance_log(INST, StatusError, "fmi2GetInteger: the value %lld of value reference %u does not fit an "
+                         "fmi2Integer", (long long)v, vr[i]);
+            return fmi2Error;
+        }
+        value[i] = (fmi2Integer)v;
+    }
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Integer value[]) {
+    size_t i;
+    if (!c) return fmi2Error;
+    for (i = 0; i < nvr; i++)
+        if (instance_set_integer(INST, "fmi2SetInteger", vr[i], value[i]) != StatusOK) return fmi2Error;
+    return fmi2OK;
+}
+
+/* This FMU has Real and Integer variables only. */
 #define NO_VARIABLES_OF_TYPE(fn, T, CONST)                                                                             \
     fmi2Status fn(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, CONST T value[]) {                      \
         (void)vr;                                                                                                      \
@@ -107,10 +133,8 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nv
         instance_log(INST, StatusError, #fn ": this FMU has no variables of this type");                               \
         return fmi2Error;                                                                                              \
     }
-NO_VARIABLES_OF_TYPE(fmi2GetInteger, fmi2Integer, )
 NO_VARIABLES_OF_TYPE(fmi2GetBoolean, fmi2Boolean, )
 NO_VARIABLES_OF_TYPE(fmi2GetString, fmi2String, )
-NO_VARIABLES_OF_TYPE(fmi2SetInteger, fmi2Integer, const)
 NO_VARIABLES_OF_TYPE(fmi2SetBoolean, fmi2Boolean, const)
 NO_VARIABLES_OF_TYPE(fmi2SetString, fmi2String, const)
 

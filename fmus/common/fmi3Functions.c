@@ -147,7 +147,35 @@ fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference valueR
     return (fmi3Status)instance_set_reals(INST, "fmi3SetFloat64", valueReferences, nValueReferences, values);
 }
 
-/* This FMU has Float64 variables only. */
+fmi3Status fmi3GetInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+                        fmi3Int64 values[], size_t nValues) {
+    size_t i;
+    if (!instance) return fmi3Error;
+    if (nValues != nValueReferences) {
+        instance_log(INST, StatusError, "fmi3GetInt64: nValues = %zu, expected %zu (all variables are scalars)",
+                     nValues, nValueReferences);
+        return fmi3Error;
+    }
+    for (i = 0; i < nValueReferences; i++)
+        if (instance_get_integer(INST, "fmi3GetInt64", valueReferences[i], &values[i]) != StatusOK) return fmi3Error;
+    return fmi3OK;
+}
+
+fmi3Status fmi3SetInt64(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,
+                        const fmi3Int64 values[], size_t nValues) {
+    size_t i;
+    if (!instance) return fmi3Error;
+    if (nValues != nValueReferences) {
+        instance_log(INST, StatusError, "fmi3SetInt64: nValues = %zu, expected %zu (all variables are scalars)",
+                     nValues, nValueReferences);
+        return fmi3Error;
+    }
+    for (i = 0; i < nValueReferences; i++)
+        if (instance_set_integer(INST, "fmi3SetInt64", valueReferences[i], values[i]) != StatusOK) return fmi3Error;
+    return fmi3OK;
+}
+
+/* This FMU has Float64 and Int64 variables only. */
 #define NO_VARIABLES_OF_TYPE(fn, T, CONST)                                                                             \
     fmi3Status fn(fmi3Instance instance, const fmi3ValueReference valueReferences[], size_t nValueReferences,         \
                   CONST T values[], size_t nValues) {                                                                 \
@@ -169,7 +197,6 @@ GET_AND_SET(Int16, fmi3Int16)
 GET_AND_SET(UInt16, fmi3UInt16)
 GET_AND_SET(Int32, fmi3Int32)
 GET_AND_SET(UInt32, fmi3UInt32)
-GET_AND_SET(Int64, fmi3Int64)
 GET_AND_SET(UInt64, fmi3UInt64)
 GET_AND_SET(Boolean, fmi3Boolean)
 GET_AND_SET(String, fmi3String)

@@ -3,17 +3,21 @@
 #define VDC_FMU_TYPES_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 typedef enum { CausalityParameter, CausalityInput, CausalityOutput } Causality;
 typedef enum { VariabilityFixed, VariabilityContinuous } Variability;
+/* Real: FMI 2 Real / FMI 3 Float64, a double; Integer: FMI 2 Integer / FMI 3 Int64, an int64_t */
+typedef enum { TypeReal, TypeInteger } VarType;
 
-/* One scalar Real/Float64 variable: where it lives in ModelData and what may be done with it. */
+/* One scalar variable: where it lives in ModelData and what may be done with it. */
 typedef struct {
     unsigned int vr;
     const char *name;
-    size_t offset; /* byte offset of the double inside ModelData */
+    size_t offset; /* byte offset of its double or int64_t inside ModelData */
     Causality causality;
     Variability variability;
+    VarType type;
     double start;
 } VariableInfo;
 

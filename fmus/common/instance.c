@@ -12,7 +12,11 @@ static void set_start_values(ModelData *m) {
     size_t i;
     memset(m, 0, sizeof(*m));
     for (i = 0; i < N_VARIABLES; i++) {
-        *(double *)((char *)m + VARIABLES[i].offset) = VARIABLES[i].start;
+        char *at = (char *)m + VARIABLES[i].offset;
+        if (VARIABLES[i].type == TypeInteger)
+            *(int64_t *)at = (int64_t)VARIABLES[i].start;
+        else
+            *(double *)at = VARIABLES[i].start;
     }
 }
 
@@ -79,25 +83,55 @@ int instance_not_allowed(Instance *inst, const char *fn, int allowed_states) {
     return 1;
 }
 
-static const VariableInfo *lookup(const Instance *inst, const char *fn, unsigned int vr) {
-    if (vr >= 1 && vr <= N_VARIABLES && VARIABLES[vr - 1].vr == vr) return &VARIABLES[vr - 1];
-    instance_log(inst, StatusError, "%s: unknown value reference %u", fn, vr);
-    return NULL;
+static const char *TYPE_NAMES[] = {"Real (Float64)", "Integer (Int64)"};
+
+/* The variable of vr, if it has the type the function fn reads or writes. */
+static const VariableInfo *lookup(const Instance *inst, const char *fn, unsigned int vr, VarType type) {
+    const VariableInfo *v = vr >= 1 && vr <= N_VARIABLES && VARIABLES[vr - 1].vr == vr ? &VARIABLES[vr - 1] : NULL;
+    if (!v) {
+        instance_log(inst, StatusError, "%s: unknown value reference %u", fn, vr);
+    } else if (v->type != type) {
+        instance_log(inst, StatusError, "%s: '%s' is of type %s, not %s", fn, v->name, TYPE_NAMES[v->type],
+                     TYPE_NAMES[type]);
+        v = NULL;
+    }
+    return v;
 }
 
 #define VALUE(m, v) (*(double *)((char *)(m) + (v)->offset))
+#define INTEGER(m, v) (*(int64_t *)((char *)(m) + (v)->offset))
 
-Status instance_get_reals(Instance *inst, const char *fn, const unsigned int vr[], size_t n, double values[]) {
-    size_t i;
+/* Before outputs are read: the call allowed now, and the outputs computed from the inputs. */
+static int get_refused(Instance *inst, const char *fn) {
     if (instance_not_allowed(inst, fn, StateInitializationMode | StateStepMode | StateTerminated | StateError))
-        return StatusError;
+        return 1;
     if (inst->dirty && inst->state != StateError) {
         if (inst->state == StateInitializationMode) model_initialize(&inst->data); /* outputs of the start values */
         model_evaluate(&inst->data);
         inst->dirty = 0;
     }
+    return 0;
+}
+
+/* Whether v may be set now (an input, or a parameter before initialization ends). */
+static int set_refused(Instance *inst, const char *fn, const VariableInfo *v) {
+    if (v->causality == CausalityOutput) {
+        instance_log(inst, StatusError, "%s: '%s' is an output and cannot be set", fn, v->name);
+        return 1;
+    }
+    if (v->causality == CausalityParameter && inst->state == StateStepMode) {
+        instance_log(inst, StatusError, "%s: '%s' is a fixed parameter and cannot be set after initialization", fn,
+                     v->name);
+        return 1;
+    }
+    return 0;
+}
+
+Status instance_get_reals(Instance *inst, const char *fn, const unsigned int vr[], size_t n, double values[]) {
+    size_t i;
+    if (get_refused(inst, fn)) return StatusError;
     for (i = 0; i < n; i++) {
-        const VariableInfo *v = lookup(inst, fn, vr[i]);
+        const VariableInfo *v = lookup(inst, fn, vr[i], TypeReal);
         if (!v) return StatusError;
         values[i] = VALUE(&inst->data, v);
         if (!isfinite(values[i])) {
@@ -112,23 +146,30 @@ Status instance_set_reals(Instance *inst, const char *fn, const unsigned int vr[
     size_t i;
     if (instance_not_allowed(inst, fn, StateInstantiated | StateInitializationMode | StateStepMode)) return StatusError;
     for (i = 0; i < n; i++) {
-        const VariableInfo *v = lookup(inst, fn, vr[i]);
-        if (!v) return StatusError;
-        if (v->causality == CausalityOutput) {
-            instance_log(inst, StatusError, "%s: '%s' is an output and cannot be set", fn, v->name);
-            return StatusError;
-        }
-        if (v->causality == CausalityParameter && inst->state == StateStepMode) {
-            instance_log(inst, StatusError, "%s: '%s' is a fixed parameter and cannot be set after initialization", fn,
-                         v->name);
-            return StatusError;
-        }
+        const VariableInfo *v = lookup(inst, fn, vr[i], TypeReal);
+        if (!v || set_refused(inst, fn, v)) return StatusError;
         if (!isfinite(values[i])) {
             instance_log(inst, StatusError, "%s: the value of '%s' is not finite", fn, v->name);
             return StatusError;
         }
         VALUE(&inst->data, v) = values[i];
     }
+    inst->dirty = 1;
+    return StatusOK;
+}
+
+Status instance_get_integer(Instance *inst, const char *fn, unsigned int vr, int64_t *value) {
+    const VariableInfo *v;
+    if (get_refused(inst, fn) || !(v = lookup(inst, fn, vr, TypeInteger))) return StatusError;
+    *value = INTEGER(&inst->data, v);
+    return StatusOK;
+}
+
+Status instance_set_integer(Instance *inst, const char *fn, unsigned int vr, int64_t value) {
+    const VariableInfo *v;
+    if (instance_not_allowed(inst, fn, StateInstantiated | StateInitializationMode | StateStepMode)) return StatusError;
+    if (!(v = lookup(inst, fn, vr, TypeInteger)) || set_refused(inst, fn, v)) return StatusError;
+    INTEGER(&inst->data, v) = value;
     inst->dirty = 1;
     return StatusOK;
 }

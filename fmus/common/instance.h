@@ -42,6 +42,9 @@ int instance_not_allowed(Instance *inst, const char *fn, int allowed_states);
 
 Status instance_get_reals(Instance *inst, const char *fn, const unsigned int vr[], size_t n, double values[]);
 Status instance_set_reals(Instance *inst, const char *fn, const unsigned int vr[], size_t n, const double values[]);
+/* One Integer (FMI 2) / Int64 (FMI 3) variable: the adapters convert their arrays element by element. */
+Status instance_get_integer(Instance *inst, const char *fn, unsigned int vr, int64_t *value);
+Status instance_set_integer(Instance *inst, const char *fn, unsigned int vr, int64_t value);
 Status instance_enter_initialization(Instance *inst, double start_time);
 Status instance_exit_initialization(Instance *inst);
 Status instance_do_step(Instance *inst, const char *fn, double t, double h);

@@ -2,6 +2,8 @@
 #ifndef VDC_MODULE_STATE_H
 #define VDC_MODULE_STATE_H
 
+#include <stdint.h>
+
 /* A sample of the sensors taken at a period start (what Communication A sent). */
 typedef struct {
     long period; /* -1: none */
@@ -11,7 +13,7 @@ typedef struct {
 typedef struct {
     Sample samples[2]; /* this period's and the previous one's: a late B still finds its own */
     int latest;
-    double last_seq; /* the last B processed */
+    int64_t last_seq; /* the last B processed */
     int has_B;
 } ModelState;
 

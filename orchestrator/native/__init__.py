@@ -93,18 +93,23 @@ class BatchTick:
 
 
 class _Cycle(ctypes.Structure):
-    _fields_ = ([(name, ctypes.c_int) for name in ("fmi", "n", "nB", "nC", "nd", "n_cycle")]
-                + [(name, ctypes.c_void_p) for name in ("m_comp", "m_set", "m_get")]
-                + [(name, _POINTERS) for name in ("comp", "set", "get")]
-                + [(name, _UINTS) for name in ("m_vr_A", "m_vr_cycle", "m_vr_B", "m_vr_C", "m_vr_D",
-                                               "vr_A", "vr_diag", "vr_B", "vr_C", "vr_D", "vr_tau")]
-                + [(name, _DOUBLES) for name in ("A", "diag", "cycle", "B", "C", "D", "tau")]
+    _fields_ = ([(name, ctypes.c_int) for name in ("fmi", "n", "nB", "nC", "nd", "n_cycle", "nBi", "n_cycle_i")]
+                + [(name, ctypes.c_void_p) for name in ("m_comp", "m_set", "m_get", "m_seti", "m_geti")]
+                + [(name, _POINTERS) for name in ("comp", "set", "get", "seti")]
+                + [(name, _UINTS) for name in ("m_vr_A", "m_vr_cycle", "m_vr_B", "m_vr_C", "m_vr_D", "m_vr_cycle_i",
+                                               "m_vr_Bi")]
+                + [(name, _UINTS) for name in ("vr_A", "vr_diag", "vr_B", "vr_C", "vr_D", "vr_tau", "vr_Bi")]
+                + [(name, _DOUBLES) for name in ("A", "diag")] + [("cycle", _DOUBLES)]
+                + [(name, _DOUBLES) for name in ("B", "C", "D", "tau")]
+                + [(name, ctypes.c_void_p) for name in ("cycle_i", "Bi")]
                 + [("activity", ctypes.POINTER(Activity)), ("codes", ctypes.POINTER(ctypes.c_int))])
 
 
 class BatchCycle:
     """The A–D exchange of an ideal network at a period start in one C call (vdcsim_cycle), with
-    every module's A and, where ports_diag is given, its diagnostics read first."""
+    every module's A and, where ports_diag is given, its diagnostics read first. m_ports: the
+    master's value references of A, B, C, D (every module's, in module order) and its cycle Port
+    (seq, t0, the trajectory); B and the cycle may hold Integer variables (the period counters)."""
 
     def __init__(self, master, modules, m_ports: dict, ports_A, ports_diag, ports_B, ports_C, ports_D, ports_tau,
                  cache: Path):
@@ -113,42 +118,57 @@ class BatchCycle:
         n = len(modules)
         self.master, self.modules, self.n = master, modules, n
         ptr = ctypes.c_void_p
+        integer = np.int64 if master.fmi3 else np.int32  # fmi3Int64, fmi2Integer
 
         def u(vrs):
             return (ctypes.c_uint * max(len(vrs), 1))(*vrs)
 
+        def ints(port):
+            return port.integer.vrs if port.integer is not None else []
+
+        m_B, self._cycle_port = master.port(m_ports["B"]), m_ports["cycle"]
         nd = ports_diag.n if ports_diag is not None else 0
-        self.nB, self.nC = ports_B.n, ports_C.n
+        self.nB, self.nBi, self.nC = ports_B.real.n, len(ints(ports_B)), ports_C.n
         self.A, self.diag, self.B = np.zeros((n, 2)), np.zeros((n, max(nd, 1))), np.zeros((n, self.nB))
         self.C, self.D, self.tau = np.zeros((n, self.nC)), np.zeros(n), np.zeros(n)
-        self.cycle = np.zeros(m_ports["cycle"].n)
+        self.Bi = np.zeros((n, max(self.nBi, 1)), dtype=integer)
+        self._inputs = np.zeros(self._cycle_port.n)  # seq, t0, the trajectory, in the port's order
+        self.cycle = np.zeros(self._cycle_port.real.n)
+        self.cycle_i = np.zeros(max(len(ints(self._cycle_port)), 1), dtype=integer)
         arrays = {name: getattr(self, name).ctypes.data_as(_DOUBLES) for name in ("A", "diag", "cycle", "B", "C",
                                                                                    "D", "tau")}
-        vrs = {"m_vr_A": m_ports["A"], "m_vr_cycle": m_ports["cycle"].vrs, "m_vr_B": m_ports["B"],
-               "m_vr_C": m_ports["C"], "m_vr_D": m_ports["D"], "vr_A": ports_A.vrs,
-               "vr_diag": ports_diag.vrs if nd else [], "vr_B": ports_B.vrs, "vr_C": ports_C.vrs,
-               "vr_D": ports_D.vrs, "vr_tau": ports_tau.vrs}
+        vrs = {"m_vr_A": m_ports["A"], "m_vr_cycle": self._cycle_port.real.vrs, "m_vr_B": m_B.real.vrs,
+               "m_vr_C": m_ports["C"], "m_vr_D": m_ports["D"], "m_vr_cycle_i": ints(self._cycle_port),
+               "m_vr_Bi": ints(m_B), "vr_A": ports_A.vrs, "vr_diag": ports_diag.vrs if nd else [],
+               "vr_B": ports_B.real.vrs, "vr_C": ports_C.vrs, "vr_D": ports_D.vrs, "vr_tau": ports_tau.vrs,
+               "vr_Bi": ints(ports_B)}
         self._keep = {name: u(v) for name, v in vrs.items()}  # the arrays the struct points into
         self._keep.update(comp=(ptr * n)(*[m.fmu.component for m in modules]),
                           set=(ptr * n)(*[ctypes.cast(m._raw_set, ptr) for m in modules]),
                           get=(ptr * n)(*[ctypes.cast(m._raw_get, ptr) for m in modules]),
+                          seti=(ptr * n)(*[ctypes.cast(m._raw_set_int, ptr) for m in modules]),
                           codes=_codes([(master, f) for f in (act.SET, act.SET, act.GET, act.SET, act.GET)] + [
                               (m, f) for m in modules for f in (act.GET, act.GET, act.SET, act.GET, act.SET, act.GET)]))
         self._ctx = ctypes.pointer(_Cycle(
-            fmi=3 if master.fmi3 else 2, n=n, nB=self.nB, nC=self.nC, nd=nd, n_cycle=m_ports["cycle"].n,
+            fmi=3 if master.fmi3 else 2, n=n, nB=self.nB, nC=self.nC, nd=nd, n_cycle=self.cycle.size,
+            nBi=self.nBi, n_cycle_i=len(ints(self._cycle_port)),
             m_comp=master.fmu.component, m_set=ctypes.cast(master._raw_set, ptr).value,
-            m_get=ctypes.cast(master._raw_get, ptr).value, activity=ctypes.pointer(master.activity),
-            **self._keep, **arrays))
+            m_get=ctypes.cast(master._raw_get, ptr).value, m_seti=ctypes.cast(master._raw_set_int, ptr).value,
+            m_geti=ctypes.cast(master._raw_get_int, ptr).value, activity=ctypes.pointer(master.activity),
+            cycle_i=self.cycle_i.ctypes.data, Bi=self.Bi.ctypes.data, **self._keep, **arrays))
 
     def __call__(self, p: int, t0: float, qd, qd_dot, qd_ddot) -> None:
         """The cycle's inputs (seq p + 1, t0, the trajectory) in; self.A, .diag, .B, .C, .D, .tau out."""
-        n, cycle = self.n, self.cycle
-        cycle[0], cycle[1] = p + 1, t0
-        cycle[2:2 + n], cycle[2 + n:2 + 2 * n], cycle[2 + 2 * n:] = qd, qd_dot, qd_ddot
+        n, inputs, port = self.n, self._inputs, self._cycle_port
+        inputs[0], inputs[1] = p + 1, t0
+        inputs[2:2 + n], inputs[2 + n:2 + 2 * n], inputs[2 + 2 * n:] = qd, qd_dot, qd_ddot
+        if port.integer is None:
+            self.cycle[:] = inputs
+        else:
+            self.cycle[:], self.cycle_i[:port.integer.n] = inputs[port.real_at], inputs[port.integer_at]
         failed = self.fn(self._ctx)
         if failed >= 0:
             if failed < 5:
-                self.master._failed(("setReal A", "setReal cycle", "getReal B", "setReal C", "getReal D")[failed])
+                self.master._failed(("set A", "set cycle", "get B", "set C", "get D")[failed])
             k, what = divmod(failed - 5, 6)
-            self.modules[k]._failed(("getReal A", "getReal diagnostics", "setReal B", "getReal C", "setReal D",
-                                     "getReal tau")[what])
+            self.modules[k]._failed(("get A", "get diagnostics", "set B", "get C", "set D", "get tau")[what])

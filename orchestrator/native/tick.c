@@ -8,6 +8,7 @@
  * crashed or stuck reads there which FMU and function it was in. */
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 
 typedef struct {
     int requested, call;
@@ -77,26 +78,38 @@ int vdcsim_tick(const Tick *c, double t) {
 /* One communication cycle A–D of an ideal network (no latency, no loss) at the period start: each
  * slave's A (and, where nd > 0, its nd diagnostics, before the exchange changes them), the master's
  * steps 2 and 6 and each slave's step 4 and τ update, as the event timeline would run them at that
- * instant. A (n×2), diag (n×nd), B (n×nB), C (n×nC), D (n) and the new torques tau (n) are returned.
+ * instant. A (n×2), diag (n×nd), B (n×nB Reals, n×nBi Integers), C (n×nC), D (n) and the new torques
+ * tau (n) are returned. The Integer variables (the period counters) go through fmi2Get/SetInteger
+ * (int) or fmi3Get/SetInt64 (int64_t), right after the Reals of the same step.
  * Returns -1, or the number of the failing call: 0 master set A, 1 master set cycle, 2 master get B,
  * 3 master set C, 4 master get D, 5 + 6k + {0: get A, 1: get diagnostics, 2: set B, 3: get C,
  * 4: set D, 5: get τ} of module k. */
 typedef int (*set_t)(void *, const unsigned *, size_t, const double *, size_t);
 typedef int (*get_t)(void *, const unsigned *, size_t, double *, size_t);
+typedef int (*seti2_t)(void *, const unsigned *, size_t, const int *);
+typedef int (*geti2_t)(void *, const unsigned *, size_t, int *);
+typedef int (*seti3_t)(void *, const unsigned *, size_t, const int64_t *, size_t);
+typedef int (*geti3_t)(void *, const unsigned *, size_t, int64_t *, size_t);
 
 /* What a cycle needs, set up once: the call per period passes this alone. */
 typedef struct {
-    int fmi, n, nB, nC, nd, n_cycle;
-    void *m_comp, *m_set, *m_get;
-    void *const *comp, *const *set, *const *get;
-    const unsigned *m_vr_A, *m_vr_cycle, *m_vr_B, *m_vr_C, *m_vr_D;
-    const unsigned *vr_A, *vr_diag, *vr_B, *vr_C, *vr_D, *vr_tau;
+    int fmi, n, nB, nC, nd, n_cycle, nBi, n_cycle_i;
+    void *m_comp, *m_set, *m_get, *m_seti, *m_geti;
+    void *const *comp, *const *set, *const *get, *const *seti;
+    const unsigned *m_vr_A, *m_vr_cycle, *m_vr_B, *m_vr_C, *m_vr_D, *m_vr_cycle_i, *m_vr_Bi;
+    const unsigned *vr_A, *vr_diag, *vr_B, *vr_C, *vr_D, *vr_tau, *vr_Bi;
     double *A, *diag;
     const double *cycle;
     double *B, *C, *D, *tau;
+    void *cycle_i, *Bi; /* int (FMI 2) or int64_t (FMI 3) */
     Activity *activity;
     const int *codes;
 } Cycle;
+
+/* Element i of an Integer buffer of the cycle's FMI version. */
+static void *integer_at(const Cycle *c, void *buf, size_t i) {
+    return (char *)buf + i * (c->fmi == 3 ? sizeof(int64_t) : sizeof(int));
+}
 
 /* Call number i of the cycle (numbered as vdcsim_cycle returns them): failed (non-zero) or not. */
 static int set_failed(const Cycle *c, int i, void *f, void *comp, const unsigned *vr, size_t n, const double *v) {
@@ -115,6 +128,24 @@ static int get_failed(const Cycle *c, int i, void *f, void *comp, const unsigned
     return s > 1;
 }
 
+static int seti_failed(const Cycle *c, int i, void *f, void *comp, const unsigned *vr, size_t n, const void *v) {
+    int s;
+    if (n == 0) return 0;
+    ANNOUNCE(c, i);
+    s = c->fmi == 3 ? ((seti3_t)f)(comp, vr, n, (const int64_t *)v, n) : ((seti2_t)f)(comp, vr, n, (const int *)v);
+    DONE(c);
+    return s > 1;
+}
+
+static int geti_failed(const Cycle *c, int i, void *f, void *comp, const unsigned *vr, size_t n, void *v) {
+    int s;
+    if (n == 0) return 0;
+    ANNOUNCE(c, i);
+    s = c->fmi == 3 ? ((geti3_t)f)(comp, vr, n, (int64_t *)v, n) : ((geti2_t)f)(comp, vr, n, (int *)v);
+    DONE(c);
+    return s > 1;
+}
+
 int vdcsim_cycle(const Cycle *c) {
     int k, n = c->n, nB = c->nB, nC = c->nC, nd = c->nd;
     for (k = 0; k < n; k++) {
@@ -123,10 +154,16 @@ int vdcsim_cycle(const Cycle *c) {
             return 6 + 6 * k;
     }
     if (set_failed(c, 0, c->m_set, c->m_comp, c->m_vr_A, 2 * n, c->A)) return 0;
-    if (set_failed(c, 1, c->m_set, c->m_comp, c->m_vr_cycle, c->n_cycle, c->cycle)) return 1;
-    if (get_failed(c, 2, c->m_get, c->m_comp, c->m_vr_B, nB * n, c->B)) return 2;
+    if (set_failed(c, 1, c->m_set, c->m_comp, c->m_vr_cycle, c->n_cycle, c->cycle) ||
+        seti_failed(c, 1, c->m_seti, c->m_comp, c->m_vr_cycle_i, c->n_cycle_i, c->cycle_i))
+        return 1;
+    if (get_failed(c, 2, c->m_get, c->m_comp, c->m_vr_B, nB * n, c->B) ||
+        geti_failed(c, 2, c->m_geti, c->m_comp, c->m_vr_Bi, c->nBi * n, c->Bi))
+        return 2;
     for (k = 0; k < n; k++) {
-        if (set_failed(c, 7 + 6 * k, c->set[k], c->comp[k], c->vr_B, nB, c->B + nB * k)) return 7 + 6 * k;
+        if (set_failed(c, 7 + 6 * k, c->set[k], c->comp[k], c->vr_B, nB, c->B + nB * k) ||
+            seti_failed(c, 7 + 6 * k, c->seti[k], c->comp[k], c->vr_Bi, c->nBi, integer_at(c, c->Bi, c->nBi * k)))
+            return 7 + 6 * k;
         if (get_failed(c, 8 + 6 * k, c->get[k], c->comp[k], c->vr_C, nC, c->C + nC * k)) return 8 + 6 * k;
     }
     if (set_failed(c, 3, c->m_set, c->m_comp, c->m_vr_C, nC * n, c->C)) return 3;
