@@ -1,7 +1,7 @@
 """Per-record cost of writing the log's numeric records: the `mcap` package's Writer (what the log
 uses) against foxglove-sdk's Rust-backed MCAP writer, the same records side by side in one run.
 
-    .venv/bin/pip install foxglove-sdk==0.30.3     # not a dependency: for this comparison only
+    .venv/bin/pip install -e '.[layout]'    # foxglove-sdk (make test installs it): it makes the layout, not the log
     .venv/bin/python bench/log_writer.py [--records 200000]
 
 Records like a period's: seven channels of float64 records (4-byte CDR header + 40 doubles), ZSTD
@@ -66,7 +66,7 @@ def main() -> None:
     try:
         import foxglove  # noqa: F401
     except ImportError:
-        raise SystemExit("foxglove-sdk is not installed: .venv/bin/pip install foxglove-sdk==0.30.3") from None
+        raise SystemExit("foxglove-sdk is not installed: .venv/bin/pip install -e '.[layout]'") from None
     with tempfile.TemporaryDirectory() as tmp:
         files = {"mcap": Path(tmp) / "mcap.mcap", "foxglove-sdk": Path(tmp) / "sdk.mcap"}
         cost = {"mcap": with_mcap(files["mcap"], args.records),
