@@ -67,6 +67,83 @@ class Friction:
 
 
 @dataclass(frozen=True)
+class Stiffness:
+    """The controller's model of its drive: the catalog law's K1, K2, K3 (N m/rad) and T1, T2 (N m)."""
+
+    K1: float
+    K2: float
+    K3: float
+    T1: float
+    T2: float
+
+
+MODES = ("none", "deflection", "dual")  # their codes 0, 1, 2 are the module FMU's compliance.mode
+
+
+@dataclass(frozen=True)
+class Compliance:
+    """The link-angle estimate of a module with a harmonic drive: none (the encoder's angle is q),
+    deflection (motor encoder, q̂ = θ − Φ(τ̄_s)) or dual (and a link encoder, q̂ = θ − Φ(τ̄_s) − δ̂)."""
+
+    mode: str = "none"
+    drive: Stiffness | None = None  # Φ's data; needed by deflection and dual
+    omega_f: float = 30.0  # 1/s, the low-pass of the flexspline-torque estimate
+    omega_c: float = 20.0  # 1/s, the complementary filter's crossover (dual)
+    tau_s0: float = 0.0  # N m, τ̄_s at the start: the holding torque of the start pose
+
+
+@dataclass(frozen=True)
+class DriveEstimate:
+    """The state of the link-angle estimate: τ̄_s (N m) and the deflection correction δ̂ (rad)."""
+
+    tau_s: float = 0.0
+    delta: float = 0.0
+
+
+def deflection_law(drive: Stiffness, tau):
+    """Φ(τ) = κ⁻¹(τ): the catalog's piecewise-linear wind-up at a transmitted torque (spec §3)."""
+    phi1 = drive.T1 / drive.K1
+    phi2 = phi1 + (drive.T2 - drive.T1) / drive.K2
+    a = abs(tau)
+    phi = a / drive.K1 if a <= drive.T1 else (phi1 + (a - drive.T1) / drive.K2 if a <= drive.T2
+                                              else phi2 + (a - drive.T2) / drive.K3)
+    return float(np.sign(tau) * phi)
+
+
+def deflection_estimate(de: DriveEstimate, c: Compliance) -> float:
+    """φ̂ = Φ(τ̄_s); none: 0."""
+    return 0.0 if c.mode == "none" else deflection_law(c.drive, de.tau_s)
+
+
+def link_angle_estimate(theta, de: DriveEstimate, c: Compliance):
+    """q̂ = θ − φ̂ − δ̂ (δ̂ = 0 with deflection); none: the encoder's angle as it is."""
+    if c.mode == "none":
+        return theta
+    return theta - deflection_estimate(de, c) - de.delta
+
+
+def seeded_drive(de: DriveEstimate, theta, q_link, c: Compliance) -> DriveEstimate:
+    """The estimate before the first step: dual starts δ̂ where its filter would settle on the first
+    reading, θ − Φ(τ̄_s) − q_link (so q̂ = q_link at the start), not at a stiffness model's error."""
+    if c.mode != "dual":
+        return de
+    return DriveEstimate(de.tau_s, theta - deflection_law(c.drive, de.tau_s) - q_link)
+
+
+def filter_drive(de: DriveEstimate, theta, q_link, tau_a, d_hat, c: Compliance, dt: float) -> DriveEstimate:
+    """One step of the exact first-order holds: τ̄_s → τ̂_s = τ_ak + d̂ at ω_f (the flexspline carries
+    what the link needs, τ_a, and what the joint loop has found missing, d̂); δ̂ → θ − Φ(τ̄_s) − q_link
+    at ω_c (dual: the link encoder corrects the stiffness model's error at low frequency)."""
+    if c.mode == "none":
+        return de
+    delta = de.delta
+    if c.mode == "dual":
+        delta += -np.expm1(-c.omega_c * dt) * (theta - deflection_law(c.drive, de.tau_s) - q_link - delta)
+    tau_s = de.tau_s + -np.expm1(-c.omega_f * dt) * (tau_a + d_hat - de.tau_s)
+    return DriveEstimate(float(tau_s), float(delta))
+
+
+@dataclass(frozen=True)
 class Estimates:
     theta_A: np.ndarray  # θ̂_A (13,)
     theta_C: np.ndarray  # θ̂_C (13,)

@@ -60,6 +60,7 @@ class ModuleSettings:
     T: float  # master period: the sensors are sampled for A at its multiples
     adaptation_step: float  # internal step of the adaptation laws
     truth: mc.Estimates | None = None  # true parameters, for the diagnostic ν only
+    compliance: mc.Compliance = mc.Compliance()  # the link-angle estimate on a harmonic drive
 
 
 @dataclass
@@ -73,7 +74,9 @@ class _Sample:
 class ModuleNode:
     """One slave node with the module-controller FMU's timing semantics, in Python (its oracle).
 
-    Inputs are set as attributes (``q``, ``qdot``, ``B``, ``tau_a``); ``evaluate()`` computes
+    Inputs are set as attributes (``q``, ``qdot`` of its encoder, ``q_link`` of a link encoder, ``B``,
+    ``tau_a``); the controller's q is the link-angle estimate q̂ (the encoder's angle without
+    compliance compensation); ``evaluate()`` computes
     the outputs at ``time``; ``step(h)`` runs the adaptation over [time, time + h] on sub-steps of at
     most ``adaptation_step`` with the inputs held.
     """
@@ -81,7 +84,9 @@ class ModuleNode:
     def __init__(self, settings: ModuleSettings, time: float = 0.0):
         self.s = settings
         self.time = time
-        self.q = self.qdot = 0.0
+        self.q = self.qdot = self.q_link = 0.0
+        self._drive = mc.DriveEstimate(settings.compliance.tau_s0)
+        self.started = False  # before the first step the estimate is seeded from the inputs as they are
         self.B: mc.BMessage | None = None
         self.tau_a = 0.0
         self.est = settings.initial
@@ -96,7 +101,14 @@ class ModuleNode:
         p = int(np.floor(self.time / self.s.T + 1e-9))
         if self.samples and self.samples[-1].period == p:
             return self.samples[-1]
-        return _Sample(p, p * self.s.T, self.q, self.qdot)
+        return _Sample(p, p * self.s.T, self.q_hat(), self.qdot)
+
+    @property
+    def drive(self) -> mc.DriveEstimate:
+        return self._drive if self.started else mc.seeded_drive(self._drive, self.q, self.q_link, self.s.compliance)
+
+    def q_hat(self) -> float:
+        return mc.link_angle_estimate(self.q, self.drive, self.s.compliance)
 
     def _commit_sample(self) -> None:
         now = self._current_sample()
@@ -121,7 +133,8 @@ class ModuleNode:
             self.last_seq = self.B.seq
             smp = self._sample_for_B()
             self.link = mc.link_step(smp.q, smp.qdot, self.B, self.est, s.gains)
-        tau_star, qdot_r, qddot_r = mc.joint_command(self.q, self.qdot, *self._desired(self.time), self.est,
+        q_hat = self.q_hat()
+        tau_star, qdot_r, qddot_r = mc.joint_command(q_hat, self.qdot, *self._desired(self.time), self.est,
                                                      s.gains, s.friction)
         zeros6, zeros13 = np.zeros(6), np.zeros(13)
         link = self.link
@@ -135,6 +148,8 @@ class ModuleNode:
             "theta_hat_A": self.est.theta_A, "theta_hat_C": self.est.theta_C, "I_m_hat": self.est.I_m,
             "d_hat": self.est.d, "s_A": link.s_A if link else zeros13, "s_C": link.s_C if link else zeros13,
             "dV_A": dV_A, "dV_C": dV_C, "dqdot": qdot_r - self.qdot,
+            "q_hat": q_hat, "tau_s_hat": self.drive.tau_s, "phi_hat": mc.deflection_estimate(self.drive, s.compliance),
+            "delta_hat": self.drive.delta,
         }
         if s.truth is not None:
             ad = s.adaptation
@@ -149,12 +164,15 @@ class ModuleNode:
     def step(self, h: float) -> None:
         self.evaluate()  # the step starts from the inputs as they are now
         self._commit_sample()
+        self._drive, self.started = self.drive, True
         n = max(1, int(np.ceil(h / self.s.adaptation_step - 1e-9)))
         dt = h / n
-        for i in range(n):
-            _, qdot_r, qddot_r = mc.joint_command(self.q, self.qdot, *self._desired(self.time + i * dt), self.est,
-                                                  self.s.gains, self.s.friction)
+        for i in range(n):  # every update from the values at the sub-step's start
+            _, qdot_r, qddot_r = mc.joint_command(self.q_hat(), self.qdot, *self._desired(self.time + i * dt),
+                                                  self.est, self.s.gains, self.s.friction)
+            d_hat = self.est.d
             self.est = mc.adapt_joint(self.est, qdot_r, self.qdot, qddot_r, self.s.adaptation, dt)
             if self.link is not None:
                 self.est = mc.adapt_links(self.est, self.link, self.s.adaptation, dt)
+            self._drive = mc.filter_drive(self._drive, self.q, self.q_link, self.tau_a, d_hat, self.s.compliance, dt)
         self.time += h

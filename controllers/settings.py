@@ -2,7 +2,7 @@
 compensation) and what it implies for each module's controller, from the robot's truth."""
 from __future__ import annotations
 
-from typing import Annotated, Optional, Union
+from typing import Annotated, Literal, Optional, Union
 
 import numpy as np
 from pydantic import Field, model_validator
@@ -10,7 +10,7 @@ from pydantic import Field, model_validator
 from . import module_control as mc
 from .description.robot import Robot
 from .description.schema import Finite, NonNegative, PerJoint, Positive, Strict, per_joint
-from .reference import ModuleSettings
+from .reference import ModuleSettings, inverse_dynamics
 
 
 class Adaptation(Strict):
@@ -40,6 +40,17 @@ class FrictionCompensation(Strict):
     eps: Positive = Field(1e-3, description="ε of tanh(q̇_r/ε), rad/s")
 
 
+class Compliance(Strict):
+    mode: Literal[mc.MODES] = Field(
+        "none", description="none: the encoder's angle is the link's; deflection: q̂ = θ − Φ(τ̄_s) from the motor "
+                            "encoder and the drive's stiffness law; dual: a link encoder corrects it, q̂ = θ − Φ(τ̄_s) − δ̂")
+    omega_f: Positive = Field(30.0, description="low-pass of the flexspline-torque estimate τ̂_s = τ_a + d̂, 1/s")
+    omega_c: Positive = Field(20.0, description="crossover of the dual-encoder filter of δ̂: the link encoder below it, "
+                                               "the motor encoder above, 1/s")
+    stiffness_scale: Positive = Field(1.0, description="the controller's K1, K2, K3 as a multiple of the robot's drive "
+                                                       "data (1: an exact stiffness model)")
+
+
 Gain6 = Union[Annotated[list[Positive], Field(min_length=6, max_length=6)],
               Annotated[list[Finite], Field(min_length=36, max_length=36)]]
 
@@ -53,6 +64,7 @@ class Controller(Strict):
     adaptation: Adaptation = Field(Adaptation(), description="the parameter adaptation (18), (19), (32), (33)")
     friction_compensation: FrictionCompensation = Field(
         FrictionCompensation(), description="the friction the controller compensates (spec §5.3)")
+    compliance: Compliance = Field(Compliance(), description="the link-angle estimate on harmonic drives")
 
 
 def _gain(values) -> np.ndarray:
@@ -65,11 +77,30 @@ def _bounds(truth, width, floor):
     return truth - width * np.abs(truth) - floor, truth + width * np.abs(truth) + floor
 
 
-def module_settings(c: Controller, robot: Robot, T: float) -> list[ModuleSettings]:
+def compliance(c: Compliance, robot: Robot, holding) -> list[mc.Compliance]:
+    """Each module's link-angle estimate: its drive's law with K scaled by stiffness_scale, τ̄_s from
+    the holding torque."""
+    if c.mode == "none":
+        return [mc.Compliance()] * robot.n
+    out = []
+    for mod, tau in zip(robot.modules, holding):
+        hd, s = mod.harmonic_drive, c.stiffness_scale
+        drive = mc.Stiffness(s * hd.K1, s * hd.K2, s * hd.K3, hd.T1, hd.T2)
+        out.append(mc.Compliance(c.mode, drive, c.omega_f, c.omega_c, float(tau)))
+    return out
+
+
+def module_settings(c: Controller, robot: Robot, T: float, q0=None) -> list[ModuleSettings]:
     """One ModuleSettings per module for the master period T: gains, adaptation bounds around the
     truth, initial estimates (1 + initial_error) × truth, friction compensation from the robot's
-    friction data."""
+    friction data. The arm starts held at rest at q0 (default: zeros): the link-angle estimate starts
+    from the torque the motor holds it with (gravity and d, the plant's start), which a controller
+    reads off its own command — not from its 30 % wrong model, which would put 0.3 φ into q̂."""
     ad = c.adaptation
+    q0 = np.zeros(robot.n) if q0 is None else np.asarray(q0, dtype=float)
+    zeros = np.zeros(robot.n)
+    holding = inverse_dynamics(robot, q0, zeros, zeros) + [m.joint.disturbance for m in robot.modules]
+    drives = compliance(c.compliance, robot, holding)
     I_m = np.array([m.joint.I_m for m in robot.modules])
     k_gain = per_joint(c.k, robot.n) if c.k is not None else c.k_ratio * I_m
     rho = np.full(13, ad.rho_link) if not isinstance(ad.rho_link, list) else np.array(ad.rho_link)
@@ -93,5 +124,5 @@ def module_settings(c: Controller, robot: Robot, T: float) -> list[ModuleSetting
         fc = c.friction_compensation
         friction = mc.Friction(fc.coulomb_scale * mod.joint.coulomb, fc.viscous_scale * mod.joint.viscous, fc.eps)
         gains = mc.Gains(_gain(c.K_A), _gain(c.K_C), float(k_gain[j]), c.lambda_)
-        out.append(ModuleSettings(gains, adaptation, friction, initial, T, ad.step, truth))
+        out.append(ModuleSettings(gains, adaptation, friction, initial, T, ad.step, truth, drives[j]))
     return out

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from controllers.module_control import MODES
 from controllers.reference import ModuleSettings
 from controllers.description.robot import Robot, Transform
 
@@ -36,6 +37,11 @@ def module_parameters(s: ModuleSettings) -> dict[str, float]:
            **_vector("theta_A0", x0.theta_A), **_vector("theta_C0", x0.theta_C),
            "I_m_lo": ad.I_m_lo, "I_m_hi": ad.I_m_hi, "I_m0": x0.I_m, "d_lo": ad.d_lo, "d_hi": ad.d_hi, "d0": x0.d,
            "F_c": fr.F_c, "b": fr.b, "eps": fr.eps}
+    c = s.compliance
+    out["compliance.mode"] = MODES.index(c.mode)
+    if c.drive is not None:
+        out.update({f"drive.{x}": getattr(c.drive, x) for x in ("K1", "K2", "K3", "T1", "T2")})
+    out.update({"compliance.omega_f": c.omega_f, "compliance.omega_c": c.omega_c, "compliance.tau_s0": c.tau_s0})
     if s.truth is not None:
         out.update({**_vector("truth.theta_A", s.truth.theta_A), **_vector("truth.theta_C", s.truth.theta_C),
                     "truth.I_m": s.truth.I_m, "truth.d": s.truth.d})

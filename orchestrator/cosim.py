@@ -48,7 +48,7 @@ class CoSimulation:
         self.plant = Plant(robot, sc.plant, q0=qd0, qdot0=qd_dot0)
         self.chain = self.plant.chain
         self.fmu_files = fmu_paths(sc, n, fmu_dir)
-        self.settings = module_settings(sc.controller, robot, sc.T)
+        self.settings = module_settings(sc.controller, robot, sc.T, q0=qd0)
         self.net = NetworkModel(sc.network, n, np.random.default_rng(sc.seed))
         self.monitor = Monitor(robot, sc.divergence.max_error, sc.T)
         self.log = log

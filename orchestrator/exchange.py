@@ -53,7 +53,7 @@ class Exchange:
     def tick(self, t: float, p: int, j: int) -> None:
         plant, sensors = self.plant, self._sensors
         plant.advance(t)
-        sensors[:, 0], sensors[:, 1] = plant.read()
+        sensors[:, 0], sensors[:, 1], sensors[:, 2] = plant.read()
         self._modules_tick(t)
         plant.set_torque(self._tau)
         if j == 0:
@@ -204,7 +204,7 @@ class Jacobi(Exchange):
         m, sensors = nodes.master, nodes.sensors
         nodes.activity.t = t
         plant.advance(t)
-        sensors[:, 0], sensors[:, 1] = plant.read()
+        sensors[:, 0], sensors[:, 1], sensors[:, 2] = plant.read()
         A = [nodes.A(k) for k in range(n)]
         C = [node.take(node.C, ports.words("C")) for node in nodes.ports]
         B = m.read(nodes.master_B).reshape(n, -1)
@@ -213,7 +213,7 @@ class Jacobi(Exchange):
         plant.set_torque(nodes.tau)
         if j == 0:
             desired = self.timeline.desired_at(p)
-            self.sim.record_period(t, sensors.copy(), desired)
+            self.sim.record_period(t, sensors[:, :2].copy(), desired)
             nodes.set_cycle(p, t, desired)  # the trajectory, sampled like a sensor
         for k, node in enumerate(nodes.ports):
             m.write(nodes.master_A[k], A[k])

@@ -67,7 +67,7 @@ class NodePorts:
 
 
 class ControllerNetwork:
-    """sensors (n × 2) and tau (n) are the arrays the plant's side reads and writes; times (n) the
+    """sensors (n × 3: angle, rate, output encoder's angle) and tau (n) are the arrays the plant's side reads and writes; times (n) the
     module controllers' own times; activity the record where every FMU call is announced."""
 
     def __init__(self, sc, robot: Robot, settings, paths: dict, activity: Activity, fmu_dir=None,
@@ -114,13 +114,15 @@ class ControllerNetwork:
         self.master_B, self.master_D = m.port(every["B"]), m.port(every["D"])
         self.master_cycle = m.port([name_m[x] for x in ["seq", "t0"] + [
             f"traj[{k}].{y}" for y in ("qd", "qd_dot", "qd_ddot") for k in range(1, n + 1)]])
-        self.sensors, self.tau, self.times = np.zeros((n, 2)), np.zeros(n), np.zeros(n)
+        self.sensors, self.tau, self.times = np.zeros((n, len(ports.SENSORS))), np.zeros(n), np.zeros(n)
         for k, fmu in enumerate(self.modules):
             fmu.clock = (self.times, k)  # their time is the array's, which the C tick advances too
         self._cache, self._every = cache, every
         self.tick, self.compiled = self._python_tick, False  # compiled: the tick is the one C call
-        full = all(p.sensors[2] and p.tau[2] for p in self.ports)
-        if compiled and full and len({f.fmi3 for f in self.modules}) == 1:
+        # the C tick sets the first sensors of each row: each module's must be q, q̇, … in that order
+        prefix = all(p.sensors[1] is not None and np.array_equal(p.sensors[0], np.arange(p.sensors[0].size)) and p.tau[2]
+                     for p in self.ports)
+        if compiled and prefix and len({f.fmi3 for f in self.modules}) == 1:
             try:  # one C call per tick for all modules; without a compiler the Python loop does it
                 self.tick = BatchTick(self.modules, [p.sensors[1] for p in self.ports], [p.tau[1] for p in self.ports],
                                       self.sensors, self.times, self.tau, cache)
@@ -165,7 +167,7 @@ class ControllerNetwork:
     def A(self, k: int) -> np.ndarray:
         """Module k's A; a controller without A outputs sends what its encoder read."""
         node = self.ports[k]
-        return node.take(node.A, 2, default=self.sensors[k])
+        return node.take(node.A, 2, default=self.sensors[k, :2])
 
     def diagnostics(self) -> np.ndarray:
         """Every module's logged diagnostics (n × len(ports.DIAGNOSTICS)); NaN where a controller lacks one."""

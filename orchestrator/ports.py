@@ -4,7 +4,7 @@ descriptions.
 
 Master FMU: ``A[k].f`` and ``C[k].f`` are inputs, ``B[k].f`` and ``D[k].f`` outputs. Module FMU:
 ``A.f`` and ``C.f`` are outputs, ``B.f`` and ``D.f`` inputs; its sensors are ``q`` and ``qdot``
-and its torque command is ``tau``. The wiring between them is this table, not code.
+(its encoder) and ``q_link`` (an output encoder's angle) and its torque command is ``tau``. The wiring between them is this table, not code.
 """
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ def _fields(message: str) -> list[str]:
 
 
 FIELDS = {message: _fields(message) for message in "ABCD"}
-SENSORS = [s.name for s in _MODULE.scalars if s.causality == "input" and "." not in s.name]  # q, q̇
+SENSORS = [s.name for s in _MODULE.scalars if s.causality == "input" and "." not in s.name]  # q, q̇, q_link
 TORQUE = "tau"
 # logged from every module controller once per period
 DIAGNOSTICS = [s.name for s in _MODULE.scalars if s.logged]

@@ -29,6 +29,7 @@ _AT = {name: i for i, name in enumerate(ports.DIAGNOSTICS)}
 TAU_STAR = _AT["tau_star"]
 ESTIMATES = slice(_AT["theta_hat_A[1]"], _AT["d_hat"] + 1)  # θ̂_A, θ̂_C, Î_m, d̂
 NU = [_AT[x] for x in ("nu_A", "nu_C", "nu_joint", "nu_m")]
+DRIVE = [_AT[x] for x in ("tau_s_hat", "phi_hat", "delta_hat")]
 
 
 class Schedule:
@@ -184,6 +185,9 @@ class RecordWriter:
                                      "vdcsim/msg/Estimates") for k in range(n)]
         self.stability = log.topic("/stability", [("t", 1), ("nu_a", n), ("nu_c", n), ("nu_joint", n), ("nu_m", n),
                                                   ("nu", 1)], "vdcsim/msg/Stability")
+        # the link-angle estimate (controller.compliance): τ̄_s, φ̂ = Φ(τ̄_s), δ̂; zeros without one
+        self.drive = log.topic("/drive", [("t", 1), ("tau_s_hat", n), ("phi_hat", n), ("delta_hat", n)],
+                               "vdcsim/msg/DriveEstimate")
         self.plant_topic = log.topic("/plant", [("t", 1), ("kinetic", 1), ("potential", 1), ("total", 1),
                                                 ("theta", n), ("deflection", n), ("spring_torque", n)],
                                      "vdcsim/msg/Plant")
@@ -194,7 +198,7 @@ class RecordWriter:
                                        "vdcsim/msg/Messages")
         self._joints, self._torques = np.empty(self.joints.size), np.empty(self.torques.size)
         self._estimates = np.empty((n, self.adaptation[0].size))
-        self._stability = np.empty(self.stability.size)
+        self._stability, self._drive = np.empty(self.stability.size), np.empty(self.drive.size)
         self.sensors = (log.topic("/sensors", [("t", 1), ("q", n), ("qdot", n), ("tau", n)], "vdcsim/msg/Sensors")
                         if sim.sc.logging.sensors else None)
 
@@ -217,6 +221,9 @@ class RecordWriter:
         st[0], st[1:1 + 4 * n] = t, diag[:, NU].T.ravel()
         st[-1] = st[1 + 3 * n:1 + 4 * n].sum()
         log.write(self.stability, t, st)
+        dr = self._drive
+        dr[0], dr[1:] = t, diag[:, DRIVE].T.ravel()
+        log.write(self.drive, t, dr)
 
     def plant(self, log: RunLog, t, snapshot, plant_due: bool, display_due: bool) -> None:
         out = self.outputs.at(snapshot)

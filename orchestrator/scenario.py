@@ -310,6 +310,18 @@ def check_against_robot(sc: Scenario, robot: Robot, file: str, lines) -> None:
             problems.append(problem_at(file, lines, loc, f"{step:g} s means {1 / step:.3g} {what} per simulated "
                                                          f"second; at most {MAX_STEPS_PER_SECOND:.0e} "
                                                          f"(a step of at least {1 / MAX_STEPS_PER_SECOND:g} s)"))
+    mode = c.compliance.mode
+    if mode != "none":  # an estimate of the link angle from the motor side of a harmonic drive
+        loc = ("controller", "compliance", "mode")
+        if sc.plant.variant != "compliant":
+            problems.append(problem_at(file, lines, loc, f"'{mode}' estimates a harmonic drive's wind-up: it needs "
+                                                         "plant.variant: compliant (a rigid joint has none)"))
+        if sc.plant.encoder.side != "motor":
+            problems.append(problem_at(file, lines, loc, f"'{mode}' reads the motor encoder: it needs "
+                                                         "plant.encoder.side: motor (a link encoder measures q itself)"))
+        if missing := [m.name for m in robot.modules if m.harmonic_drive is None]:
+            problems.append(problem_at(file, lines, loc, f"'{mode}' needs each module's harmonic_drive data (its "
+                                                         f"stiffness law); missing in: {', '.join(missing)}"))
     if sc.duration * sc.rates.master > MAX_PERIODS:
         problems.append(problem_at(file, lines, ("duration",), f"{sc.duration:g} s at {sc.rates.master:g} Hz is "
                                                                f"{sc.duration * sc.rates.master:.3g} periods; at most "

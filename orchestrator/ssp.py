@@ -2,7 +2,7 @@
 
 The package holds the master FMU, the module-controller FMU(s), one parameter set (.ssv) per
 component with the values the scenario implies, and SystemStructure.ssd with the connections
-A–D between them. The plant's side (each module's sensors q, q̇ and torque τ) and the master's
+A–D between them. The plant's side (each module's sensors q, q̇, q_link and torque τ) and the master's
 trajectory inputs are left to the importing tool to drive through the FMUs' own variables: libcosim
 reads only connections between components, and fmpy expects every declared input connected.
 """
@@ -23,7 +23,7 @@ from .fmu_cache import fmu_paths
 from .network import KINDS
 from .outputs import output
 from .portmap import port_table, resolve
-from .scenario import Scenario
+from .scenario import Scenario, desired
 
 SSD = "http://ssp-standard.org/SSP1/SystemStructureDescription"
 SSC = "http://ssp-standard.org/SSP1/SystemStructureCommon"
@@ -37,12 +37,14 @@ def _q(ns, tag):
     return f"{{{ns}}}{tag}"
 
 
-def _parameter_set(name: str, values: dict[str, float]) -> bytes:
+def _parameter_set(name: str, values: dict[str, float], types: dict[str, str]) -> bytes:
+    """The values as the FMU's types have them (an Integer parameter as a whole number)."""
     root = ET.Element(_q(SSV, "ParameterSet"), {"version": "1.0", "name": name})
     params = ET.SubElement(root, _q(SSV, "Parameters"))
     for key, value in values.items():
         p = ET.SubElement(params, _q(SSV, "Parameter"), {"name": key})
-        ET.SubElement(p, _q(SSV, "Real"), {"value": repr(float(value))})
+        integer = types[key] == "Integer"
+        ET.SubElement(p, _q(SSV, types[key]), {"value": str(int(value)) if integer else repr(float(value))})
     return ET.tostring(root, xml_declaration=True, encoding="UTF-8")
 
 
@@ -73,7 +75,7 @@ def _connect(parent, start, start_connector, end, end_connector):
 def export_ssp(sc: Scenario, robot: Robot, out: str | Path, fmu_dir=None) -> Path:
     n = robot.n
     paths = fmu_paths(sc, n, fmu_dir)
-    settings = module_settings(sc.controller, robot, sc.T)
+    settings = module_settings(sc.controller, robot, sc.T, q0=desired(sc, n)(0.0)[0])
     out = Path(out)
     root = ET.Element(_q(SSD, "SystemStructureDescription"), {"version": "1.0", "name": sc.name,
                                                               "description": sc.description or sc.name})
@@ -89,9 +91,10 @@ def export_ssp(sc: Scenario, robot: Robot, out: str | Path, fmu_dir=None) -> Pat
     for k in range(1, n + 1):
         master_cons += [(name_m[v], "input") for kind in "AC" for v in ports.master_names(kind, k)]
         master_cons += [(name_m[v], "output") for kind in "BD" for v in ports.master_names(kind, k)]
+    types_m = _types(paths["master"])
     files["resources/master.ssv"] = _parameter_set(
-        "master", dict(spec_m.parameters) if spec_m else master_parameters(robot, sc.controller.lambda_))
-    _component(elements, "master", master_source, master_cons, "resources/master.ssv", _types(paths["master"]))
+        "master", dict(spec_m.parameters) if spec_m else master_parameters(robot, sc.controller.lambda_), types_m)
+    _component(elements, "master", master_source, master_cons, "resources/master.ssv", types_m)
     for k, s in enumerate(settings, start=1):
         spec = sc.fmus.modules.get(k)
         name = f"module{k}"
@@ -105,11 +108,12 @@ def export_ssp(sc: Scenario, robot: Robot, out: str | Path, fmu_dir=None) -> Pat
             files[source] = paths["module"]
             resolved = {p: p for p in ports.SENSORS + [ports.TORQUE] + sum((ports.module_names(x) for x in KINDS), [])}
             values = module_parameters(s)
-        files[f"resources/{name}.ssv"] = _parameter_set(name, values)
+        types = _types(files[source])
+        files[f"resources/{name}.ssv"] = _parameter_set(name, values, types)
         own = {"input": ports.module_names("B") + ports.module_names("D"),
                "output": ports.module_names("A") + ports.module_names("C")}
         cons = [(resolved[p], kind) for kind, names in own.items() for p in names if resolved.get(p)]
-        _component(elements, name, source, cons, f"resources/{name}.ssv", _types(files[source]))
+        _component(elements, name, source, cons, f"resources/{name}.ssv", types)
         for kind in KINDS:  # A and C up to the master, B and D down to the module
             for ours, theirs in zip(ports.module_names(kind), ports.master_names(kind, k)):
                 if not resolved.get(ours):

@@ -133,10 +133,12 @@ class Plant:
         self._solver.SolveSteps(self._mbs, self._ss)
         self.t, self._now = t_end, None
 
-    def read(self) -> tuple[np.ndarray, np.ndarray]:
-        """The joint angle and rate each module's encoder reports now (read-only arrays)."""
+    def read(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The joint angle and rate each module's encoder reports now, and the output encoder's link
+        angle (read-only arrays)."""
         state = self._state()
-        return self.encoders.read(self.t, *(state[2:] if self._motor_side else state[:2]))
+        return (*self.encoders.read(self.t, *(state[2:] if self._motor_side else state[:2])),
+                self.encoders.link(state[0]))
 
     def state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """q, q̇, θ_m/N, θ̇_m/N now: the cheap part of outputs()."""

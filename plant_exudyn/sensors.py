@@ -17,10 +17,18 @@ class Encoders:
         shaft_ratio = gear_ratios if settings.side == "motor" else np.ones_like(gear_ratios)
         self.resolution = (2 * np.pi / (settings.counts_per_rev * shaft_ratio)
                            if settings.counts_per_rev else None)
+        # the output encoder: the primary one (side link), or the one beside the motor encoder
+        link_counts = settings.counts_per_rev if settings.side == "link" else settings.link_counts_per_rev
+        self.link_resolution = 2 * np.pi / link_counts if link_counts else None
         self._history: deque[tuple[float, np.ndarray]] = deque()
 
     def quantise(self, angle: np.ndarray) -> np.ndarray:
         return angle if self.resolution is None else np.round(angle / self.resolution) * self.resolution
+
+    def link(self, q: np.ndarray) -> np.ndarray:
+        """The output encoder's angle of the link angles q."""
+        r = self.link_resolution
+        return q if r is None else np.round(q / r) * r
 
     def read(self, t: float, angle: np.ndarray, rate: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         q = self.quantise(angle)

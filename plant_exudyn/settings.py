@@ -18,6 +18,9 @@ class Encoder(Strict):
     velocity: Literal["exact", "difference"] = Field(
         "exact", description="exact rate, or a backward difference of the (quantised) angle over velocity_window")
     velocity_window: Positive = Field(1e-3, description="difference window, s")
+    link_counts_per_rev: Optional[Annotated[int, Field(gt=0)]] = Field(
+        None, description="side motor: counts per revolution of the output encoder beside it (the link angle that "
+                          "controller.compliance dual reads); none = exact angle")
 
 
 class PlantSettings(Strict):

@@ -434,3 +434,14 @@ def test_a_scenario_given_where_a_robot_is_asked_for_is_named_as_one_with_its_ro
             "scenarios/robots/paper_3module.yaml")
     assert len(run.stderr.splitlines()) == 1 and "unknown key" not in run.stderr
     refused(vdcsim("robot", ROOT / "scenarios" / "paper_3module_compliant.yaml"), "this is a scenario (keys ")
+
+
+def test_a_link_angle_estimate_without_the_drive_it_estimates_is_refused_naming_the_keys():
+    compliant = ROOT / "scenarios" / "paper_3module_compliant_dual.yaml"
+    refused(vdcsim("validate", compliant, "--set", "plant.encoder.side=link"),
+            "controller.compliance.mode: 'dual' reads the motor encoder: it needs plant.encoder.side: motor")
+    run = vdcsim("validate", compliant, "--set", "plant.variant=rigid")
+    refused(run, "'dual' estimates a harmonic drive's wind-up: it needs plant.variant: compliant")
+    assert "paper_3module_compliant_dual.yaml:10:" in run.stderr  # where the key is written
+    refused(vdcsim("validate", compliant, "--set", "controller.compliance.mode=duall"),
+            "did you mean 'dual'?")

@@ -21,6 +21,7 @@ from orchestrator.fmu import FMUError, FMUInstance
 
 N = 3
 FMIS = [2, 3]
+SENSORS = ("q", "qdot", "q_link")  # the module FMU's continuous inputs
 
 
 def names(prefix, size):
@@ -72,7 +73,7 @@ def test_master_fmu_equals_reference(fmus, fmi):
 MODULE_OUT = ["A.q", "A.qdot", *names("C.A_Fstar_r", 6), *names("C.C_Fstar_r", 6), "tau", "tau_star", "qdot_r",
               "qddot_r", *names("theta_hat_A", 13), *names("theta_hat_C", 13), "I_m_hat", "d_hat",
               *names("s_A", 13), *names("s_C", 13), *names("dV_A", 6), *names("dV_C", 6), "dqdot",
-              "nu_A", "nu_C", "nu_joint", "nu_m"]
+              "q_hat", "tau_s_hat", "phi_hat", "delta_hat", "nu_A", "nu_C", "nu_joint", "nu_m"]
 B_IN = ["B.seq", "B.t0", "B.qdot_r", *names("B.C_V", 6), *names("B.C_Vr", 6), *names("B.dC_Vr", 6),
         *names("B.C_g", 3), "B.qd", "B.qd_dot", "B.qd_ddot"]
 
@@ -121,9 +122,9 @@ def run_module(fmu, rng, settings, periods=150, late_B_every=7):
             node.step(h)
 
     def sensors():
-        q, qdot = rng.uniform(-1, 1), rng.uniform(-2, 2)
-        fmu.set(["q", "qdot"], [q, qdot])
-        node.q, node.qdot = q, qdot
+        q, qdot, q_link = rng.uniform(-1, 1), rng.uniform(-2, 2), rng.uniform(-1, 1)
+        fmu.set(["q", "qdot", "q_link"], [q, qdot, q_link])
+        node.q, node.qdot, node.q_link = q, qdot, q_link
 
     pending = None
     for p in range(periods):
@@ -154,19 +155,22 @@ def run_module(fmu, rng, settings, periods=150, late_B_every=7):
 
 
 @pytest.mark.parametrize("fmi", FMIS)
-@pytest.mark.parametrize("tight", [True, False])
-def test_module_fmu_equals_reference_with_adaptation(fmus, fmi, tight):
-    rng = np.random.default_rng(100 * fmi + tight)
-    settings = random_settings(rng, tight_bounds=tight)
+@pytest.mark.parametrize("tight, mode", [(True, "none"), (False, "none"), (True, "deflection"), (False, "dual")])
+def test_module_fmu_equals_reference_with_adaptation(fmus, fmi, tight, mode):
+    rng = np.random.default_rng(100 * fmi + tight + 10 * mc.MODES.index(mode))
+    settings = random_settings(rng, tight_bounds=tight, compliance=mode)
     fmu = FMUInstance(fmus[("vdc_module", fmi)], "module")
     fmu.initialize(module_parameters(settings))
     worst = run_module(fmu, rng, settings)
+    if mode != "none":  # the estimate moved across the drive law's segments, and δ̂ with dual
+        phi = fmu.get(["phi_hat", "delta_hat", "tau_s_hat"])
+        assert abs(phi[0]) > 1e-3 and (abs(phi[1]) > 1e-3) == (mode == "dual")
     est = fmu.get(names("theta_hat_A", 13))
     assert np.any(np.abs(est - settings.initial.theta_A) > 1e-6), "adaptation never moved"
     if tight:  # some estimates sit on their bounds: the clipping path was taken
         ad = settings.adaptation
         assert np.any(np.isclose(est, ad.theta_A_lo, rtol=0, atol=1e-15) | np.isclose(est, ad.theta_A_hi, rtol=0, atol=1e-15))
-    print(f"\nFMI {fmi}, tight bounds {tight}: worst relative difference {worst:.2e}")
+    print(f"\nFMI {fmi}, tight bounds {tight}, compliance {mode}: worst relative difference {worst:.2e}")
     fmu.close()
 
 
@@ -290,7 +294,8 @@ def test_the_messages_are_declared_once_in_the_variable_tables():
             assert set(ports.master_names(kind, k)) <= master, kind
         assert all(module[name].causality == ("output" if kind in "AC" else "input")
                    for name in ports.module_names(kind))
-    assert ports.SENSORS == ports.FIELDS["A"] == ["q", "qdot"] and module[ports.TORQUE].causality == "output"
+    assert ports.SENSORS[:2] == ports.FIELDS["A"] == ["q", "qdot"] and module[ports.TORQUE].causality == "output"
+    assert ports.SENSORS == list(SENSORS)
     assert {name.split("[")[0] for name in ports.FIELDS["B"]} == {f.name for f in fields(mc.BMessage)}
     assert ports.DIAGNOSTICS[0] == "tau_star" and all(module[d].causality == "output" for d in ports.DIAGNOSTICS)
 
@@ -305,6 +310,10 @@ def test_the_messages_are_declared_once_in_the_variable_tables():
     ({"adaptation_step": 0.0}, "adaptation_step = 0 must be > 0"),
     ({"K_A[1]": -1.0}, "K_A must be symmetric positive definite"),
     ({"rho_C[13]": 0.0}, "rho_C[13] = 0 must be > 0"),
+    ({"compliance.mode": 3}, "compliance.mode = 3 must be 0 (none), 1 (deflection) or 2 (dual)"),
+    ({"compliance.mode": 1, "drive.T1": 3.0}, "drive.T1 = 3 and T2 = 2 must satisfy 0 < T1 < T2"),
+    ({"compliance.mode": 2, "drive.K2": 0.0}, "drive.K1, K2, K3 = 10000, 0, 10000 must be > 0"),
+    ({"compliance.mode": 2, "compliance.omega_c": -1.0}, "compliance.omega_c = -1 must be > 0"),
 ])
 def test_bad_module_parameters_are_refused_by_name(fmus, fmi, change, message):
     with FMUInstance(fmus[("vdc_module", fmi)], "bad") as fmu, \
@@ -443,20 +452,20 @@ def test_an_importer_that_interpolates_continuous_inputs_gets_the_outputs_of_the
     path = fmus[("vdc_module", fmi)]
     inputs = [s.name for s in variables.module().scalars if s.causality == "input"]
     assert {v.name: v.variability for v in read_model_description(str(path)).modelVariables
-            if v.causality == "input"} == {**{n: "discrete" for n in inputs}, "q": "continuous", "qdot": "continuous"}
-    rng, settings = np.random.default_rng(4), random_settings(np.random.default_rng(9))
+            if v.causality == "input"} == {**{n: "discrete" for n in inputs}, **{n: "continuous" for n in SENSORS}}
+    rng, settings = np.random.default_rng(4), random_settings(np.random.default_rng(9), compliance="dual")
     h, steps, per = 1e-4, 100, 10  # 10 periods of 10 steps
     times = np.array([float(f"{i * h:.4f}") for i in range(steps + 1)])  # as written in a file
     period = np.minimum(np.arange(steps + 1) // per, steps // per - 1)
     B = {n: rng.uniform(-1, 1, steps // per)[period] for n in inputs if n.startswith("B.") or n == "D.tau_a"}
     B["B.seq"], B["B.t0"] = period + 1.0, period * settings.T
-    signals = {**B, "q": 0.3 * np.sin(40 * times), "qdot": 12 * np.cos(40 * times)}
+    signals = {**B, "q": 0.3 * np.sin(40 * times), "qdot": 12 * np.cos(40 * times), "q_link": 0.2 * np.sin(30 * times)}
     table = np.zeros(steps + 1, dtype=[("time", float)] + [(n, float) for n in signals])
     table["time"] = times
     for n, v in signals.items():
         table[n] = v
     params = module_parameters(settings)
-    out = ["tau", *names("C.A_Fstar_r", 6), *names("C.C_Fstar_r", 6), "A.q", "A.qdot", "I_m_hat", "d_hat"]
+    out = ["tau", *names("C.A_Fstar_r", 6), *names("C.C_Fstar_r", 6), "A.q", "A.qdot", "I_m_hat", "d_hat", "delta_hat"]
     got = simulate_fmu(str(path), start_time=0.0, stop_time=steps * h, output_interval=h, input=table,
                        start_values=params, output=out, validate=False)
     with FMUInstance(path, "by hand") as fmu:
@@ -465,7 +474,7 @@ def test_an_importer_that_interpolates_continuous_inputs_gets_the_outputs_of_the
         for n in range(steps):
             t = n * h  # fmpy's grid; the discrete value is the row at (or just before) t, as fmpy takes it
             row = max(i for i in range(steps + 1) if times[i] <= t or np.isclose(times[i], t))
-            fmu.set(list(signals), [np.interp(t, times, v) if k in ("q", "qdot") else v[row]
+            fmu.set(list(signals), [np.interp(t, times, v) if k in SENSORS else v[row]
                                     for k, v in signals.items()])
             fmu.do_step(t, h)
             want.append(fmu.get(out))

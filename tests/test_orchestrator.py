@@ -83,7 +83,7 @@ def python_closed_loop(sc, robot):
     qd0, qd_dot0, _ = des(0.0)
     plant = Plant(robot, sc.plant, q0=qd0, qdot0=qd_dot0)
     chain = kin.Chain.from_robot(robot)
-    nodes = [ref.ModuleNode(s) for s in module_settings(sc.controller, robot, sc.T)]
+    nodes = [ref.ModuleNode(s) for s in module_settings(sc.controller, robot, sc.T, q0=qd0)]
     q_log = []
     for p in range(int(round(sc.duration / T))):
         t0 = p * T
@@ -92,9 +92,9 @@ def python_closed_loop(sc, robot):
             plant.advance(t)
             for node in nodes:
                 node.step(t - node.time) if t > node.time else None
-            q, qdot = plant.read()
+            q, qdot, q_link = plant.read()
             for k, node in enumerate(nodes):
-                node.q, node.qdot = q[k], qdot[k]
+                node.q, node.qdot, node.q_link = q[k], qdot[k], q_link[k]
             if j == 0:
                 q_log.append(plant.outputs().q)
                 A = np.array([[nd.evaluate()["A.q"], nd.out["A.qdot"]] for nd in nodes])
@@ -112,17 +112,23 @@ def python_closed_loop(sc, robot):
     return np.array(q_log)
 
 
+RIGID, COMPLIANT = {"variant": "rigid"}, {"variant": "compliant", "encoder": {"side": "motor"}}
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("slave_rate", [1000, 10000])
-def test_ideal_network_matches_an_all_python_run(tmp_path, fmu_cache, slave_rate):
-    sc, robot = load(tmp_path, duration=0.3, rates={"master": 1000, "slave": slave_rate})
+@pytest.mark.parametrize("slave_rate, plant, compliance", [
+    (1000, RIGID, "none"), (10000, RIGID, "none"), (10000, COMPLIANT, "deflection"), (10000, COMPLIANT, "dual")])
+def test_ideal_network_matches_an_all_python_run(tmp_path, fmu_cache, slave_rate, plant, compliance):
+    sc, robot = load(tmp_path, duration=0.3, rates={"master": 1000, "slave": slave_rate}, plant=plant,
+                     controller={"compliance": {"mode": compliance}})
     out = tmp_path / "run.mcap"
     execute(sc, robot, out, fmu_dir=fmu_cache)
     q_cosim = read_topics(out)["/joints"]["q"]
     q_python = python_closed_loop(sc, robot)
     assert q_cosim.shape == q_python.shape
     diff = np.abs(q_cosim - q_python).max()
-    print(f"\nslave rate {slave_rate} Hz: max |q_cosim − q_python| = {diff:.2e} rad over {sc.duration} s")
+    print(f"\nslave rate {slave_rate} Hz, compliance {compliance}: max |q_cosim − q_python| = {diff:.2e} rad "
+          f"over {sc.duration} s")
     assert diff <= 1e-9
 
 

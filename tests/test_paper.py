@@ -52,6 +52,10 @@ PUBLISHED = {
     "paper_3module_compliant": {"max_error": [43.78, 475.3, 187.4], "rms_error": [22.09, 446.1, 157.7],
                                 "peak_torque": [1.321, 7.966, 1.352]},
     "paper_3module network.coupling=jacobi": {"max_error": [9.75, 42.26, 44.75]},  # README, Exchanging
+    "paper_3module_compliant_deflection": {"max_error": [17.86, 62.10, 31.05], "rms_error": [10.05, 9.05, 13.09],
+                                           "peak_torque": [1.325, 8.296, 1.339]},
+    "paper_3module_compliant_dual": {"max_error": [22.98, 56.77, 37.73], "rms_error": [4.65, 5.53, 4.58],
+                                     "peak_torque": [1.350, 8.204, 1.339]},
 }
 
 
@@ -163,3 +167,74 @@ def test_results_converge_as_the_slave_loop_rate_rises(run):
     # 2.5× the rate brings the run 1.4× closer to the 10 kHz one (measured: 11.3 → 7.9 µrad); the
     # 10 kHz run is no converged limit, so this is a band, not an order
     assert 1.2 < d1 / d2 < 2.0
+
+
+# -- compliance-aware control: the link's precision on harmonic drives --------------------------------
+BUS = ("network.latency={type: bus, bit_rate: 100.0e+6, hop_delay: 0.6e-6, header_bits: 64, word_bits: 64}",
+       "network.compute_master={type: uniform, low: 40.0e-6, high: 60.0e-6}",
+       "network.compute_slave={type: fixed, value: 5.0e-6}")  # scenarios/paper_3module_bus.yaml's network
+QUANTISED = ("plant.encoder.counts_per_rev=131072", "plant.encoder.velocity=difference")  # 2^17, differenced
+
+
+def test_the_link_angle_estimate_brings_the_link_within_70_and_60_urad(run):
+    """The issue's figures, 2 s with every estimate 30 % off on an ideal network: ≤ 70 µrad with
+    deflection, ≤ 60 with dual (motor-side sensing alone leaves 475 µrad at joint 2)."""
+    deflection, _, _, _ = run("paper_3module_compliant_deflection")
+    dual, _, _, _ = run("paper_3module_compliant_dual")
+    print("\nmax |e| µrad, deflection:", deflection.max_error * 1e6, " dual:", dual.max_error * 1e6)
+    assert np.all(deflection.max_error <= 70e-6) and np.all(dual.max_error <= 60e-6)
+    assert np.all(dual.rms_error < deflection.rms_error)  # the link encoder takes the model's error out
+
+
+@pytest.mark.parametrize("scale", [0.8, 1.2])
+def test_dual_holds_the_link_within_70_urad_with_the_stiffness_model_20_percent_off(run, scale):
+    summary, _, _, _ = run("paper_3module_compliant_dual", f"controller.compliance.stiffness_scale={scale}")
+    print(f"\ndual, stiffness ×{scale}: max |e| µrad", summary.max_error * 1e6)
+    assert np.all(summary.max_error <= 70e-6)
+
+
+def test_deflections_settled_error_is_the_stiffness_models_error_by_the_catalog_law(run):
+    """With K̂ = s·K (T1, T2 kept) the law gives φ̂ = Φ(τ̄_s)/s on every segment, and the loop holds
+    q̂ = θ − φ̂ on target: at rest the link moves by Φ(τ̄_s)(1 − 1/s). At rest τ̄_s is what the motor
+    holds, the flexspline's torque plus the motor-side disturbance d (the controller cannot tell them
+    apart): worked out from the plant's spring torque and the robot file's drive law."""
+    _, exact, _, robot = run("paper_3module_compliant_deflection")
+    _, soft, _, _ = run("paper_3module_compliant_deflection", "controller.compliance.stiffness_scale=0.9")
+    held = exact["/plant"]["spring_torque"][-1] + [m.joint.disturbance for m in robot.modules]
+    law = np.array([m.harmonic_drive.deflection(t) for m, t in zip(robot.modules, held)]) * (1 - 1 / 0.9)
+    shift = soft["/joints"]["error"][-1] - exact["/joints"]["error"][-1]
+    print("\nsettled shift µrad:", shift * 1e6, " Φ(τ_s + d)(1 − 1/0.9) µrad:", law * 1e6)
+    assert np.allclose(shift, law, rtol=0.02, atol=0.05e-6)
+
+
+@pytest.mark.parametrize("name", ["paper_3module_compliant_deflection", "paper_3module_compliant_dual"])
+def test_rigid_against_compliant_with_a_link_angle_estimate(run, name):
+    """Beside the motor-sensed comparison above: both settle; the angle A reports is q̂ = θ − φ̂ − δ̂
+    with the logged φ̂, δ̂ and the plant's θ (to rounding), so the link's error is the controller's
+    plus what the estimate misses, e = (q_d − q̂) + (φ − φ̂ − δ̂); and the motion is the rigid arm's
+    to within the link error bound, 10× closer than motor-side sensing alone."""
+    _, rigid, _, _ = run("paper_3module")
+    _, blind, _, _ = run("paper_3module_compliant")
+    _, comp, _, _ = run(name)
+    j, sel = settled(comp)
+    assert np.abs(j["qdot"][sel]).max() < 1e-3 and np.ptp(j["error"][sel], axis=0).max() < 2e-5
+    pc, dr = comp["/plant"], comp["/drive"]
+    at = np.searchsorted(j["t"], pc["t"])
+    assert np.allclose(j["t"][at], pc["t"]) and np.array_equal(dr["t"], j["t"])
+    q_hat = pc["theta"] - dr["phi_hat"][at] - dr["delta_hat"][at]
+    assert np.abs(j["q_measured"][at] - q_hat).max() < 1e-12
+    e_link, e_hat = j["error"][at], j["qd"][at] - j["q_measured"][at]
+    assert np.allclose(e_link, e_hat + pc["deflection"] - dr["phi_hat"][at] - dr["delta_hat"][at], atol=1e-12)
+    assert (np.abs(dr["delta_hat"]).max() > 1e-6) == name.endswith("dual")
+    diff = np.abs(j["q"] - rigid["/joints"]["q"]).max(axis=0)
+    diff_blind = np.abs(blind["/joints"]["q"] - rigid["/joints"]["q"]).max(axis=0)
+    print(f"\n{name}: max |q − q_rigid| µrad", diff * 1e6, " motor-side alone:", diff_blind * 1e6)
+    assert np.all(diff <= 70e-6) and diff.max() < 0.1 * diff_blind.max()
+
+
+@pytest.mark.parametrize("name", ["paper_3module_compliant_deflection", "paper_3module_compliant_dual"])
+def test_a_quantised_motor_encoder_and_the_bus_keep_the_link_within_10_percent(run, name):
+    ideal, _, _, _ = run(name)
+    real, _, _, _ = run(name, *BUS, *QUANTISED)
+    print(f"\n{name}: max |e| µrad ideal", ideal.max_error * 1e6, " bus + 2^17 counts:", real.max_error * 1e6)
+    assert np.all(real.max_error <= 1.10 * ideal.max_error)

@@ -217,12 +217,13 @@ def test_motor_encoder_reads_the_reflected_motor_angle_quantised():
     robot = load_robot(PAPER_ROBOT)
     enc = Encoder(side="motor", counts_per_rev=4096)
     plant = Plant(robot, PlantSettings(variant="compliant", encoder=enc), q0=[0.0, 0.4, 0.0])
-    q_meas, _ = plant.read()
+    q_meas, _, q_link = plant.read()
     out = plant.outputs()
     res = 2 * np.pi / (4096 * 100)
     assert np.abs(q_meas - out.theta).max() <= res / 2 + 1e-15
     assert np.allclose(q_meas / res, np.round(q_meas / res), atol=1e-9)
     assert abs(out.theta[1] - out.q[1]) > res  # the motor side sees the wind-up, not the link
+    assert np.array_equal(q_link, out.q)  # and the output encoder beside it, exact unless given counts
 
 
 def test_difference_velocity_estimate():
@@ -233,7 +234,7 @@ def test_difference_velocity_estimate():
     qs = []
     for i in range(0, 21):
         plant.advance(i * 1e-4)
-        q, v = plant.read()
+        q, v, _ = plant.read()
         qs.append(q)
     # at t = 2 ms the estimate spans exactly the last millisecond
     assert v[0] == pytest.approx((qs[20][0] - qs[10][0]) / 1e-3, rel=1e-12)

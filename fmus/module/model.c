@@ -84,6 +84,14 @@ int model_check(const ModelData *m, char *msg, size_t len) {
     REQUIRE(m->F_c >= 0, "F_c = %g must be >= 0", m->F_c);
     REQUIRE(m->b >= 0, "b = %g must be >= 0", m->b);
     REQUIRE(m->eps > 0, "eps = %g must be > 0", m->eps);
+    REQUIRE(m->compliance_mode >= 0 && m->compliance_mode <= 2,
+            "compliance.mode = %lld must be 0 (none), 1 (deflection) or 2 (dual)", (long long)m->compliance_mode);
+    if (m->compliance_mode != 0) {
+        REQUIRE(m->K1 > 0 && m->K2 > 0 && m->K3 > 0, "drive.K1, K2, K3 = %g, %g, %g must be > 0", m->K1, m->K2, m->K3);
+        REQUIRE(0 < m->T1 && m->T1 < m->T2, "drive.T1 = %g and T2 = %g must satisfy 0 < T1 < T2", m->T1, m->T2);
+        REQUIRE(m->omega_f > 0, "compliance.omega_f = %g must be > 0", m->omega_f);
+        REQUIRE(m->omega_c > 0, "compliance.omega_c = %g must be > 0", m->omega_c);
+    }
     if (check_bounds("theta_A", m->theta_A_lo, m->theta_A_hi, m->theta_A0, 13, msg, len) ||
         check_bounds("theta_C", m->theta_C_lo, m->theta_C_hi, m->theta_C0, 13, msg, len) ||
         check_bounds("I_m", &m->I_m_lo, &m->I_m_hi, &m->I_m0, 1, msg, len) ||
@@ -106,6 +114,39 @@ void model_initialize(ModelData *m) {
     memset(m->s_C, 0, sizeof(m->s_C));
     memset(m->dV_A, 0, sizeof(m->dV_A));
     memset(m->dV_C, 0, sizeof(m->dV_C));
+    m->tau_s_hat = m->tau_s0;
+}
+
+/* Φ(τ) = κ⁻¹(τ): the catalog's piecewise-linear wind-up at a transmitted torque (spec §3) */
+static double deflection_law(const ModelData *m, double tau) {
+    double phi1 = m->T1 / m->K1, phi2 = phi1 + (m->T2 - m->T1) / m->K2, a = fabs(tau), phi;
+    phi = a <= m->T1 ? a / m->K1 : (a <= m->T2 ? phi1 + (a - m->T1) / m->K2 : phi2 + (a - m->T2) / m->K3);
+    return tau > 0 ? phi : (tau < 0 ? -phi : 0.0);
+}
+
+/* φ̂ = Φ(τ̄_s); none: 0 */
+static double deflection_estimate(const ModelData *m) {
+    return m->compliance_mode == 0 ? 0.0 : deflection_law(m, m->tau_s_hat);
+}
+
+/* δ̂; before the first step dual's is seeded where its filter would settle on the first reading,
+ * θ − Φ(τ̄_s) − q_link (q̂ = q_link at the start), not at a stiffness model's error */
+static double correction(const ModelData *m) {
+    if (m->compliance_mode == 2 && !m->state.started) return m->q - deflection_estimate(m) - m->q_link;
+    return m->state.delta;
+}
+
+/* q̂ = θ − φ̂ − δ̂ (δ̂ = 0 with deflection); none: the encoder's angle as it is */
+static double link_angle_estimate(const ModelData *m) {
+    return m->compliance_mode == 0 ? m->q : m->q - deflection_estimate(m) - correction(m);
+}
+
+/* exact first-order holds: τ̄_s → τ_a + d̂ at ω_f; dual: δ̂ → θ − Φ(τ̄_s) − q_link at ω_c */
+static void filter_drive(ModelData *m, double d_hat, double dt) {
+    if (m->compliance_mode == 0) return;
+    if (m->compliance_mode == 2)
+        m->state.delta += -expm1(-m->omega_c * dt) * (m->q - deflection_estimate(m) - m->q_link - m->state.delta);
+    m->tau_s_hat += -expm1(-m->omega_f * dt) * (m->D_tau_a + d_hat - m->tau_s_hat);
 }
 
 /* The sensors as Communication A samples them at the start of the current period: committed when
@@ -116,7 +157,7 @@ static Sample current_sample(const ModelData *m) {
     now.period = (long)floor(m->time / m->T + 1e-9);
     if (s->samples[s->latest].period == now.period) return s->samples[s->latest];
     now.t = now.period * m->T;
-    now.q = m->q;
+    now.q = link_angle_estimate(m);
     now.qdot = m->qdot;
     return now;
 }
@@ -205,7 +246,7 @@ static void desired(const ModelData *m, double t, double *qd, double *qd_dot, do
 static void required(const ModelData *m, double t, double *qdot_r, double *qddot_r) {
     double qd, qd_dot, qd_ddot;
     desired(m, t, &qd, &qd_dot, &qd_ddot);
-    *qdot_r = qd_dot + m->lambda_ * (qd - m->q);           /* (1), local */
+    *qdot_r = qd_dot + m->lambda_ * (qd - link_angle_estimate(m)); /* (1), local, on q̂ */
     *qddot_r = qd_ddot + m->lambda_ * (qd_dot - m->qdot);
 }
 
@@ -245,6 +286,9 @@ void model_evaluate(ModelData *m) {
     m->dqdot = m->qdot_r - m->qdot;
     m->tau_star = m->I_m_hat * m->qddot_r + f_r + m->k * m->dqdot + m->d_hat; /* (29) */
     m->tau = m->tau_star + m->D_tau_a;                                           /* (28) */
+    m->q_hat = link_angle_estimate(m);
+    m->phi_hat = deflection_estimate(m);
+    m->delta_hat = correction(m);
     m->nu_A = nu_link(m->true_theta_A, m->theta_hat_A, m->rho_A, m->dV_A);
     m->nu_C = nu_link(m->true_theta_C, m->theta_hat_C, m->rho_C, m->dV_C);
     m->nu_joint = 0.5 * m->true_I_m * m->dqdot * m->dqdot + /* (39) */
@@ -265,10 +309,12 @@ int model_step(ModelData *m, double h, char *msg, size_t len) {
     }
     n = (long)substeps;
     commit_sample(m);
+    m->state.delta = correction(m);
+    m->state.started = 1;
     if (n < 1) n = 1;
     dt = h / n;
-    for (i = 0; i < n; i++) {
-        double qdot_r, qddot_r;
+    for (i = 0; i < n; i++) { /* every update from the values at the sub-step's start */
+        double qdot_r, qddot_r, d_hat = m->d_hat;
         required(m, m->time + i * dt, &qdot_r, &qddot_r);
         m->I_m_hat = p_update(m->I_m_hat, (qdot_r - m->qdot) * qddot_r, m->rho_m, m->I_m_lo, m->I_m_hi, dt); /* (32), (34) */
         m->d_hat = p_update(m->d_hat, qdot_r - m->qdot, m->rho_d, m->d_lo, m->d_hi, dt);                   /* (33), (35) */
@@ -278,6 +324,7 @@ int model_step(ModelData *m, double h, char *msg, size_t len) {
                 m->theta_hat_C[j] = p_update(m->theta_hat_C[j], m->s_C[j], m->rho_C[j], m->theta_C_lo[j], m->theta_C_hi[j], dt);
             }
         }
+        filter_drive(m, d_hat, dt);
     }
     return 0;
 }

@@ -15,6 +15,8 @@ typedef struct {
     int latest;
     int64_t last_seq; /* the last B processed */
     int has_B;
+    int started;  /* a step was taken: the link-angle estimate runs on its own state */
+    double delta; /* δ̂ of dual, once started */
 } ModelState;
 
 #endif

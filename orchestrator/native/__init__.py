@@ -48,9 +48,9 @@ _POINTERS, _UINTS, _DOUBLES = (ctypes.POINTER(t) for t in (ctypes.c_void_p, ctyp
 
 
 class _Tick(ctypes.Structure):
-    _fields_ = [("fmi", ctypes.c_int), ("n", ctypes.c_int), ("comp", _POINTERS), ("step", _POINTERS),
-                ("set", _POINTERS), ("get", _POINTERS), ("times", _DOUBLES), ("vr_sensors", _UINTS),
-                ("sensors", _DOUBLES), ("vr_tau", _UINTS), ("tau", _DOUBLES), ("activity", ctypes.POINTER(Activity)),
+    _fields_ = [("fmi", ctypes.c_int), ("n", ctypes.c_int), ("ns", ctypes.c_int), ("comp", _POINTERS),
+                ("step", _POINTERS), ("set", _POINTERS), ("get", _POINTERS), ("times", _DOUBLES),
+                ("vr_sensors", _UINTS), ("ns_k", ctypes.POINTER(ctypes.c_int)), ("sensors", _DOUBLES), ("vr_tau", _UINTS), ("tau", _DOUBLES), ("activity", ctypes.POINTER(Activity)),
                 ("codes", ctypes.POINTER(ctypes.c_int))]
 
 
@@ -61,25 +61,30 @@ def _codes(calls) -> ctypes.Array:
 
 class BatchTick:
     """One C call per slave tick for every module: step to t, set sensors, read τ. It works on the
-    caller's arrays in place: sensors (n×2, read), times and tau (n, written)."""
+    caller's arrays in place: sensors (n × ns, read; module k's port sets the first of its row),
+    times and tau (n, written)."""
 
     def __init__(self, fmus, sensor_ports, tau_ports, sensors: np.ndarray, times: np.ndarray, tau: np.ndarray,
                  cache: Path):
         fn = _function(cache, "vdcsim_tick")
         fn.argtypes = [ctypes.POINTER(_Tick), ctypes.c_double]
         self.fmus, n = fmus, len(fmus)
-        assert sensors.shape == (n, 2) and sensors.flags.c_contiguous and times.size == tau.size == n
+        ns = sensors.shape[1]
+        assert sensors.shape[0] == n and sensors.flags.c_contiguous and times.size == tau.size == n
+        assert all(len(p.vrs) <= ns for p in sensor_ports)
         ptr = ctypes.c_void_p
         self._keep = [(ptr * n)(*[f.fmu.component for f in fmus]),
                       (ptr * n)(*[ctypes.cast(f._raw_step, ptr) for f in fmus]),
                       (ptr * n)(*[ctypes.cast(f._raw_set, ptr) for f in fmus]),
                       (ptr * n)(*[ctypes.cast(f._raw_get, ptr) for f in fmus]),
-                      (ctypes.c_uint * (2 * n))(*[v for p in sensor_ports for v in p.vrs]),
+                      (ctypes.c_uint * (ns * n))(*[v for p in sensor_ports for v in p.vrs + [0] * (ns - len(p.vrs))]),
+                      (ctypes.c_int * n)(*[len(p.vrs) for p in sensor_ports]),
                       (ctypes.c_uint * n)(*[p.vrs[0] for p in tau_ports]), sensors, times, tau,
                       _codes([(f, fn) for f in fmus for fn in (act.DO_STEP, act.SET, act.GET)])]
-        comp, step, set_, get, vr_sensors, vr_tau = self._keep[:6]
-        self._ctx = ctypes.pointer(_Tick(3 if fmus[0].fmi3 else 2, n, comp, step, set_, get,
-                                         times.ctypes.data_as(_DOUBLES), vr_sensors, sensors.ctypes.data_as(_DOUBLES),
+        comp, step, set_, get, vr_sensors, ns_k, vr_tau = self._keep[:7]
+        self._ctx = ctypes.pointer(_Tick(3 if fmus[0].fmi3 else 2, n, ns, comp, step, set_, get,
+                                         times.ctypes.data_as(_DOUBLES), vr_sensors, ns_k,
+                                         sensors.ctypes.data_as(_DOUBLES),
                                          vr_tau, tau.ctypes.data_as(_DOUBLES), ctypes.pointer(fmus[0].activity),
                                          self._keep[-1]))
         self.fn = fn

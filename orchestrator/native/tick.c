@@ -27,10 +27,11 @@ typedef int (*get3_t)(void *, const unsigned *, size_t, double *, size_t);
 
 /* What a tick needs, set up once: the call per tick passes this and the time alone. */
 typedef struct {
-    int fmi, n;
+    int fmi, n, ns;             /* ns: sensors per module in the rows below (q, q̇, q_link) */
     void *const *comp, *const *step, *const *set, *const *get;
     double *times;              /* the modules' times, advanced here */
-    const unsigned *vr_sensors; /* q, q̇ of module k at 2k, 2k + 1 */
+    const unsigned *vr_sensors; /* module k's from ns k, the first ns_k[k] of them set */
+    const int *ns_k;
     const double *sensors;
     const unsigned *vr_tau;
     double *tau;
@@ -59,8 +60,9 @@ int vdcsim_tick(const Tick *c, double t) {
             c->times[k] = t;
         }
         ANNOUNCE(c, 3 * k + 1);
-        if ((c->fmi == 3 ? ((set3_t)c->set[k])(comp, c->vr_sensors + 2 * k, 2, c->sensors + 2 * k, 2)
-                         : ((set2_t)c->set[k])(comp, c->vr_sensors + 2 * k, 2, c->sensors + 2 * k)) > 1) {
+        if ((c->fmi == 3 ? ((set3_t)c->set[k])(comp, c->vr_sensors + c->ns * k, c->ns_k[k], c->sensors + c->ns * k,
+                                               c->ns_k[k])
+                         : ((set2_t)c->set[k])(comp, c->vr_sensors + c->ns * k, c->ns_k[k], c->sensors + c->ns * k)) > 1) {
             DONE(c);
             return 3 * k + 1;
         }

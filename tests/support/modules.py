@@ -10,7 +10,17 @@ def random_pd(rng, scale):
     return scale * (A @ A.T / 6 + np.eye(6))
 
 
-def random_settings(rng, tight_bounds=True) -> ModuleSettings:
+def random_compliance(rng, mode: str) -> mc.Compliance:
+    """A soft drive (φ̂ of the order of the angles) with segment ends the torques cross, fast filters:
+    every branch of Φ and both filters move within a short run."""
+    if mode == "none":
+        return mc.Compliance()
+    T1 = rng.uniform(0.2, 0.5)
+    return mc.Compliance(mode, mc.Stiffness(*rng.uniform(2, 20, 3), T1, T1 + rng.uniform(0.2, 0.6)),
+                         omega_f=rng.uniform(100, 500), omega_c=rng.uniform(100, 500), tau_s0=rng.normal())
+
+
+def random_settings(rng, tight_bounds=True, compliance: str = "none") -> ModuleSettings:
     theta_A0, theta_C0 = rng.uniform(-1, 1, 13), rng.uniform(-1, 1, 13)
     width = 0.05 if tight_bounds else 100.0  # tight: the P function's clipping is exercised
     ad = mc.Adaptation(
@@ -22,4 +32,4 @@ def random_settings(rng, tight_bounds=True) -> ModuleSettings:
         gains=mc.Gains(random_pd(rng, 50.0), random_pd(rng, 20.0), rng.uniform(10, 80), rng.uniform(20, 80)),
         adaptation=ad, friction=mc.Friction(F_c=rng.uniform(0, 0.5), b=rng.uniform(0, 0.3), eps=1e-2),
         initial=mc.Estimates(theta_A0, theta_C0, 0.2, 0.1), T=1e-3, adaptation_step=2.5e-4,
-        truth=mc.Estimates(theta_A0 + 0.01, theta_C0 - 0.01, 0.25, -0.05))
+        truth=mc.Estimates(theta_A0 + 0.01, theta_C0 - 0.01, 0.25, -0.05), compliance=random_compliance(rng, compliance))
