@@ -75,7 +75,7 @@ HAND = [
     ("(11) with ΔV_A", [(MODULE_C, "fc += m->K_C[6 * i + j] * m->dV_C[j];", "fc += m->K_C[6 * i + j] * m->dV_A[j];")]),
     ("(16) with −ΔV", [(MODULE_C, "sa += Y_A[6 * j + i] * m->dV_A[i];", "sa -= Y_A[6 * j + i] * m->dV_A[i];")]),
     ("desired extrapolation without ½", [(MODULE_C, "0.5 * m->B_qd_ddot * tau * tau", "m->B_qd_ddot * tau * tau")]),
-    ("local (1) with q − q_d", [(MODULE_C, "*qdot_r = qd_dot + m->lambda_ * (qd - m->q);", "*qdot_r = qd_dot + m->lambda_ * (m->q - qd);")]),
+    ("local (1) with q − q_d", [(MODULE_C, "*qdot_r = qd_dot + m->lambda_ * (qd - link_angle_estimate(m));", "*qdot_r = qd_dot + m->lambda_ * (link_angle_estimate(m) - qd);")]),
     ("(29) k on q̇_r", [(MODULE_C, "m->k * m->dqdot", "m->k * m->qdot_r")]),
     ("(28) τ* − τ_a", [(MODULE_C, "m->tau = m->tau_star + m->D_tau_a;", "m->tau = m->tau_star - m->D_tau_a;")]),
     ("friction compensation at q̇", [(MODULE_C, "m->F_c * tanh(m->qdot_r / m->eps)", "m->F_c * tanh(m->qdot / m->eps)")]),

@@ -63,14 +63,18 @@ def cmd_robot(args) -> int:
             target.commit()
         out.print(f"URDF: {args.urdf}")
     table = Table(title=f"{robot.name}: {robot.n} modules ({args.robot})",
-                  caption="masses kg, I_m = N²J_m kg m², friction N m and N m s/rad, stiffness N m/rad")
-    for col in ("module", "m_a", "m_b", "I_m", "N", "F_c", "b", "d", "K1/K2/K3"):
+                  caption="masses kg, I_m = N²J_m kg m², friction N m and N m s/rad, stiffness N m/rad; "
+                          "hysteresis H N m, k_h N m/rad; transmission error: the sum of its amplitudes, rad")
+    for col in ("module", "m_a", "m_b", "I_m", "N", "F_c", "b", "d", "K1/K2/K3", "hysteresis", "TE"):
         table.add_column(col, justify="right")
     for m in robot.modules:
         hd = m.harmonic_drive
+        hy = hd.hysteresis if hd else None
+        te = sum(h.amplitude for h in hd.transmission_error) if hd else 0.0
         table.add_row(m.name, f"{m.link_a.mass:g}", f"{m.link_b.mass:g}", f"{m.joint.I_m:.4g}", f"{m.joint.gear_ratio:g}",
                       f"{m.joint.coulomb:g}", f"{m.joint.viscous:g}", f"{m.joint.disturbance:g}",
-                      f"{hd.K1:.3g}/{hd.K2:.3g}/{hd.K3:.3g}" if hd else "rigid")
+                      f"{hd.K1:.3g}/{hd.K2:.3g}/{hd.K3:.3g}" if hd else "rigid",
+                      f"{hy.torque:.3g}, {hy.stiffness:.3g}" if hy else "-", f"{te:.3g}" if te else "-")
     out.print(table)
     # The feed-forward torques the paper's motion (q_kd = k q_d, §4) needs, by the VDC inverse dynamics.
     t = np.arange(0.0, args.duration + 1e-12, 1e-3)

@@ -13,8 +13,8 @@ from pydantic import Field, model_validator
 from controllers import trajectory as traj
 from controllers.description.robot import Robot, load_robot
 from controllers.description.schema import FileName, Finite, NonNegative, PerJoint, Positive, Strict, per_joint
-from controllers.description.yamlio import (InputError, Problem, key_path, parse_value, problem_at, read_yaml,
-                                              validate)
+from controllers.description.yamlio import (InputError, Problem, key_path, merged, parse_value, problem_at,
+                                              read_yaml, validate)
 from controllers.settings import Controller
 from plant_exudyn.settings import PlantSettings
 
@@ -397,17 +397,6 @@ def _shown(path: Path) -> str:
         return str(path)
 
 
-def _merge(base, child):
-    """child over base; a mapping whose 'type' changes (a union member) is replaced, not merged."""
-    if not (isinstance(base, dict) and isinstance(child, dict)) or base.get("type", child.get("type")) != child.get(
-            "type", base.get("type")):
-        return copy.deepcopy(child)
-    out = copy.deepcopy(base)
-    for key, value in child.items():
-        out[key] = _merge(base[key], value) if key in base else copy.deepcopy(value)
-    return out
-
-
 def _absolute_paths(data: dict, folder: Path) -> dict:
     """Paths in a scenario are relative to its own file: fix them before another file extends it."""
     data = copy.deepcopy(data)
@@ -445,7 +434,7 @@ def read_scenario(path: Path, chain: tuple = ()) -> tuple[dict, dict]:
     base_data, base_lines = read_scenario(base, chain + (path.resolve(),))
     merged_lines = {k: v if isinstance(v, tuple) else (str(base), v) for k, v in base_lines.items()}
     merged_lines.update(lines)
-    return _merge(_absolute_paths(base_data, base.parent), data), merged_lines
+    return merged(_absolute_paths(base_data, base.parent), data), merged_lines
 
 
 def load_scenario(path: str | Path, overrides: list[str] = (), sources: list[str] | None = None

@@ -10,7 +10,9 @@ a ``CoordinateSpringDamperExt`` to ground, per joint: the paper's joint model (2
 Compliant: a second ``NodeGenericODE2`` holds the reflected motor angles θ = θ_m/N (inertia N²J_m,
 which keeps the connector Jacobians exact), with the motor torque, disturbance and friction; per
 joint a ``CoordinateSpringDamperExt`` from q_k to θ_k is the flexspline: the catalog's piecewise
-stiffness (a symbolic user function; plain stiffness when K1 = K2 = K3) and damping.
+stiffness (a symbolic user function; plain stiffness when K1 = K2 = K3) and damping. A drive with
+hysteresis or a transmission error is instead a term of one ``ObjectGenericODE2`` on both nodes
+whose symbolic force function sees θ_k itself (variants.py).
 """
 from __future__ import annotations
 
@@ -89,17 +91,22 @@ def _coulomb(mbs, t, itemNumber, displacement, velocity, stiffness, damping, off
     return dynamicFrictionForce * esym.tanh(velocity / frictionProportionalZone)
 
 
-def flexspline_torque_function(hd: HarmonicDrive):
-    """The piecewise stiffness law of HarmonicDrive.spring_torque, plus damping, as a user function."""
+def catalog_torque(hd: HarmonicDrive, phi):
+    """HarmonicDrive.spring_torque in Exudyn's symbolic algebra (compiled into the user functions)."""
     K1, K2, K3, T1, T2 = hd.K1, hd.K2, hd.K3, hd.T1, hd.T2
     phi1, phi2 = hd.phi1, hd.phi2
+    a = esym.abs(phi)
+    T = esym.IfThenElse(a <= phi1, K1 * a, esym.IfThenElse(a <= phi2, T1 + K2 * (a - phi1), T2 + K3 * (a - phi2)))
+    return esym.sign(phi) * T
+
+
+def flexspline_torque_function(hd: HarmonicDrive):
+    """The piecewise stiffness law of HarmonicDrive.spring_torque, plus damping, as a user function."""
 
     def flexspline(mbs, t, itemNumber, displacement, velocity, stiffness, damping, offset, velocityOffset,
                    dynamicFrictionForce, staticFrictionOffsetForce, exponentialDecayStatic, viscousFrictionFactor,
                    frictionProportionalZone):
-        a = esym.abs(displacement)
-        T = esym.IfThenElse(a <= phi1, K1 * a, esym.IfThenElse(a <= phi2, T1 + K2 * (a - phi1), T2 + K3 * (a - phi2)))
-        return esym.sign(displacement) * T + damping * velocity
+        return catalog_torque(hd, displacement) + damping * velocity
 
     return flexspline
 
@@ -114,6 +121,7 @@ class Model:
     rotor: object  # ObjectGenericODE2 carrying N²J_m and the joint torque of the variant's motor side
     force: tuple  # (object, parameter name) the joint torque command goes into
     springs: list  # the drives' connectors (compliant: the flexsplines)
+    sliders: object  # the hysteresis sliders' memory (variants.Sliders), or None
     keep_alive: list  # symbolic user functions must outlive the system
 
 
@@ -151,8 +159,8 @@ def build(robot: Robot, variant, friction: bool) -> Model:
                 mbs.AddObject(ObjectConnectorCoordinateSpringDamperExt(
                     markerNumbers=[ground, mk], dynamicFrictionForce=j.coulomb,
                     frictionProportionalZone=j.coulomb_smoothing, springForceUserFunction=uf))
-    springs = variant.add_drives(mbs, link_node, motor_node, keep_alive)
+    springs, sliders = variant.add_drives(mbs, link_node, motor_node, keep_alive)
     # the torque acts where the rotor is: the tree's joints (rigid) or the motor node (compliant)
     force = (tree, "jointForceVector") if motor_node is None else (rotor, "forceVector")
     mbs.Assemble()
-    return Model(SC, mbs, tree, rotor, force, springs, keep_alive)
+    return Model(SC, mbs, tree, rotor, force, springs, sliders, keep_alive)

@@ -27,8 +27,8 @@ class Outputs:
     theta: np.ndarray  # reflected motor angles θ_m/N (= q when rigid)
     theta_dot: np.ndarray
     tau: np.ndarray  # the joint torque the actuators hold: τ_k clipped to the torque limits
-    deflection: np.ndarray  # φ = θ − q (zero when rigid)
-    spring_torque: np.ndarray  # torque the flexspline transmits (rigid: none, zeros)
+    deflection: np.ndarray  # φ = θ − q, the transmission error included (zero when rigid)
+    spring_torque: np.ndarray  # torque the flexspline transmits, hysteresis included (rigid: none, zeros)
     kinetic_energy: float
     potential_energy: float  # gravity + flexspline
     poses: kin.FramePoses
@@ -47,6 +47,7 @@ class Snapshot(NamedTuple):
     theta: np.ndarray
     theta_dot: np.ndarray
     tau: np.ndarray
+    sliders: np.ndarray  # the hysteresis sliders' positions (NaN where a drive has none)
 
 
 class OutputsModel:
@@ -63,8 +64,7 @@ class OutputsModel:
 
     def at(self, s: Snapshot) -> Outputs:
         robot, q, qdot = self.robot, s.q, s.qdot
-        phi = s.theta - q
-        spring, e_spring = self.variant.drives(phi, s.theta_dot - qdot)
+        spring, e_spring = self.variant.drives(s)
         V = kin.velocities(self.chain, q, qdot)
         poses = kin.frame_poses(self.chain, q)
         kinetic = 0.5 * float(self.I_m @ s.theta_dot**2)
@@ -74,8 +74,8 @@ class OutputsModel:
                                    (mod.link_b, self.masses[k, 1], V.C[k], poses.R_C[k])):
                 kinetic += 0.5 * Vk @ M @ Vk
                 potential += link.mass * robot.g @ (poses.p_C[k] + R @ np.array(link.com))
-        return Outputs(s.t, q, qdot, s.theta, s.theta_dot, np.array(s.tau, dtype=float), phi, spring, kinetic,
-                       potential, poses)
+        return Outputs(s.t, q, qdot, s.theta, s.theta_dot, np.array(s.tau, dtype=float), s.theta - q, spring,
+                       kinetic, potential, poses)
 
 
 class Plant:
@@ -146,7 +146,9 @@ class Plant:
 
     def snapshot(self) -> Snapshot:
         """The state and the held torque now, for the outputs model (what a log writer is handed)."""
-        return Snapshot(self.t, *self._state(), self._tau.copy())
+        sliders = self.model.sliders
+        return Snapshot(self.t, *self._state(), self._tau.copy(),
+                        np.full(self.robot.n, np.nan) if sliders is None else sliders.positions())
 
     def outputs(self) -> Outputs:
         return self.outputs_model.at(self.snapshot())
@@ -229,8 +231,11 @@ class Plant:
         return self._now
 
     def set_state(self, q, qdot, theta, theta_dot) -> None:
-        """Put the arm in a state (link and reflected motor angles and rates; θ = q when rigid)."""
+        """Put the arm in a state (link and reflected motor angles and rates; θ = q when rigid), the
+        hysteresis sliders relaxed."""
         self._now = None
+        if self.model.sliders is not None:
+            self.model.sliders.relax(q, theta)
         sd = self.model.mbs.systemData
         x, v = self.variant.join(q, qdot, theta, theta_dot)
         for config in (exu.ConfigurationType.Initial, exu.ConfigurationType.Current):

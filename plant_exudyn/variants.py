@@ -7,11 +7,13 @@ outputs). Plant and the log's writer hold one and never ask which it is; a varia
 keeps the robot's data, not Exudyn's handles)."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from controllers.description.robot import Robot
 
-from .model import flexspline_torque_function  # first: it loads Exudyn's fast build, quietly
+from .model import catalog_torque, esym, flexspline_torque_function  # first: it loads Exudyn's fast build, quietly
 from exudyn.advancedUtilities import CreateSymbolicUserFunction  # noqa: E402
 from exudyn.itemInterface import (MarkerNodeCoordinate, NodeGenericODE2,  # noqa: E402
                                   ObjectConnectorCoordinateSpringDamperExt, ObjectGenericODE2)
@@ -53,22 +55,28 @@ class Rigid:
             dampingMatrix=np.zeros((n, n)), forceVector=[0.0] * n))
         return rotor, link_node, None
 
-    def add_drives(self, mbs, link_node, motor_node, keep_alive) -> list:
-        return []
+    def add_drives(self, mbs, link_node, motor_node, keep_alive) -> tuple[list, None]:
+        """The drives' Exudyn items and the hysteresis sliders' memory (Sliders): none."""
+        return [], None
 
     def coupling(self) -> tuple[np.ndarray, np.ndarray]:
         """Stiffness and damping between the coordinates, linearised at their stiffest (n × n)."""
         return np.zeros((self.n, self.n)), np.zeros((self.n, self.n))
 
-    def drives(self, phi, phidot) -> tuple[np.ndarray, float]:
-        """The torque each drive transmits at a wind-up φ, and their energy: none."""
-        return np.zeros_like(phi), 0.0
+    def drives(self, s) -> tuple[np.ndarray, float]:
+        """The torque each drive transmits at a snapshot (plant.Snapshot), and their energy: none."""
+        return np.zeros(self.n), 0.0
 
 
 class Compliant(Rigid):
     """A second coordinate per joint, the reflected motor angle θ = θ_m/N (inertia N²J_m, the motor
     torque, friction and disturbance), tied to the link by the flexspline: the catalog's piecewise
-    stiffness and damping (the latter with friction on)."""
+    stiffness and damping (the latter with friction on), optionally hysteresis and a transmission error.
+
+    The flexspline winds up by φ_e = θ + e(Nθ) − q: the transmission error e shifts where the output
+    sits at a motor angle. Its torque τ_s = κ(φ_e) + c φ̇_e + f_h drives the link and holds the rotor back
+    by τ_s (1 + N e′) (the virtual work of φ_e); f_h = clip(k_h (φ_e − x), ±H) is the hysteresis slider's,
+    x its position (Sliders)."""
 
     name = "compliant"
 
@@ -78,7 +86,11 @@ class Compliant(Rigid):
             if m.harmonic_drive is None:
                 raise ValueError(f"module '{m.name}' has no harmonic_drive data; the compliant plant needs it")
         self.hds = [m.harmonic_drive for m in robot.modules]
+        self.N = np.array([m.joint.gear_ratio for m in robot.modules])
         self.damping = np.array([hd.damping if friction else 0.0 for hd in self.hds])
+        # drives beyond a spring-damper connector: they need θ itself or a slider's memory
+        self.extended = [k for k, hd in enumerate(self.hds) if hd.hysteresis or hd.transmission_error]
+        self.hysteretic = [k for k, hd in enumerate(self.hds) if hd.hysteresis]
 
     @property
     def coordinates(self) -> int:
@@ -92,8 +104,25 @@ class Compliant(Rigid):
         return np.concatenate([q, theta]), np.concatenate([qdot, theta_dot])
 
     def wound_up(self, q0, load) -> np.ndarray:
-        """θ = q0 + φ: each flexspline wound up to carry its joint's load at rest."""
-        return q0 + np.array([hd.deflection(t) for hd, t in zip(self.hds, load)])
+        """θ at rest at q0 with each flexspline carrying its joint's load: φ_e = Φ(load), the slider
+        relaxed; θ = q0 + Φ(load) − e(Nθ) by fixed-point iteration (it contracts by N|e′| ≪ 1)."""
+        phi = np.array([hd.deflection(t) for hd, t in zip(self.hds, load)])
+        theta = q0 + phi
+        for _ in range(100):
+            theta, last = q0 + phi - self.transmission_error(theta)[0], theta
+            if np.array_equal(theta, last):
+                break
+        return theta
+
+    def transmission_error(self, theta) -> tuple[np.ndarray, np.ndarray]:
+        """e(Nθ) per joint and its slope de/dθ_m (zero where none is given)."""
+        e, de = zip(*(hd.transmission_error_at(N * t) for hd, N, t in zip(self.hds, self.N, theta)))
+        return np.array(e, dtype=float), np.array(de, dtype=float)
+
+    def elastic_deflection(self, q, qdot, theta, theta_dot) -> tuple[np.ndarray, np.ndarray]:
+        """φ_e = θ + e(Nθ) − q and its rate."""
+        e, de = self.transmission_error(theta)
+        return theta + e - q, theta_dot * (1 + self.N * de) - qdot
 
     def tree_damping(self, b: np.ndarray) -> list:
         return [0.0] * self.n  # friction acts on the motor side
@@ -107,9 +136,11 @@ class Compliant(Rigid):
             dampingMatrix=np.diag(b), forceVector=zeros))
         return rotor, motor_node, motor_node
 
-    def add_drives(self, mbs, link_node, motor_node, keep_alive) -> list:
+    def add_drives(self, mbs, link_node, motor_node, keep_alive) -> tuple[list, "Sliders | None"]:
         springs = []
         for k, hd in enumerate(self.hds):
+            if k in self.extended:
+                continue
             extra = {}
             if not hd.K1 == hd.K2 == hd.K3:  # plain stiffness where the law is linear
                 uf = CreateSymbolicUserFunction(mbs, flexspline_torque_function(hd), "springForceUserFunction",
@@ -121,16 +152,110 @@ class Compliant(Rigid):
             # deflection φ = θ_k − q_k; the connector pulls θ back and drives the link
             springs.append(mbs.AddObject(ObjectConnectorCoordinateSpringDamperExt(
                 markerNumbers=[m_link, m_motor], stiffness=hd.K1, damping=float(self.damping[k]), **extra)))
-        return springs
+        if not self.extended:
+            return springs, None
+        sliders = Sliders(self)
+        uf = CreateSymbolicUserFunction(mbs, self._extended_drives(sliders), "forceUserFunction",
+                                        itemTypeName="ObjectGenericODE2")
+        keep_alive.append(uf)
+        m = 2 * self.n
+        springs.append(mbs.AddObject(ObjectGenericODE2(
+            nodeNumbers=[link_node, motor_node], massMatrix=np.zeros((m, m)), stiffnessMatrix=np.zeros((m, m)),
+            dampingMatrix=np.zeros((m, m)), forceVector=[0.0] * m, forceUserFunction=uf)))
+        if self.hysteretic:
+            sd = mbs.systemData
+
+            def follow(mbs, t):  # the sliders move between steps: within one, x is held (a play operator)
+                sliders.follow(sd.GetODE2Coordinates().tolist())
+                return True
+
+            mbs.SetPreStepUserFunction(follow)
+            keep_alive.append(follow)
+        return springs, sliders
+
+    def _extended_drives(self, sliders):
+        """The force function of the extended drives: τ_s on q_k, −τ_s (1 + N e′) on θ_k."""
+        n = self.n
+
+        def force(mbs, t, itemNumber, q, q_t):
+            out = [0.0] * (2 * n)
+            for k in self.extended:
+                hd, N = self.hds[k], self.N[k]
+                e, de = hd.transmission_error_at(N * q[n + k], esym.sin, esym.cos)
+                g = 1.0 + N * de
+                phi = q[n + k] + e - q[k]
+                T = (hd.K1 * phi if hd.K1 == hd.K2 == hd.K3 else catalog_torque(hd, phi)) \
+                    + float(self.damping[k]) * (q_t[n + k] * g - q_t[k])
+                if hd.hysteresis:
+                    H = hd.hysteresis.torque
+                    s = hd.hysteresis.stiffness * (phi - sliders.x[k])
+                    T = T + esym.min(esym.max(s, esym.Real(-H)), esym.Real(H))
+                out[k], out[n + k] = T, -T * g
+            return out
+
+        return force
 
     def coupling(self) -> tuple[np.ndarray, np.ndarray]:
-        k = np.diag([max(hd.K1, hd.K2, hd.K3) for hd in self.hds])
-        c = np.diag(self.damping)
-        return np.block([[k, -k], [-k, k]]), np.block([[c, -c], [-c, c]])
+        """The drives' linearisation at its stiffest: the largest segment's K plus k_h, the rotor side
+        scaled by g = 1 + N Σ i a_i (the steepest the transmission error makes the gear)."""
+        k = np.array([max(hd.K1, hd.K2, hd.K3) + (hd.hysteresis.stiffness if hd.hysteresis else 0.0)
+                      for hd in self.hds])
+        g = 1 + self.N * np.array([sum(h.order * h.amplitude for h in hd.transmission_error) for hd in self.hds])
 
-    def drives(self, phi, phidot) -> tuple[np.ndarray, float]:
-        torque = np.array([hd.spring_torque(p) + c * v for hd, p, c, v in zip(self.hds, phi, self.damping, phidot)])
-        return torque, float(sum(hd.spring_energy(p) for hd, p in zip(self.hds, phi)))
+        def block(x):
+            return np.block([[np.diag(x), -np.diag(g * x)], [-np.diag(g * x), np.diag(g * g * x)]])
+
+        return block(k), block(self.damping)
+
+    def drives(self, s) -> tuple[np.ndarray, float]:
+        phi, phidot = self.elastic_deflection(s.q, s.qdot, s.theta, s.theta_dot)
+        torque = np.array([hd.spring_torque(p) for hd, p in zip(self.hds, phi)]) + self.damping * phidot
+        energy = float(sum(hd.spring_energy(p) for hd, p in zip(self.hds, phi)))
+        for k in self.hysteretic:
+            hy = self.hds[k].hysteresis
+            f = float(np.clip(hy.stiffness * (phi[k] - s.sliders[k]), -hy.torque, hy.torque))
+            torque[k] += f
+            energy += 0.5 * f * f / hy.stiffness
+        return torque, energy
+
+
+class Sliders:
+    """The hysteresis sliders' positions x_k, the memory of the play operator: named symbolic reals the
+    drives' force function reads, moved (follow) before each step to where the wind-up has pushed them."""
+
+    def __init__(self, variant: Compliant):
+        self.n, self.N, self.hds = variant.n, variant.N, variant.hds
+        self.hy = {k: variant.hds[k].hysteresis for k in variant.hysteretic}
+        self.x = {k: esym.Real(f"slider{k}", 0.0) for k in self.hy}
+        self.at = np.full(self.n, np.nan)  # the same positions, as numbers
+
+    def positions(self) -> np.ndarray:
+        """x per joint (NaN where a drive has no hysteresis)."""
+        return self.at.copy()
+
+    def _wind_up(self, k, q, theta) -> float:
+        """φ_e of joint k (scalar math: this runs before every step)."""
+        return theta + self.hds[k].transmission_error_at(self.N[k] * theta, math.sin, math.cos)[0] - q
+
+    def relax(self, q, theta) -> None:
+        """Put each slider where its spring is slack (f_h = 0)."""
+        for k in self.hy:
+            self._move(k, self._wind_up(k, float(q[k]), float(theta[k])))
+
+    def follow(self, x) -> None:
+        """At the coordinates x = (q, θ): a slider whose spring would pull beyond ±H moves to where it
+        pulls exactly H."""
+        n = self.n
+        for k, hy in self.hy.items():
+            phi, reach = self._wind_up(k, x[k], x[n + k]), hy.torque / hy.stiffness
+            if phi - self.at[k] > reach:
+                self._move(k, phi - reach)
+            elif self.at[k] - phi > reach:
+                self._move(k, phi + reach)
+
+    def _move(self, k, x) -> None:
+        self.at[k] = x
+        self.x[k].SetValue(x)
 
 
 VARIANTS = {cls.name: cls for cls in (Rigid, Compliant)}

@@ -56,6 +56,8 @@ PUBLISHED = {
                                            "peak_torque": [1.325, 8.296, 1.339]},
     "paper_3module_compliant_dual": {"max_error": [22.98, 56.77, 37.73], "rms_error": [4.65, 5.53, 4.58],
                                      "peak_torque": [1.350, 8.204, 1.339]},
+    "paper_3module_compliant_real_drives": {"max_error": [198.96, 233.33, 310.64],
+                                            "rms_error": [64.62, 78.42, 101.54], "peak_torque": [1.287, 8.284, 1.360]},
 }
 
 

@@ -70,8 +70,8 @@ def test_the_actuators_deliver_the_command_clipped_to_each_joints_torque_limit(v
             assert not np.allclose(a, plant.accelerations(q, qdot, tau * 0.5))
 
 
-def free_motion_energy_drift(variant, step, duration=2.0):
-    robot = load_robot(PAPER_ROBOT)
+def free_motion_energy_drift(variant, step, duration=2.0, robot=None):
+    robot = robot or load_robot(PAPER_ROBOT)
     plant = Plant(robot, PlantSettings(variant=variant, step=step, **CONSERVATIVE),
                   q0=[0.3, -0.4, 0.8], qdot0=[1.0, -0.5, 2.0])
     plant.set_torque(np.zeros(3))
@@ -97,6 +97,19 @@ def linear_drives(robot: Robot, K: float) -> Robot:
     for m in data["modules"]:
         m["harmonic_drive"] = {"K1": K, "K2": K, "K3": K, "T1": 1.0, "T2": 2.0, "damping": 0.0}
     return Robot.model_validate(data)
+
+
+def test_free_motion_with_a_transmission_error_conserves_energy():
+    """The transmission error moves where the flexspline sits, nothing more: the rotor is held back by
+    τ_s (1 + N e′), the virtual work of φ_e = θ + e(Nθ) − q, so free motion keeps the energy (with the
+    flexspline's energy at φ_e) as the plain drive does (linear drives: the catalog law's breaks, which
+    the wind-up's ripple crosses often, cost the integrator its order)."""
+    data = linear_drives(load_robot(PAPER_ROBOT), 1.5e4).model_dump()
+    for m in data["modules"]:
+        m["harmonic_drive"]["transmission_error"] = [{"order": 1, "amplitude": 4e-5, "phase": 0.3},
+                                                     {"order": 2, "amplitude": 7e-5, "phase": 2.0}]
+    drift, out = free_motion_energy_drift("compliant", 1e-4, duration=1.0, robot=Robot.model_validate(data))
+    assert drift < 1e-8
 
 
 @pytest.mark.slow
@@ -301,3 +314,96 @@ def test_the_exudyn_flexspline_transmits_the_catalog_torque(torque, phi, energy)
     wound = plant.outputs().potential_energy
     plant.set_state(q, [0.0], q, [0.0])
     assert wound - plant.outputs().potential_energy == pytest.approx(energy, rel=1e-9)
+
+
+def turntable(**drive):
+    """One vertical-axis module (gravity loads no joint) with a heavy output, so the motor torque crosses
+    the drive nearly whole; friction off; the CSF-17 stiffness plus the given drive data."""
+    return Robot.model_validate({"name": "turntable", "modules": [{
+        "name": "m1",
+        "link_a": {"mass": 5.0, "com": [0.0, 0.0, 0.0], "inertia": {"xx": 3.0, "yy": 3.0, "zz": 5.0}},
+        "link_b": {"mass": 1.0, "com": [0.0, 0.0, 0.0], "inertia": {"xx": 1e-3, "yy": 1e-3, "zz": 1e-3}},
+        "joint": {"rotor_inertia": 3e-5, "gear_ratio": 100.0},
+        "harmonic_drive": {"K1": 1.3e4, "K2": 1.8e4, "K3": 2.3e4, "T1": 3.9, "T2": 12.0, **drive}}]})
+
+
+def test_hysteresis_loop_has_the_elastoplastic_width_and_area():
+    """Under a slow torque cycle between ±T_a, the flexspline's loop (transmitted torque against wind-up)
+    is 2Φ(H) wide at zero torque and encloses 4H(Φ(T_a − H) − H/k_h) (Jenkins element, closed form)."""
+    H, k_h = 1.9, 1.3e5
+    robot = turntable(hysteresis={"torque": H, "stiffness": k_h})
+    hd = robot.modules[0].harmonic_drive
+    plant = Plant(robot, PlantSettings(variant="compliant", step=1e-4, **CONSERVATIVE))
+    f, dt = 0.5, 1e-3
+    T, phi = [], []
+    start = plant.outputs()
+    E0, theta, x = start.total_energy, start.theta[0], plant.snapshot().sliders[0]
+    work = slid = 0.0  # the motor's work and the slider's travel
+    for i in range(1, int(2 / f / dt) + 1):  # two cycles; the second is measured
+        tau = 10.0 * np.sin(2 * np.pi * f * (i - 0.5) * dt)
+        plant.set_torque([tau])
+        plant.advance(i * dt)
+        out = plant.outputs()
+        T.append(out.spring_torque[0])
+        phi.append(out.deflection[0])
+        work += tau * (out.theta[0] - theta)
+        slid += abs(plant.snapshot().sliders[0] - x)
+        theta, x = out.theta[0], plant.snapshot().sliders[0]
+    # energy balance: the energy (the slider's spring included) grows by the work less H × its travel
+    assert out.total_energy - E0 == pytest.approx(work - H * slid, abs=1e-4 * H * slid)
+    T, phi = np.array(T[len(T) // 2 - 1:]), np.array(phi[len(phi) // 2 - 1:])
+    T_a = 0.5 * (T.max() - T.min())
+    area = abs(np.sum(0.5 * (T[1:] + T[:-1]) * np.diff(phi)))
+    assert area == pytest.approx(4 * H * (hd.deflection(T_a - H) - H / k_h), rel=0.01)
+    crossings = [phi[i] - T[i] * (phi[i + 1] - phi[i]) / (T[i + 1] - T[i]) for i in range(len(T) - 1)
+                 if T[i] * T[i + 1] < 0]
+    assert len(crossings) == 2
+    assert abs(crossings[0] - crossings[1]) == pytest.approx(2 * hd.deflection(H), rel=0.01)
+
+
+def test_transmission_error_spectrum_shows_the_chosen_harmonics():
+    """Coasting slowly with an unloaded drive, the link leads θ_m/N by e(θ_m): over whole wave-generator
+    turns the spectrum of q − θ against θ_m has the given amplitudes and phases at the given orders and
+    nothing else."""
+    harmonics = [{"order": 1, "amplitude": 3e-5, "phase": 0.4}, {"order": 2, "amplitude": 6e-5, "phase": -1.0}]
+    robot = turntable(transmission_error=harmonics, damping=20.0)  # friction on: the drive's damping acts
+    plant = Plant(robot, PlantSettings(variant="compliant", step=1e-4, disturbance=False), qdot0=[0.05])
+    plant.set_torque([0.0])
+    theta_m, lead = [], []
+    for i in range(1, 12001):
+        plant.advance(i * 1e-3)
+        if i > 1000:  # the drive's start transient damped out
+            q, _, theta, _ = plant.state()
+            theta_m.append(100.0 * theta[0])
+            lead.append(q[0] - theta[0])
+    turns = int((theta_m[-1] - theta_m[0]) // (2 * np.pi))
+    assert turns >= 8
+    grid = theta_m[0] + np.arange(turns * 64) * (2 * np.pi / 64)  # 64 samples a turn
+    c = np.fft.rfft(np.interp(grid, theta_m, lead)) * 2 / grid.size
+    c *= np.exp(-1j * (np.arange(c.size) / turns) * theta_m[0])  # phases refer to θ_m = 0, not the grid's start
+    for h in harmonics:
+        z = c[h["order"] * turns]  # a sin(iθ + p) = Im(a e^{j(iθ + p)}): coefficient −j a e^{jp}
+        assert abs(z) == pytest.approx(h["amplitude"], rel=0.02)
+        assert np.angle(z * 1j) == pytest.approx(h["phase"], abs=0.02)
+    others = np.delete(np.abs(c[1:]), [h["order"] * turns - 1 for h in harmonics])
+    assert others.max() < 0.02 * max(h["amplitude"] for h in harmonics)
+
+
+def test_a_drive_without_hysteresis_or_transmission_error_is_the_plain_flexspline_bit_for_bit():
+    """The extended drive (its own force function on θ itself) with a zero transmission error computes
+    what the plain connector does, to the bit: the drive's extras change nothing until they are given."""
+    plain = load_robot(PAPER_ROBOT)
+    data = plain.model_dump()
+    for m in data["modules"]:
+        m["harmonic_drive"]["transmission_error"] = [{"order": 2, "amplitude": 0.0}]
+    runs = []
+    for robot in (plain, Robot.model_validate(data)):
+        plant = Plant(robot, PlantSettings(variant="compliant", step=1e-4), q0=[0.1, -0.3, 0.5])
+        hold = plant.static_torque([0.1, -0.3, 0.5])
+        states = []
+        for i in range(1, 201):
+            plant.set_torque(hold + 2.0 * np.sin(2 * np.pi * 2 * i * 1e-3))
+            plant.advance(i * 1e-3)
+            states.append(np.concatenate([*plant.state(), plant.outputs().spring_torque]))
+        runs.append(np.array(states))
+    assert np.array_equal(runs[0], runs[1])

@@ -194,3 +194,45 @@ def test_a_missing_top_level_key_is_reported_where_the_document_starts(tmp_path)
     with pytest.raises(InputError) as info:
         validate(Doc, data, str(path), lines)
     assert [str(p) for p in info.value.problems] == [f"{path}:2: b: required key is missing"]
+
+
+def test_a_robot_file_extends_another_changing_modules_by_name(tmp_path):
+    """extends: the base's data, the child's mappings over it; modules by name; the rest untouched."""
+    write(tmp_path, TEXT, "base.yaml")
+    child = write(tmp_path, "robot:\n  extends: base.yaml\n  name: changed\n  modules:\n    module3:\n"
+                            "      joint: {coulomb: 0.7}\n      harmonic_drive: {hysteresis: {torque: 0.5, stiffness: 2.0e4}}\n")
+    base, robot = load_robot(PAPER_ROBOT), load_robot(child)
+    assert robot.name == "changed" and robot.n == base.n == 3
+    assert robot.modules[2].joint.coulomb == 0.7 and robot.modules[2].harmonic_drive.hysteresis.torque == 0.5
+    assert robot.modules[2].harmonic_drive.K1 == base.modules[2].harmonic_drive.K1  # merged, not replaced
+    assert robot.modules[2].joint.rotor_inertia == base.modules[2].joint.rotor_inertia
+    assert [m.model_dump() for m in robot.modules[:2]] == [m.model_dump() for m in base.modules[:2]]
+    # the real-drives robot of the scenarios is the paper's arm plus its drives' extras, nothing else
+    real = load_robot(PAPER_ROBOT.parent / "paper_3module_real_drives.yaml")
+    plain = [m.model_copy(update={"harmonic_drive": m.harmonic_drive.model_copy(
+        update={"hysteresis": None, "transmission_error": []})}) for m in real.modules]
+    assert [m.model_dump() for m in plain] == [m.model_dump() for m in base.modules]
+    assert all(m.harmonic_drive.hysteresis and m.harmonic_drive.transmission_error for m in real.modules)
+
+
+@pytest.mark.parametrize("child, key, reason", [
+    ("  modules:\n    module9: {joint: {coulomb: 0.7}}\n", "robot.modules.module9", "no module 'module9' in base.yaml"),
+    ("  modules:\n    module2: {joint: {colomb: 0.7}}\n", "robot.modules[1].joint.colomb", "unknown key"),
+    ("  modules:\n    module2: {harmonic_drive: {hysteresis: {torque: -1, stiffness: 1e4}}}\n",
+     "robot.modules[1].harmonic_drive.hysteresis.torque", "greater than 0"),
+    ("  modules:\n    module2: {harmonic_drive: {transmission_error: [{order: 0, amplitude: 1e-4}]}}\n",
+     "robot.modules[1].harmonic_drive.transmission_error[0].order", "greater than or equal to 1"),
+])
+def test_an_extending_robot_file_names_its_own_line_for_its_problems(tmp_path, child, key, reason):
+    write(tmp_path, TEXT, "base.yaml")
+    path = write(tmp_path, "robot:\n  extends: base.yaml\n" + child)
+    (p,) = problems(path)
+    assert p.key == key and reason in p.reason, str(p)
+    assert p.file == str(path) and p.line == 4, str(p)
+
+
+@pytest.mark.parametrize("extends, reason", [("robot.yaml", "extends itself"), ("gone.yaml", "not found"),
+                                             ("3", "expected the path of a robot file")])
+def test_a_bad_extends_is_named(tmp_path, extends, reason):
+    (p,) = problems(write(tmp_path, f"robot:\n  extends: {extends}\n"))
+    assert p.key == "robot.extends" and reason in p.reason and p.line == 2, str(p)

@@ -128,8 +128,32 @@ class Joint(Strict):
         return self.gear_ratio ** 2 * self.rotor_inertia
 
 
+class Hysteresis(Strict):
+    """Elastoplastic hysteresis of the flexspline (lost motion): a Jenkins element, a spring k_h in series
+    with a slider that slips at H, in parallel with the catalog stiffness — the sharp (rate-independent)
+    limit of the Dahl friction in Dhaouadi, Ghorbel & Gandhi's harmonic-drive model (IEEE Trans. Ind.
+    Electron. 50(6), 2003). Under a slow torque cycle between ±T_a the loop is 2Φ(H) wide at zero torque
+    and encloses 4H(Φ(T_a − H) − H/k_h). From a catalog's hysteresis loss θ_H (the width at zero torque,
+    of the order of 1 arcmin for ratios ≥ 80): H = κ(θ_H/2)."""
+
+    torque: Positive = Field(description="H, the slider's friction torque (half the loop's height), N m")
+    stiffness: Positive = Field(description="k_h, the stiffness before the slider slips (the loop's corners), N m/rad")
+
+
+class TransmissionHarmonic(Strict):
+    """One harmonic of the kinematic transmission error e(θ_m) = Σ a_i sin(i θ_m + p_i): the link-side
+    angle by which the drive's output leads θ_m/N at a wave-generator (motor) angle θ_m. Catalogs give the
+    transmission accuracy (e's peak to peak over an output turn) of the order of 1 arcmin, 2.9e-4 rad, for
+    sizes 14–20; its strongest harmonics are at 1 and 2 per wave-generator turn."""
+
+    order: Annotated[int, Field(ge=1)] = Field(description="i, cycles per wave-generator (motor) revolution")
+    amplitude: NonNegative = Field(description="a_i, at the link, rad")
+    phase: Finite = Field(0.0, description="p_i, rad")
+
+
 class HarmonicDrive(Strict):
-    """Flexspline compliance: catalog piecewise-linear stiffness and damping (link side)."""
+    """Flexspline compliance: catalog piecewise-linear stiffness and damping (link side); optionally
+    hysteresis and a transmission error (both off unless given)."""
 
     K1: Positive = Field(description="stiffness up to T1, N m/rad")
     K2: Positive = Field(description="stiffness from T1 to T2, N m/rad")
@@ -137,6 +161,9 @@ class HarmonicDrive(Strict):
     T1: Positive = Field(description="N m")
     T2: Positive = Field(description="N m")
     damping: NonNegative = Field(0.0, description="N m s/rad")
+    hysteresis: Optional[Hysteresis] = Field(None, description="the flexspline's hysteresis; none if not given")
+    transmission_error: list[TransmissionHarmonic] = Field(
+        [], description="the kinematic transmission error's harmonics; none if not given")
 
     @model_validator(mode="after")
     def _ordered(self):
@@ -176,6 +203,14 @@ class HarmonicDrive(Strict):
                      np.where(a <= self.phi2, self.T1 + self.K2 * (a - self.phi1),
                               self.T2 + self.K3 * (a - self.phi2)))
         return np.sign(phi) * T
+
+    def transmission_error_at(self, theta_m, sin=np.sin, cos=np.cos):
+        """e(θ_m) and de/dθ_m; sin and cos may be another algebra's (the plant's symbolic functions)."""
+        e = de = 0.0
+        for h in self.transmission_error:
+            e = e + h.amplitude * sin(h.order * theta_m + h.phase)
+            de = de + h.amplitude * h.order * cos(h.order * theta_m + h.phase)
+        return e, de
 
 
 class Module(Strict):
@@ -226,12 +261,18 @@ class Robot(Strict):
 SCENARIO_KEYS = {"duration", "rates", "trajectory", "controller", "network", "plant", "extends"}
 
 
-def load_robot(path: str | Path) -> Robot:
-    """Load a robot YAML (top-level key ``robot``); raises yamlio.InputError naming file, line, key."""
+MAX_EXTENDS = 16  # robot files in an `extends:` chain
+
+
+def read_robot(path: str | Path, chain: tuple = ()) -> tuple[dict, dict]:
+    """A robot file's data and key lines. ``extends: base.yaml`` under ``robot`` starts from another
+    robot file; its ``modules`` is then a mapping from a module's name to what changes in it (a list
+    replaces them all)."""
+    path = Path(path)
     data, lines = yamlio.read_yaml(path)
     if isinstance(data, dict) and (set(data) & SCENARIO_KEYS or isinstance(data.get("robot"), str)):
         robot = data.get("robot")  # a scenario given where a robot is asked for: say so, and where its robot is
-        where = (f"; its robot is {(Path(path).parent / robot).as_posix()}" if isinstance(robot, str) else
+        where = (f"; its robot is {(path.parent / robot).as_posix()}" if isinstance(robot, str) else
                  "; its robot is inline" if robot is not None else "")
         keys = sorted(map(str, set(data) - {"robot"}))
         raise yamlio.InputError([yamlio.Problem(str(path), None, "", f"this is a scenario (keys {', '.join(keys[:4])}"
@@ -241,6 +282,51 @@ def load_robot(path: str | Path) -> Robot:
     extra = sorted(set(data) - {"robot"}, key=str)
     if extra:
         raise yamlio.InputError([yamlio.Problem(str(path), lines.get((k,)), str(k), "unknown key") for k in extra])
+    robot = data["robot"]
+    if not (isinstance(robot, dict) and "extends" in robot):
+        return data, lines
+
+    def problem(loc, reason):
+        return yamlio.InputError([yamlio.problem_at(str(path), lines, ("robot",) + loc, reason)])
+
+    base_name = robot.pop("extends")
+    if not isinstance(base_name, str):
+        raise problem(("extends",), "expected the path of a robot file")
+    base = (path.parent / base_name).resolve()
+    if base == path.resolve() or base in chain:
+        raise problem(("extends",), f"'{base_name}' extends itself")
+    if len(chain) >= MAX_EXTENDS:
+        raise problem(("extends",), f"more than {MAX_EXTENDS} robot files extend one another")
+    if not base.is_file():
+        raise problem(("extends",), f"robot file '{base_name}' not found ({base})")
+    base_data, base_lines = read_robot(base, chain + (path.resolve(),))
+    merged = {k: v if isinstance(v, tuple) else (str(base), v) for k, v in base_lines.items()}
+    modules = robot.pop("modules", None)
+    out = yamlio.merged(base_data["robot"], robot)
+    for loc, line in lines.items():
+        if loc[:2] != ("robot", "modules"):
+            merged[loc] = line
+    if isinstance(modules, dict):
+        names = [m.get("name") if isinstance(m, dict) else None for m in out.get("modules") or []]
+        for name, change in modules.items():
+            if name not in names:
+                raise problem(("modules", name), f"no module '{name}' in {base_name} (its modules: "
+                                                 f"{', '.join(map(str, names))})")
+            k = names.index(name)
+            out["modules"][k] = yamlio.merged(out["modules"][k], change)
+            for loc, line in lines.items():  # the change's keys, at the module's place in the list
+                if loc[:3] == ("robot", "modules", name):
+                    merged[("robot", "modules", k) + loc[3:]] = line
+    elif modules is not None:
+        out["modules"] = modules
+        merged = {k: v for k, v in merged.items() if k[:2] != ("robot", "modules")}
+        merged.update({k: v for k, v in lines.items() if k[:2] == ("robot", "modules")})
+    return {"robot": out}, merged
+
+
+def load_robot(path: str | Path) -> Robot:
+    """Load a robot YAML (top-level key ``robot``); raises yamlio.InputError naming file, line, key."""
+    data, lines = read_robot(path)
     return yamlio.validate(Robot, data["robot"], str(path), lines, prefix=("robot",))
 
 

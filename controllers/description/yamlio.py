@@ -5,6 +5,7 @@ failed pydantic check, as ``file:line: key.path: reason``.
 """
 from __future__ import annotations
 
+import copy
 import difflib
 import os
 import re
@@ -194,6 +195,18 @@ def read_yaml(path: str | Path) -> tuple[Any, dict[Path_, int]]:
         if loader is not None:
             loader.dispose()
     return data, lines
+
+
+def merged(base, child):
+    """child over base, mapping by mapping (what extends: does); a mapping whose 'type' changes (a union
+    member) is replaced, not merged; anything else replaces."""
+    if not (isinstance(base, dict) and isinstance(child, dict)) or base.get("type", child.get("type")) != child.get(
+            "type", base.get("type")):
+        return copy.deepcopy(child)
+    out = copy.deepcopy(base)
+    for key, value in child.items():
+        out[key] = merged(base[key], value) if key in base else copy.deepcopy(value)
+    return out
 
 
 def line_of(lines: dict, loc: Path_):

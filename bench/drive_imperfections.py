@@ -1,0 +1,70 @@
+"""What the drives' hysteresis and transmission error cost each compliance mode, side by side in one
+run: the paper scenario (2 s, estimates 30 % off, ideal network) for controller.compliance none,
+deflection and dual, on the paper arm's drives as they are, with hysteresis, with the transmission
+error, and with both (robots/paper_3module_real_drives.yaml), and each case's wall time.
+
+    .venv/bin/python bench/drive_imperfections.py [--quantised]
+
+Per case: the link error's maximum and RMS per joint (µrad), the controller's own error
+max |q_d − q_A| (what it holds q̂ to), the peak torque and the wall time per simulated second.
+--quantised adds the 2^17-count motor encoder with a differenced velocity.
+"""
+from __future__ import annotations
+
+import argparse
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from orchestrator.run import execute
+from orchestrator.runlog import read_topics
+from orchestrator.scenario import load_scenario
+from controllers.description.robot import load_robot
+
+ROOT = Path(__file__).resolve().parent.parent
+MODES = {"none": "paper_3module_compliant", "deflection": "paper_3module_compliant_deflection",
+         "dual": "paper_3module_compliant_dual"}
+QUANTISED = ["plant.encoder.counts_per_rev=131072", "plant.encoder.velocity=difference"]
+
+
+def drives():
+    """The four drive cases: the real drives' robot with neither, either or both extras."""
+    real = load_robot(ROOT / "scenarios/robots/paper_3module_real_drives.yaml")
+
+    def keep(hysteresis: bool, te: bool):
+        return real.model_copy(update={"name": real.name, "modules": [m.model_copy(update={
+            "harmonic_drive": m.harmonic_drive.model_copy(update={
+                "hysteresis": m.harmonic_drive.hysteresis if hysteresis else None,
+                "transmission_error": m.harmonic_drive.transmission_error if te else []})})
+            for m in real.modules]})
+
+    return {"ideal": keep(False, False), "hysteresis": keep(True, False), "transmission error": keep(False, True),
+            "both": keep(True, True)}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quantised", action="store_true", help="2^17 counts a turn, differenced velocity")
+    args = ap.parse_args()
+    tmp = Path(tempfile.mkdtemp())
+    print(f"{'mode':<11}{'drives':<20}{'max |e| µrad':>24}{'RMS e µrad':>24}{'max|q_d−q_A| µrad':>24}"
+          f"{'peak τ N m':>22}{'wall s/s':>10}")
+    for mode, name in MODES.items():
+        for label, robot in drives().items():
+            sc, _ = load_scenario(ROOT / "scenarios" / f"{name}.yaml", QUANTISED if args.quantised else [])
+            sc = sc.model_copy(update={"robot": robot})
+            out = tmp / f"{mode}-{label}.mcap".replace(" ", "_")
+            s = execute(sc, robot, out, fmu_dir=tmp / "fmus")
+            j = read_topics(out)["/joints"]
+            held = np.abs(j["qd"] - j["q_measured"]).max(axis=0)
+
+            def row(x, scale=1e6, f="{:7.1f}"):
+                return " ".join(f.format(v * scale) for v in x)
+
+            print(f"{mode:<11}{label:<20}{row(s.max_error):>24}{row(s.rms_error):>24}{row(held):>24}"
+                  f"{row(s.peak_torque, 1.0, '{:6.3f}'):>22}{s.wall_time / sc.duration:>10.2f}")
+
+
+if __name__ == "__main__":
+    main()
