@@ -43,6 +43,10 @@ def drives():
             "both": keep(True, True)}
 
 
+def row(x, scale=1e6, f="{:7.1f}"):
+    return " ".join(f.format(v * scale) for v in x)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quantised", action="store_true", help="2^17 counts a turn, differenced velocity")
@@ -50,17 +54,15 @@ def main() -> None:
     tmp = Path(tempfile.mkdtemp())
     print(f"{'mode':<11}{'drives':<20}{'max |e| µrad':>24}{'RMS e µrad':>24}{'max|q_d−q_A| µrad':>24}"
           f"{'peak τ N m':>22}{'wall s/s':>10}")
+    robots = drives()
     for mode, name in MODES.items():
-        for label, robot in drives().items():
+        for label, robot in robots.items():
             sc, _ = load_scenario(ROOT / "scenarios" / f"{name}.yaml", QUANTISED if args.quantised else [])
             sc = sc.model_copy(update={"robot": robot})
             out = tmp / f"{mode}-{label}.mcap".replace(" ", "_")
             s = execute(sc, robot, out, fmu_dir=tmp / "fmus")
             j = read_topics(out)["/joints"]
             held = np.abs(j["qd"] - j["q_measured"]).max(axis=0)
-
-            def row(x, scale=1e6, f="{:7.1f}"):
-                return " ".join(f.format(v * scale) for v in x)
 
             print(f"{mode:<11}{label:<20}{row(s.max_error):>24}{row(s.rms_error):>24}{row(held):>24}"
                   f"{row(s.peak_torque, 1.0, '{:6.3f}'):>22}{s.wall_time / sc.duration:>10.2f}")

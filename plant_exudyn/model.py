@@ -92,8 +92,11 @@ def _coulomb(mbs, t, itemNumber, displacement, velocity, stiffness, damping, off
 
 
 def catalog_torque(hd: HarmonicDrive, phi):
-    """HarmonicDrive.spring_torque in Exudyn's symbolic algebra (compiled into the user functions)."""
+    """HarmonicDrive.spring_torque in Exudyn's symbolic algebra (compiled into the user functions); a
+    linear law stays one product."""
     K1, K2, K3, T1, T2 = hd.K1, hd.K2, hd.K3, hd.T1, hd.T2
+    if K1 == K2 == K3:
+        return K1 * phi
     phi1, phi2 = hd.phi1, hd.phi2
     a = esym.abs(phi)
     T = esym.IfThenElse(a <= phi1, K1 * a, esym.IfThenElse(a <= phi2, T1 + K2 * (a - phi1), T2 + K3 * (a - phi2)))

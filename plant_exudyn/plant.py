@@ -89,6 +89,8 @@ class Plant:
         self.outputs_model = OutputsModel(robot, self.variant)
         self.chain = self.outputs_model.chain
         self.model = build(robot, self.variant, settings.friction)
+        self._no_sliders = np.full(n, np.nan)  # the snapshot's sliders where no drive has hysteresis
+        self._no_sliders.flags.writeable = False
         joints = [m.joint for m in robot.modules]
         self.d = np.array([j.disturbance for j in joints]) if settings.disturbance else np.zeros(n)
         self.encoders = Encoders(settings.encoder, np.array([j.gear_ratio for j in joints]))
@@ -148,7 +150,7 @@ class Plant:
         """The state and the held torque now, for the outputs model (what a log writer is handed)."""
         sliders = self.model.sliders
         return Snapshot(self.t, *self._state(), self._tau.copy(),
-                        np.full(self.robot.n, np.nan) if sliders is None else sliders.positions())
+                        self._no_sliders if sliders is None else sliders.positions())
 
     def outputs(self) -> Outputs:
         return self.outputs_model.at(self.snapshot())

@@ -184,8 +184,7 @@ class Compliant(Rigid):
                 e, de = hd.transmission_error_at(N * q[n + k], esym.sin, esym.cos)
                 g = 1.0 + N * de
                 phi = q[n + k] + e - q[k]
-                T = (hd.K1 * phi if hd.K1 == hd.K2 == hd.K3 else catalog_torque(hd, phi)) \
-                    + float(self.damping[k]) * (q_t[n + k] * g - q_t[k])
+                T = catalog_torque(hd, phi) + float(self.damping[k]) * (q_t[n + k] * g - q_t[k])
                 if hd.hysteresis:
                     H = hd.hysteresis.torque
                     s = hd.hysteresis.stiffness * (phi - sliders.x[k])

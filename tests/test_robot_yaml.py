@@ -207,6 +207,12 @@ def test_a_robot_file_extends_another_changing_modules_by_name(tmp_path):
     assert robot.modules[2].harmonic_drive.K1 == base.modules[2].harmonic_drive.K1  # merged, not replaced
     assert robot.modules[2].joint.rotor_inertia == base.modules[2].joint.rotor_inertia
     assert [m.model_dump() for m in robot.modules[:2]] == [m.model_dump() for m in base.modules[:2]]
+    # a list of modules replaces the base's: a one-module arm with the base's other data
+    one = write(tmp_path, "robot:\n  extends: base.yaml\n  modules:\n" + "\n".join(
+        "  " + line for line in TEXT.split("  modules:\n")[1].split("    - <<: *module1")[0].splitlines()) + "\n", "one.yaml")
+    single = load_robot(one)
+    assert single.n == 1 and single.modules[0].model_dump() == base.modules[0].model_dump()
+    assert single.gravity == base.gravity
     # the real-drives robot of the scenarios is the paper's arm plus its drives' extras, nothing else
     real = load_robot(PAPER_ROBOT.parent / "paper_3module_real_drives.yaml")
     plain = [m.model_copy(update={"harmonic_drive": m.harmonic_drive.model_copy(

@@ -300,12 +300,12 @@ def read_robot(path: str | Path, chain: tuple = ()) -> tuple[dict, dict]:
     if not base.is_file():
         raise problem(("extends",), f"robot file '{base_name}' not found ({base})")
     base_data, base_lines = read_robot(base, chain + (path.resolve(),))
-    merged = {k: v if isinstance(v, tuple) else (str(base), v) for k, v in base_lines.items()}
+    merged_lines = {k: v if isinstance(v, tuple) else (str(base), v) for k, v in base_lines.items()}
     modules = robot.pop("modules", None)
     out = yamlio.merged(base_data["robot"], robot)
     for loc, line in lines.items():
         if loc[:2] != ("robot", "modules"):
-            merged[loc] = line
+            merged_lines[loc] = line
     if isinstance(modules, dict):
         names = [m.get("name") if isinstance(m, dict) else None for m in out.get("modules") or []]
         for name, change in modules.items():
@@ -316,12 +316,12 @@ def read_robot(path: str | Path, chain: tuple = ()) -> tuple[dict, dict]:
             out["modules"][k] = yamlio.merged(out["modules"][k], change)
             for loc, line in lines.items():  # the change's keys, at the module's place in the list
                 if loc[:3] == ("robot", "modules", name):
-                    merged[("robot", "modules", k) + loc[3:]] = line
+                    merged_lines[("robot", "modules", k) + loc[3:]] = line
     elif modules is not None:
         out["modules"] = modules
-        merged = {k: v for k, v in merged.items() if k[:2] != ("robot", "modules")}
-        merged.update({k: v for k, v in lines.items() if k[:2] == ("robot", "modules")})
-    return {"robot": out}, merged
+        merged_lines = {k: v for k, v in merged_lines.items() if k[:2] != ("robot", "modules")}
+        merged_lines.update({k: v for k, v in lines.items() if k[:2] == ("robot", "modules")})
+    return {"robot": out}, merged_lines
 
 
 def load_robot(path: str | Path) -> Robot:
