@@ -1,6 +1,7 @@
 # Two entry points, each doing all the set-up it needs on a fresh machine (Python 3.11 + a C compiler):
 #   make run    the paper's experiment: runs/paper_3module.mcap and its figures (installs what running needs)
-#   make test   the whole test suite (adds the test packages; two processes, in a random order: see README "Testing")
+#   make test   the whole test suite (adds the test packages and the microcontroller toolchains; two processes,
+#               in a random order: see README "Testing")
 # Both install the exact versions of constraints.txt; pyproject.toml gives the ranges vdcsim works with.
 PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
@@ -9,14 +10,25 @@ HASH := $(shell cat pyproject.toml constraints.txt | sha1sum | cut -c1-12)
 RUN_STAMP := $(VENV)/.installed-run-$(HASH)
 TEST_STAMP := $(VENV)/.installed-test-$(HASH)
 
-.PHONY: run test codegen clean
+.PHONY: run test codegen clean embedded-toolchains
 
 run: $(RUN_STAMP)
 	$(BIN)/vdcsim run scenarios/paper_3module.yaml -o runs/paper_3module.mcap
 	$(BIN)/vdcsim plot runs/paper_3module.mcap
 
-test: $(TEST_STAMP)
+test: $(TEST_STAMP) embedded-toolchains
 	$(BIN)/python -m pytest -n 2
+
+# vdcsim embedded: Debian's cross compilers and picolibc for the Cortex-M and RV32 builds (as root, or with sudo)
+EMBEDDED_PACKAGES := gcc-arm-none-eabi picolibc-arm-none-eabi gcc-riscv64-unknown-elf picolibc-riscv64-unknown-elf
+embedded-toolchains:
+	@if command -v arm-none-eabi-gcc >/dev/null && command -v riscv64-unknown-elf-gcc >/dev/null \
+	    && [ -f /usr/lib/picolibc/arm-none-eabi/picolibc.specs ] && [ -f /usr/lib/picolibc/riscv64-unknown-elf/picolibc.specs ]; then \
+	    true; \
+	else \
+	    SUDO=$$([ "$$(id -u)" = 0 ] || echo sudo); \
+	    $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq --no-install-recommends $(EMBEDDED_PACKAGES); \
+	fi
 
 codegen: $(RUN_STAMP)
 	$(BIN)/vdcsim codegen

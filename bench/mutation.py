@@ -46,7 +46,8 @@ TESTS = {
     "hand": ["test_network_statistics", "test_timeline", "test_monitor", "test_settings", "test_rigid_body", "test_pfunction", "test_required_acceleration",
              "test_power_flows", "test_inverse_dynamics", "test_trajectory", "test_robot_yaml", "test_codegen",
              "test_fmu_oracles", "test_run_oracles", "test_fmus", "test_plant", "test_orchestrator", "test_fast_path",
-             "test_exchange", "test_paper", "test_reliability", "test_supervision", "test_bad_input", "test_fuzz_scenarios", "test_sweep"],
+             "test_exchange", "test_paper", "test_reliability", "test_supervision", "test_bad_input", "test_fuzz_scenarios", "test_sweep",
+             "test_embedded"],
 }
 PATHS = {"controllers": ["controllers"],
          "network": [f"orchestrator/{m}.py" for m in ("network", "timeline", "exchange", "nodes", "monitor", "cosim")]}
@@ -74,16 +75,16 @@ HAND = [
     ("(10) with −K_A", [(MODULE_C, "fa += m->K_A[6 * i + j] * m->dV_A[j];", "fa -= m->K_A[6 * i + j] * m->dV_A[j];")]),
     ("(11) with ΔV_A", [(MODULE_C, "fc += m->K_C[6 * i + j] * m->dV_C[j];", "fc += m->K_C[6 * i + j] * m->dV_A[j];")]),
     ("(16) with −ΔV", [(MODULE_C, "sa += Y_A[6 * j + i] * m->dV_A[i];", "sa -= Y_A[6 * j + i] * m->dV_A[i];")]),
-    ("desired extrapolation without ½", [(MODULE_C, "0.5 * m->B_qd_ddot * tau * tau", "m->B_qd_ddot * tau * tau")]),
+    ("desired extrapolation without ½", [(MODULE_C, "0.5f * m->B_qd_ddot * tau * tau", "m->B_qd_ddot * tau * tau")]),
     ("local (1) with q − q_d", [(MODULE_C, "*qdot_r = qd_dot + m->lambda_ * (qd - link_angle_estimate(m));", "*qdot_r = qd_dot + m->lambda_ * (link_angle_estimate(m) - qd);")]),
     ("(29) k on q̇_r", [(MODULE_C, "m->k * m->dqdot", "m->k * m->qdot_r")]),
     ("(28) τ* − τ_a", [(MODULE_C, "m->tau = m->tau_star + m->D_tau_a;", "m->tau = m->tau_star - m->D_tau_a;")]),
-    ("friction compensation at q̇", [(MODULE_C, "m->F_c * tanh(m->qdot_r / m->eps)", "m->F_c * tanh(m->qdot / m->eps)")]),
+    ("friction compensation at q̇", [(MODULE_C, "m->F_c * vdc_tanh(m->qdot_r / m->eps)", "m->F_c * vdc_tanh(m->qdot / m->eps)")]),
     ("(34) with q̇_r for q̈_r", [(MODULE_C, "(qdot_r - m->qdot) * qddot_r", "(qdot_r - m->qdot) * qdot_r")]),
     ("(35) with −s", [(MODULE_C, "qdot_r - m->qdot, m->rho_d", "m->qdot - qdot_r, m->rho_d")]),
     ("(37) ρ multiplies", [(MODULE_C, "(th[i] - th_hat[i]) * (th[i] - th_hat[i]) / rho[i]", "(th[i] - th_hat[i]) * (th[i] - th_hat[i]) * rho[i]")]),
-    ("(39) without ½", [(MODULE_C, "0.5 * m->true_I_m * m->dqdot * m->dqdot", "m->true_I_m * m->dqdot * m->dqdot")]),
-    ("adaptation sub-steps of h each", [(MODULE_C, "dt = h / n;", "dt = h;")]),
+    ("(39) without ½", [(MODULE_C, "0.5f * m->true_I_m * m->dqdot * m->dqdot", "m->true_I_m * m->dqdot * m->dqdot")]),
+    ("adaptation sub-steps of h each", [(MODULE_C, "dt = (vdc_real)(h / n);", "dt = (vdc_real)h;")]),
     ("a late B paired with the current sample", [(MODULE_C, "for (i = 0; i < 2; i++)\n        if (s->samples[i]",
                                                   "for (i = 0; i < 0; i++)\n        if (s->samples[i]")]),
     ("k = 0 accepted", [(MODULE_C, "REQUIRE(m->k > 0,", "REQUIRE(m->k >= 0,")]),
@@ -115,7 +116,7 @@ HAND = [
         (MODULE_C, "fc += m->K_C[6 * i + j] * m->dV_C[j];", "fc -= m->K_C[6 * i + j] * m->dV_C[j];"),
         ("controllers/module_control.py", "return Y @ theta_hat + K @ (Vr - V)", "return Y @ theta_hat - K @ (Vr - V)")]),
     ("C and Python: desired extrapolation without ½", [
-        (MODULE_C, "0.5 * m->B_qd_ddot * tau * tau", "m->B_qd_ddot * tau * tau"),
+        (MODULE_C, "0.5f * m->B_qd_ddot * tau * tau", "m->B_qd_ddot * tau * tau"),
         ("controllers/module_control.py", "B.qd + B.qd_dot * tau + 0.5 * B.qd_ddot * tau * tau",
          "B.qd + B.qd_dot * tau + B.qd_ddot * tau * tau")]),
     # the survivors of the first trial (the Python side), kept as a regression set
@@ -153,6 +154,15 @@ HAND = [
     ("catalog deflection: K3 on the second segment", [("controllers/description/robot.py", "self.phi1 + (T - self.T1) / self.K2",
                                                        "self.phi1 + (T - self.T1) / self.K3")]),
     ("Exudyn flexspline: K3 on the second segment", [("plant_exudyn/model.py", "T1 + K2 * (a - phi1)", "T1 + K3 * (a - phi1)")]),
+    # the module controller on a microcontroller
+    ("embedded harness: the step leaves the time", [("fmus/embedded/harness.c", "    vdc_module.time = t + h;",
+                                                     "    vdc_module.time = t;")]),
+    ("Thumb-2: every instruction counted as 16-bit", [("fmus/embedded/emulator.py",
+                                                        "i += 4 if hw >> 11 in (0b11101, 0b11110, 0b11111) else 2",
+                                                        "i += 2")]),
+    ("the ideal cycle's B not recorded for a replay", [("orchestrator/exchange.py",
+                                                        "                    rec.delivered(t0, k, kind, values[k])",
+                                                        "                    rec.delivered(t0, k, kind, values[k] * (kind == 'D'))")]),
 ]
 
 

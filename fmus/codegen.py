@@ -69,7 +69,9 @@ def build() -> ca.Function:
 def generate(out_dir: Path = OUT_DIR) -> list[Path]:
     """Write vdc_regressor.c/.h into out_dir (deterministic for a pinned CasADi)."""
     out_dir.mkdir(parents=True, exist_ok=True)
-    cg = ca.CodeGenerator(FILES[0], {"with_header": True, "casadi_real": "double", "casadi_int": "long long int"})
+    # in the module's arithmetic, vdc_real (fmu_types.h): double, or float in a single-precision build
+    cg = ca.CodeGenerator(FILES[0], {"with_header": True, "casadi_real": "vdc_real", "casadi_int": "long long int"})
+    cg.add_include("fmu_types.h", True)
     cg.add(build())
     cg.generate(str(out_dir) + "/")
     return [out_dir / f for f in FILES]

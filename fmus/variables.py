@@ -45,6 +45,15 @@ class Row:
     def variability(self) -> str:
         return "fixed" if self.causality == "parameter" else "continuous" if self.continuous else "discrete"
 
+    @property
+    def seconds(self) -> bool:
+        """A time or a period: held as a double in every build (fmu_types.h, vdc_real)."""
+        return self.unit == "s"
+
+    @property
+    def ctype(self) -> str:
+        return "int64_t" if self.integer else "double" if self.seconds else "vdc_real"
+
 
 @dataclass(frozen=True)
 class Scalar:
@@ -59,6 +68,7 @@ class Scalar:
     logged: bool = False
     variability: str = "discrete"
     integer: bool = False
+    ctype: str = "vdc_real"  # its C type in ModelData
 
 
 @dataclass
@@ -82,16 +92,16 @@ class Table:
                     unit = row.unit[i] if isinstance(row.unit, list) else row.unit
                     flat = (k or 0) * row.size + i
                     self.scalars.append(Scalar(vr, name, row.member, flat, row.causality, float(start), unit,
-                                               row.description, row.logged, row.variability, row.integer))
+                                               row.description, row.logged, row.variability, row.integer,
+                                               row.ctype))
                     vr += 1
 
     def members(self):
         """(member, C declaration) in declaration order."""
         out = []
         for row in self.rows:
-            ctype = "int64_t" if row.integer else "double"
             dims = ("[N_MODULES]" if row.per_module else "") + (f"[{row.size}]" if row.size > 1 else "")
-            out.append((row.member, f"{ctype} {row.member}{dims}"))
+            out.append((row.member, f"{row.ctype} {row.member}{dims}"))
         return out
 
     def vr(self, name: str) -> int:

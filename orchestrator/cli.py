@@ -23,6 +23,7 @@ from controllers.description.robot import load_robot  # noqa: E402
 from controllers.trajectory import paper_experiment  # noqa: E402
 from controllers.description.yamlio import InputError, Problem  # noqa: E402
 from fmus import build as fmu_build  # noqa: E402
+from fmus.embedded import cli as embedded  # noqa: E402
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 MAX_ROBOT_DURATION = 600.0  # s of the paper's trajectory `vdcsim robot` evaluates (1 kHz samples)
@@ -361,7 +362,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", help="the layout JSON file (default: print it)")
     p.set_defaults(func=cmd_layout)
     for name, module, text in (("build-fmus", fmu_build, "build the controller FMUs (FMI 2.0 and 3.0)"),
-                               ("codegen", codegen, "generate the CasADi regressor C code into fmus/generated")):
+                               ("codegen", codegen, "generate the CasADi regressor C code into fmus/generated"),
+                               ("embedded", embedded, "the module controller on a microcontroller: cross-build, "
+                                                      "emulated run against the host, cycle budget")):
         p = sub.add_parser(name, help=text, description=text)
         module.add_arguments(p)
         p.set_defaults(func=module.run)

@@ -62,6 +62,10 @@ class Exchange:
     def start(self, p: int, t0: float) -> None:
         raise NotImplementedError
 
+    def _delivered(self, t: float, k: int, kind: str, values) -> None:
+        if self.recorder:
+            self.recorder.delivered(t, k, kind, values)
+
     def power(self, t: float, q_A, desired, C) -> None:
         """The virtual power flows (41), (42) at step 6: the required velocities and forces of this
         cycle (from its A and C) against the plant's true velocities and interface forces now."""
@@ -127,6 +131,7 @@ class Messages(Exchange):
             self.nodes.advance(k, t)
             if msg.fate == DELIVERED:
                 node.put(node.B, msg.values)  # step 4 runs on the new B
+                self._delivered(t, k, "B", msg.values)
             c.C_ready[k], c.C_values[k] = t + self.net.compute_slave(), node.take(node.C, ports.words("C"))
         c.pending -= 1
         if c.pending:
@@ -154,6 +159,7 @@ class Messages(Exchange):
         nodes.advance(k, t)
         node = nodes.ports[k]
         node.put(node.D, msg.values)
+        self._delivered(t, k, "D", msg.values)
         nodes.tau[k] = node.torque()
         self.plant.set_torque(nodes.tau)
 
@@ -186,6 +192,11 @@ class InstantCycle(Exchange):
             rec.messages(p, block)
             if rec.power_due(t0):  # at step 6, with the torques before D, as the events do
                 self.power(t0, cc.A[:, 0].copy(), desired, cc.C.copy())
+        if rec and rec.delivery_topic is not None:  # what the cycle gave each module: the master's B and D
+            B = self.nodes.master.read(self.nodes.master_B).reshape(self.n, -1)
+            for kind, values in (("B", B), ("D", cc.D[:, None])):
+                for k in range(self.n):
+                    rec.delivered(t0, k, kind, values[k])
         self.nodes.tau[:] = cc.tau
         self.plant.set_torque(self.nodes.tau)
 

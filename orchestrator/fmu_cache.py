@@ -16,13 +16,15 @@ def _current(path: Path, guid: str) -> bool:
         return False
 
 
-def default_fmu(kind: str, n: int, fmi: int, cache: Path | None = None) -> Path:
-    """vdcsim's master or module FMU, rebuilt when the sources or tables changed (the token differs)."""
+def default_fmu(kind: str, n: int, fmi: int, cache: Path | None = None, precision: str = "double") -> Path:
+    """vdcsim's master or module FMU (the module's in its precision), rebuilt when the sources or
+    tables changed (the token differs)."""
     table = variables.master(n) if kind == "master" else variables.module()
-    folder = (cache or DEFAULT_OUT) / (f"n{n}" if kind == "master" else "module") / f"fmi{fmi}"
+    own = f"n{n}" if kind == "master" else "module" if precision == "double" else f"module-{precision}"
+    folder = (cache or DEFAULT_OUT) / own / f"fmi{fmi}"
     path = folder / f"{table.model_identifier}.fmu"
-    if not _current(path, token(table)):
-        build_fmu(table, fmi, folder)
+    if not _current(path, token(table, precision=precision)):
+        build_fmu(table, fmi, folder, precision=precision)
     return path
 
 
@@ -30,4 +32,4 @@ def fmu_paths(sc, n: int, cache: Path | None = None) -> dict[str, Path]:
     f = sc.fmus
     master = f.master_path
     return {"master": Path(master) if master else default_fmu("master", n, f.fmi_version, cache),
-            "module": Path(f.module) if f.module else default_fmu("module", n, f.fmi_version, cache)}
+            "module": Path(f.module) if f.module else default_fmu("module", n, f.fmi_version, cache, f.precision)}

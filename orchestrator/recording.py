@@ -20,7 +20,7 @@ from controllers.description.urdf import fixed_joints, shapes, urdf
 from controllers.stability import virtual_power_flows
 
 from . import ports
-from .network import RECORD, Message
+from .network import KINDS, RECORD, Message
 from .runlog import RunLog, ns
 from .timeline import SAME_INSTANT
 
@@ -109,7 +109,7 @@ class Recorder:
         self.row = PeriodRow(self.n)
         self.writer = RecordWriter(log, sim, self.row)
         log.helper("rec", self.writer)
-        self.tick_topic = self.writer.sensors
+        self.tick_topic, self.delivery_topic = self.writer.sensors, self.writer.deliveries
         self._block = np.full((len(RECORD), 4 * self.n), np.nan)  # the period's messages so far
         self._count, self._period = 0, None
         lg = sim.sc.logging
@@ -140,7 +140,16 @@ class Recorder:
 
     def tick(self, t: float, sensors: np.ndarray, tau: np.ndarray) -> None:
         """/sensors: what the controllers read at a slave tick and the torques the plant got there."""
-        self.log.write(self.tick_topic, t, np.concatenate([[t], sensors[:, 0], sensors[:, 1], tau]))
+        self.log.write(self.tick_topic, t, np.concatenate([[t], sensors[:, 0], sensors[:, 1], sensors[:, 2], tau]))
+
+    def delivered(self, t: float, k: int, kind: str, values) -> None:
+        """/deliveries: a B or D as module controller k (0-based) got it, its values in the order of
+        ports.FIELDS (with /sensors, every input of the controllers: a replay elsewhere needs no more)."""
+        if self.delivery_topic is not None:
+            rec = np.full(self.delivery_topic.size, np.nan)
+            rec[:3] = t, k + 1, KINDS.index(kind)
+            rec[3:3 + len(values)] = values
+            self.log.write(self.delivery_topic, t, rec)
 
     def message(self, msg: Message) -> None:
         """One message of the period, as it happened (every period accounts for each of its 4n once)."""
@@ -199,8 +208,12 @@ class RecordWriter:
         self._joints, self._torques = np.empty(self.joints.size), np.empty(self.torques.size)
         self._estimates = np.empty((n, self.adaptation[0].size))
         self._stability, self._drive = np.empty(self.stability.size), np.empty(self.drive.size)
-        self.sensors = (log.topic("/sensors", [("t", 1), ("q", n), ("qdot", n), ("tau", n)], "vdcsim/msg/Sensors")
-                        if sim.sc.logging.sensors else None)
+        self.sensors = (log.topic("/sensors", [("t", 1), ("q", n), ("qdot", n), ("q_link", n), ("tau", n)],
+                                  "vdcsim/msg/Sensors") if sim.sc.logging.sensors else None)
+        # kind as in /network (1 B, 3 D); values: B's fields, or D's one and NaN
+        self.deliveries = (log.topic("/deliveries", [("t", 1), ("module", 1), ("kind", 1),
+                                                     ("values", ports.words("B"))], "vdcsim/msg/Delivery")
+                           if sim.sc.logging.sensors else None)
 
     def period(self, log: RunLog, t: float, raw: bytes) -> None:
         n, row, at = self.n, np.frombuffer(raw), self.row.at  # a PeriodRow

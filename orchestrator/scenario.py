@@ -161,6 +161,9 @@ class FMUs(Strict):
         None, description="a master FMU: a path (vdcsim's variable names) or a foreign FMU with its mapping; "
                           "default: vdcsim's, built for n modules")
     module: Optional[str] = Field(None, description="path of a module-controller FMU; default: vdcsim's")
+    precision: Literal["double", "single"] = Field(
+        "double", description="the arithmetic of vdcsim's own module FMU: single computes in float, as a part "
+                              "with a single-precision FPU only (Cortex-M4F class) would; times stay double")
     modules: dict[Annotated[int, Field(ge=1)], ForeignFMU] = Field(
         default_factory=dict, description="module number (1 = base) → a foreign controller in its place")
 
@@ -182,8 +185,9 @@ class Logging(Strict):
     plant_rate: Positive = Field(100.0, description="Hz of the plant's energies, deflections and torques (/plant)")
     power_flow_rate: NonNegative = Field(
         20.0, description="Hz of the virtual power flows (41), (42) (each needs the plant's accelerations); 0: off")
-    sensors: bool = Field(False, description="write /sensors: every slave tick's readings and applied torques "
-                                             "(the plant's side of the controllers, for replaying them elsewhere)")
+    sensors: bool = Field(False, description="write /sensors (every slave tick's readings and applied torques) and "
+                                             "/deliveries (every B and D a module got): every input of the module "
+                                             "controllers, for replaying them elsewhere (vdcsim embedded run)")
 
 
 class Divergence(Strict):
@@ -365,6 +369,10 @@ def check_against_robot(sc: Scenario, robot: Robot, file: str, lines) -> None:
 
     fmu(("fmus", "master"), sc.fmus.master_path, "master", sc.fmus.master_spec)
     fmu(("fmus", "module"), sc.fmus.module, "module")
+    if sc.fmus.precision != "double" and sc.fmus.module is not None:
+        problems.append(problem_at(file, lines, ("fmus", "precision"),
+                                   f"'{sc.fmus.precision}' builds vdcsim's own module FMU; fmus.module names a file "
+                                   f"of its own ({sc.fmus.module})"))
     for k, spec in sc.fmus.modules.items():
         if k > n:
             problems.append(problem_at(file, lines, ("fmus", "modules", k), f"module {k} does not exist ({n} modules)"))

@@ -18,8 +18,10 @@ def compiled(tmp_path_factory):
     assert CC, "a C compiler is required"
     lib = tmp_path_factory.mktemp("regressor") / "libvdc_regressor.so"
     src = codegen.OUT_DIR / "vdc_regressor.c"
+    (lib.parent / "precision.h").write_text("")  # the double build's: vdc_real is double
     subprocess.run([CC, "-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Werror", "-Wno-unused-parameter",
-                    "-o", str(lib), str(src), "-lm"], check=True)
+                    f"-I{lib.parent}", f"-I{codegen.OUT_DIR.parent / 'common'}", "-o", str(lib), str(src), "-lm"],
+                   check=True)
     return ctypes.CDLL(str(lib))
 
 
@@ -28,9 +30,10 @@ def test_checked_in_code_is_what_generation_produces():
 
 
 def test_generated_code_needs_no_casadi_headers():
+    """<math.h>, and the regressor.c our fmu_types.h for vdc_real (its arithmetic, double or float)."""
     for name in codegen.FILES:
         includes = [ln for ln in (codegen.OUT_DIR / name).read_text().splitlines() if ln.startswith("#include")]
-        assert includes in ([], ["#include <math.h>"]), includes
+        assert includes in ([], ['#include <math.h>', '#include "fmu_types.h"']), includes
 
 
 def call(lib, dVr, Vr, omega, g):

@@ -1,5 +1,7 @@
 #include "instance.h"
 
+#include "access.h"
+
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -7,18 +9,6 @@
 #include <string.h>
 
 #define N_VARIABLES (sizeof(VARIABLES) / sizeof(VARIABLES[0]))
-
-static void set_start_values(ModelData *m) {
-    size_t i;
-    memset(m, 0, sizeof(*m));
-    for (i = 0; i < N_VARIABLES; i++) {
-        char *at = (char *)m + VARIABLES[i].offset;
-        if (VARIABLES[i].type == TypeInteger)
-            *(int64_t *)at = (int64_t)VARIABLES[i].start;
-        else
-            *(double *)at = VARIABLES[i].start;
-    }
-}
 
 Instance *instance_new(const char *name, const char *token, InstanceLogger log, void *env, void *logger_callback,
                        int logging_on) {
@@ -51,7 +41,7 @@ void instance_free(Instance *inst) {
 }
 
 void instance_reset(Instance *inst) {
-    set_start_values(&inst->data);
+    access_start_values(&inst->data);
     inst->state = StateInstantiated;
     inst->dirty = 1;
 }
@@ -98,7 +88,6 @@ static const VariableInfo *lookup(const Instance *inst, const char *fn, unsigned
     return v;
 }
 
-#define VALUE(m, v) (*(double *)((char *)(m) + (v)->offset))
 #define INTEGER(m, v) (*(int64_t *)((char *)(m) + (v)->offset))
 
 /* Before outputs are read: the call allowed now, and the outputs computed from the inputs. */
@@ -133,7 +122,7 @@ Status instance_get_reals(Instance *inst, const char *fn, const unsigned int vr[
     for (i = 0; i < n; i++) {
         const VariableInfo *v = lookup(inst, fn, vr[i], TypeReal);
         if (!v) return StatusError;
-        values[i] = VALUE(&inst->data, v);
+        values[i] = access_get(&inst->data, v);
         if (!isfinite(values[i])) {
             instance_log(inst, StatusError, "%s: '%s' is not finite at t = %.17g", fn, v->name, inst->data.time);
             return StatusError;
@@ -152,7 +141,7 @@ Status instance_set_reals(Instance *inst, const char *fn, const unsigned int vr[
             instance_log(inst, StatusError, "%s: the value of '%s' is not finite", fn, v->name);
             return StatusError;
         }
-        VALUE(&inst->data, v) = values[i];
+        access_set(&inst->data, v, values[i]);
     }
     inst->dirty = 1;
     return StatusOK;

@@ -19,9 +19,10 @@ extern "C" {
 #endif
 
 #include <math.h>
+#include "fmu_types.h"
 
 #ifndef casadi_real
-#define casadi_real double
+#define casadi_real vdc_real
 #endif
 
 #ifndef casadi_int

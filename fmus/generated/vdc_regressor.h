@@ -10,7 +10,7 @@ extern "C" {
 #endif
 
 #ifndef casadi_real
-#define casadi_real double
+#define casadi_real vdc_real
 #endif
 
 #ifndef casadi_int

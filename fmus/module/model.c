@@ -7,39 +7,40 @@
 
 #include "model.h"
 #include "spatial.h"
+#include "vdc_math.h"
 #include "vdc_regressor.h"
 
 #define SAME_TIME(a, b, T) (fabs((a) - (b)) <= 1e-6 * (T))
 
-static void regressor(const double dVr[6], const double Vr[6], const double omega[3], const double g[3], double Y[78]) {
-    const double *arg[4];
-    double *res[1];
+static void regressor(const vdc_real dVr[6], const vdc_real Vr[6], const vdc_real omega[3], const vdc_real g[3], vdc_real Y[78]) {
+    const vdc_real *arg[4];
+    vdc_real *res[1];
     arg[0] = dVr, arg[1] = Vr, arg[2] = omega, arg[3] = g;
     res[0] = Y; /* column-major 6x13 */
     vdc_regressor(arg, res, NULL, NULL, 0);
 }
 
 /* θ̂ ← clip(θ̂ + Δt ρ κ, lo, hi), κ of the P function (spec §5.4) */
-static double p_update(double theta_hat, double s, double rho, double lo, double hi, double dt) {
-    double kappa = ((theta_hat <= lo && s <= 0) || (theta_hat >= hi && s >= 0)) ? 0.0 : s;
-    double x = theta_hat + dt * rho * kappa;
+static vdc_real p_update(vdc_real theta_hat, vdc_real s, vdc_real rho, vdc_real lo, vdc_real hi, vdc_real dt) {
+    vdc_real kappa = ((theta_hat <= lo && s <= 0) || (theta_hat >= hi && s >= 0)) ? 0 : s;
+    vdc_real x = theta_hat + dt * rho * kappa;
     return x < lo ? lo : (x > hi ? hi : x);
 }
 
-static int positive_definite(const double K[36]) {
-    double L[36];
+static int positive_definite(const vdc_real K[36]) {
+    vdc_real L[36];
     int i, j, p;
     for (i = 0; i < 6; i++)
         for (j = 0; j < 6; j++)
-            if (fabs(K[6 * i + j] - K[6 * j + i]) > 1e-12 * (1.0 + fabs(K[6 * i + j]))) return 0;
+            if (vdc_fabs(K[6 * i + j] - K[6 * j + i]) > 1e-12 * (1.0 + vdc_fabs(K[6 * i + j]))) return 0;
     memcpy(L, K, sizeof(L));
     for (j = 0; j < 6; j++) { /* Cholesky */
-        double d = L[6 * j + j];
+        vdc_real d = L[6 * j + j];
         for (p = 0; p < j; p++) d -= L[6 * j + p] * L[6 * j + p];
         if (!(d > 0)) return 0;
-        L[6 * j + j] = sqrt(d);
+        L[6 * j + j] = vdc_sqrt(d);
         for (i = j + 1; i < 6; i++) {
-            double v = L[6 * i + j];
+            vdc_real v = L[6 * i + j];
             for (p = 0; p < j; p++) v -= L[6 * i + p] * L[6 * j + p];
             L[6 * i + j] = v / L[6 * j + j];
         }
@@ -53,7 +54,7 @@ static int positive_definite(const double K[36]) {
         return 1;                                                                                                      \
     }
 
-static int check_bounds(const char *name, const double *lo, const double *hi, const double *x0, int n, char *msg,
+static int check_bounds(const char *name, const vdc_real *lo, const vdc_real *hi, const vdc_real *x0, int n, char *msg,
                         size_t len) {
     int i;
     for (i = 0; i < n; i++) {
@@ -118,35 +119,35 @@ void model_initialize(ModelData *m) {
 }
 
 /* Φ(τ) = κ⁻¹(τ): the catalog's piecewise-linear wind-up at a transmitted torque (spec §3) */
-static double deflection_law(const ModelData *m, double tau) {
-    double phi1 = m->T1 / m->K1, phi2 = phi1 + (m->T2 - m->T1) / m->K2, a = fabs(tau), phi;
+static vdc_real deflection_law(const ModelData *m, vdc_real tau) {
+    vdc_real phi1 = m->T1 / m->K1, phi2 = phi1 + (m->T2 - m->T1) / m->K2, a = vdc_fabs(tau), phi;
     phi = a <= m->T1 ? a / m->K1 : (a <= m->T2 ? phi1 + (a - m->T1) / m->K2 : phi2 + (a - m->T2) / m->K3);
-    return tau > 0 ? phi : (tau < 0 ? -phi : 0.0);
+    return tau > 0 ? phi : (tau < 0 ? -phi : 0);
 }
 
 /* φ̂ = Φ(τ̄_s); none: 0 */
-static double deflection_estimate(const ModelData *m) {
-    return m->compliance_mode == 0 ? 0.0 : deflection_law(m, m->tau_s_hat);
+static vdc_real deflection_estimate(const ModelData *m) {
+    return m->compliance_mode == 0 ? 0 : deflection_law(m, m->tau_s_hat);
 }
 
 /* δ̂; before the first step dual's is seeded where its filter would settle on the first reading,
  * θ − Φ(τ̄_s) − q_link (q̂ = q_link at the start), not at a stiffness model's error */
-static double correction(const ModelData *m) {
+static vdc_real correction(const ModelData *m) {
     if (m->compliance_mode == 2 && !m->state.started) return m->q - deflection_estimate(m) - m->q_link;
     return m->state.delta;
 }
 
 /* q̂ = θ − φ̂ − δ̂ (δ̂ = 0 with deflection); none: the encoder's angle as it is */
-static double link_angle_estimate(const ModelData *m) {
+static vdc_real link_angle_estimate(const ModelData *m) {
     return m->compliance_mode == 0 ? m->q : m->q - deflection_estimate(m) - correction(m);
 }
 
 /* exact first-order holds: τ̄_s → τ_a + d̂ at ω_f; dual: δ̂ → θ − Φ(τ̄_s) − q_link at ω_c */
-static void filter_drive(ModelData *m, double d_hat, double dt) {
+static void filter_drive(ModelData *m, vdc_real d_hat, vdc_real dt) {
     if (m->compliance_mode == 0) return;
     if (m->compliance_mode == 2)
-        m->state.delta += -expm1(-m->omega_c * dt) * (m->q - deflection_estimate(m) - m->q_link - m->state.delta);
-    m->tau_s_hat += -expm1(-m->omega_f * dt) * (m->D_tau_a + d_hat - m->tau_s_hat);
+        m->state.delta += -vdc_expm1(-m->omega_c * dt) * (m->q - deflection_estimate(m) - m->q_link - m->state.delta);
+    m->tau_s_hat += -vdc_expm1(-m->omega_f * dt) * (m->D_tau_a + d_hat - m->tau_s_hat);
 }
 
 /* The sensors as Communication A samples them at the start of the current period: committed when
@@ -184,8 +185,8 @@ static Sample sample_for_B(const ModelData *m) {
 /* Step 4: (8)–(13), (16), (17) with the sample that A sent for this B. */
 static void link_step(ModelData *m) {
     const Sample sm = sample_for_B(m);
-    double A_V[6], A_Vr[6], dA_Vr[6], w[6], A_g[3], R[9], Y_A[78], Y_C[78];
-    double qddot_r;
+    vdc_real A_V[6], A_Vr[6], dA_Vr[6], w[6], A_g[3], R[9], Y_A[78], Y_C[78];
+    vdc_real qddot_r;
     int i, j;
     vdc_joint_velocity(sm.q, m->B_C_V, A_V); /* (8) */
     A_V[5] += sm.qdot;
@@ -205,7 +206,7 @@ static void link_step(ModelData *m) {
         m->dV_C[i] = m->B_C_Vr[i] - m->B_C_V[i];
     }
     for (i = 0; i < 6; i++) { /* (10), (11) */
-        double fa = 0, fc = 0;
+        vdc_real fa = 0, fc = 0;
         for (j = 0; j < 13; j++) {
             fa += Y_A[6 * j + i] * m->theta_hat_A[j];
             fc += Y_C[6 * j + i] * m->theta_hat_C[j];
@@ -218,7 +219,7 @@ static void link_step(ModelData *m) {
         m->C_Fs_r[i] = fc;
     }
     for (j = 0; j < 13; j++) { /* (16), (17) */
-        double sa = 0, sc = 0;
+        vdc_real sa = 0, sc = 0;
         for (i = 0; i < 6; i++) {
             sa += Y_A[6 * j + i] * m->dV_A[i];
             sc += Y_C[6 * j + i] * m->dV_C[i];
@@ -229,30 +230,30 @@ static void link_step(ModelData *m) {
 }
 
 /* q_kd, q̇_kd, q̈_kd at time t: extrapolated from B (spec §5.2), or holding the first sample. */
-static void desired(const ModelData *m, double t, double *qd, double *qd_dot, double *qd_ddot) {
+static void desired(const ModelData *m, double t, vdc_real *qd, vdc_real *qd_dot, vdc_real *qd_ddot) {
     const ModelState *s = &m->state;
     if (s->has_B) {
-        double tau = t - m->B_t0;
-        *qd = m->B_qd + m->B_qd_dot * tau + 0.5 * m->B_qd_ddot * tau * tau;
+        vdc_real tau = (vdc_real)(t - m->B_t0);
+        *qd = m->B_qd + m->B_qd_dot * tau + 0.5f * m->B_qd_ddot * tau * tau;
         *qd_dot = m->B_qd_dot + m->B_qd_ddot * tau;
         *qd_ddot = m->B_qd_ddot;
     } else {
         *qd = current_sample(m).q;
-        *qd_dot = 0.0;
-        *qd_ddot = 0.0;
+        *qd_dot = 0;
+        *qd_ddot = 0;
     }
 }
 
-static void required(const ModelData *m, double t, double *qdot_r, double *qddot_r) {
-    double qd, qd_dot, qd_ddot;
+static void required(const ModelData *m, double t, vdc_real *qdot_r, vdc_real *qddot_r) {
+    vdc_real qd, qd_dot, qd_ddot;
     desired(m, t, &qd, &qd_dot, &qd_ddot);
     *qdot_r = qd_dot + m->lambda_ * (qd - link_angle_estimate(m)); /* (1), local, on q̂ */
     *qddot_r = qd_ddot + m->lambda_ * (qd_dot - m->qdot);
 }
 
 /* ½ ΔVᵀ M(θ) ΔV + ½ Σ (θ − θ̂)²/ρ (37), (38); M is linear in θ */
-static double nu_link(const double th[13], const double th_hat[13], const double rho[13], const double dV[6]) {
-    double M[36] = {0}, e = 0;
+static vdc_real nu_link(const vdc_real th[13], const vdc_real th_hat[13], const vdc_real rho[13], const vdc_real dV[6]) {
+    vdc_real M[36] = {0}, e = 0;
     int i, j;
     for (i = 0; i < 3; i++) M[6 * i + i] = th[0];
     M[4] = th[3], M[5] = -th[2]; /* −(h×), h = θ2..4 */
@@ -265,15 +266,15 @@ static double nu_link(const double th[13], const double th_hat[13], const double
     M[27] = -th[7], M[28] = th[11] + th[4] + th[6], M[29] = -th[9];
     M[33] = -th[8], M[34] = -th[9], M[35] = th[12] + th[4] + th[5];
     for (i = 0; i < 6; i++)
-        for (j = 0; j < 6; j++) e += 0.5 * dV[i] * M[6 * i + j] * dV[j];
-    for (i = 0; i < 13; i++) e += 0.5 * (th[i] - th_hat[i]) * (th[i] - th_hat[i]) / rho[i];
+        for (j = 0; j < 6; j++) e += 0.5f * dV[i] * M[6 * i + j] * dV[j];
+    for (i = 0; i < 13; i++) e += 0.5f * (th[i] - th_hat[i]) * (th[i] - th_hat[i]) / rho[i];
     return e;
 }
 
 void model_evaluate(ModelData *m) {
     ModelState *s = &m->state;
     const Sample now = current_sample(m);
-    double f_r;
+    vdc_real f_r;
     m->A_q = now.q;
     m->A_qdot = now.qdot;
     if (m->B_seq > s->last_seq) { /* a new Communication B */
@@ -282,7 +283,7 @@ void model_evaluate(ModelData *m) {
         link_step(m);
     }
     required(m, m->time, &m->qdot_r, &m->qddot_r);
-    f_r = m->F_c * tanh(m->qdot_r / m->eps) + m->b * m->qdot_r; /* spec §5.3 */
+    f_r = m->F_c * vdc_tanh(m->qdot_r / m->eps) + m->b * m->qdot_r; /* spec §5.3 */
     m->dqdot = m->qdot_r - m->qdot;
     m->tau_star = m->I_m_hat * m->qddot_r + f_r + m->k * m->dqdot + m->d_hat; /* (29) */
     m->tau = m->tau_star + m->D_tau_a;                                           /* (28) */
@@ -291,16 +292,16 @@ void model_evaluate(ModelData *m) {
     m->delta_hat = correction(m);
     m->nu_A = nu_link(m->true_theta_A, m->theta_hat_A, m->rho_A, m->dV_A);
     m->nu_C = nu_link(m->true_theta_C, m->theta_hat_C, m->rho_C, m->dV_C);
-    m->nu_joint = 0.5 * m->true_I_m * m->dqdot * m->dqdot + /* (39) */
-                  0.5 * (m->true_I_m - m->I_m_hat) * (m->true_I_m - m->I_m_hat) / m->rho_m +
-                  0.5 * (m->true_d - m->d_hat) * (m->true_d - m->d_hat) / m->rho_d;
+    m->nu_joint = 0.5f * m->true_I_m * m->dqdot * m->dqdot + /* (39) */
+                  0.5f * (m->true_I_m - m->I_m_hat) * (m->true_I_m - m->I_m_hat) / m->rho_m +
+                  0.5f * (m->true_d - m->d_hat) * (m->true_d - m->d_hat) / m->rho_d;
     m->nu_m = m->nu_A + m->nu_C + m->nu_joint; /* (36) */
 }
 
 int model_step(ModelData *m, double h, char *msg, size_t len) {
     double substeps = ceil(h / m->h_adapt - 1e-9);
     long n, i;
-    double dt;
+    vdc_real dt; /* a sub-step, in the controller's arithmetic */
     int j;
     if (!(substeps < (double)LONG_MAX)) { /* NaN too: a count a long cannot hold is refused, not wrapped */
         snprintf(msg, len, "a step of %g s at adaptation_step = %g s needs %g sub-steps: more than a long holds",
@@ -312,9 +313,9 @@ int model_step(ModelData *m, double h, char *msg, size_t len) {
     m->state.delta = correction(m);
     m->state.started = 1;
     if (n < 1) n = 1;
-    dt = h / n;
+    dt = (vdc_real)(h / n);
     for (i = 0; i < n; i++) { /* every update from the values at the sub-step's start */
-        double qdot_r, qddot_r, d_hat = m->d_hat;
+        vdc_real qdot_r, qddot_r, d_hat = m->d_hat;
         required(m, m->time + i * dt, &qdot_r, &qddot_r);
         m->I_m_hat = p_update(m->I_m_hat, (qdot_r - m->qdot) * qddot_r, m->rho_m, m->I_m_lo, m->I_m_hi, dt); /* (32), (34) */
         m->d_hat = p_update(m->d_hat, qdot_r - m->qdot, m->rho_d, m->d_lo, m->d_hi, dt);                   /* (33), (35) */

@@ -4,10 +4,13 @@
 
 #include <stdint.h>
 
+#include "fmu_types.h"
+
 /* A sample of the sensors taken at a period start (what Communication A sent). */
 typedef struct {
     long period; /* -1: none */
-    double t, q, qdot;
+    double t;    /* s */
+    vdc_real q, qdot;
 } Sample;
 
 typedef struct {
@@ -16,7 +19,7 @@ typedef struct {
     int64_t last_seq; /* the last B processed */
     int has_B;
     int started;  /* a step was taken: the link-angle estimate runs on its own state */
-    double delta; /* δ̂ of dual, once started */
+    vdc_real delta; /* δ̂ of dual, once started */
 } ModelState;
 
 #endif

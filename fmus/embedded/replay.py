@@ -1,0 +1,107 @@
+"""One module controller replayed on the inputs a run recorded (logging.sensors: /sensors has every
+slave tick's readings, /deliveries every B and D as the module got them), with the same model calls
+the run made: the host FMU through fmpy, or the cross-built controller on an emulated part.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave
+
+from orchestrator import ports
+from orchestrator.network import KINDS
+from orchestrator.runlog import read_topics
+from orchestrator.timeline import MIN_STEP
+
+from .. import variables
+
+TABLE = variables.module()
+NAMES = {s.name: s.vr for s in TABLE.scalars}
+OUTPUTS = [s.name for s in TABLE.scalars if s.causality == "output"]
+INTEGERS = {s.name for s in TABLE.scalars if s.integer}
+_FIELDS = {kind: ports.module_names(kind) for kind in "BD"}
+
+
+@dataclass
+class Recording:
+    """Module k's inputs as the run gave them, in order: (t, what, values by name); what is 'tick'
+    for the sensors (then the outputs are compared), 'B' or 'D' for a delivery."""
+
+    events: list = field(default_factory=list)
+    tau: np.ndarray = None  # the torque the run's controller commanded at each tick
+
+
+def recorded(log: Path, k: int) -> Recording:
+    """Module k's (0-based) recording from a run's log; the run must have had logging.sensors."""
+    d = read_topics(log)
+    if "/sensors" not in d or "/deliveries" not in d:
+        raise ValueError(f"{log}: no /sensors and /deliveries (the run needs logging.sensors: true)")
+    s, dv = d["/sensors"], d["/deliveries"]
+    events = [(t, 0, "tick", {"q": q[k], "qdot": qd[k], "q_link": ql[k]})
+              for t, q, qd, ql in zip(s["t"], s["q"], s["qdot"], s["q_link"])]
+    for t, module, kind, values in zip(dv["t"], dv["module"], dv["kind"], dv["values"]):
+        if int(module) == k + 1:
+            name = KINDS[int(kind)]
+            events.append((t, 1 + "BD".index(name), name, dict(zip(_FIELDS[name], values))))
+    events.sort(key=lambda e: (e[0], e[1]))  # at one instant: the tick's readings, then B, then D (as the cycle)
+    return Recording([(t, what, values) for t, _, what, values in events], s["tau"][:, k])
+
+
+class HostController:
+    """The module FMU (FMI 2.0) through fmpy, by the same small API as the emulated one."""
+
+    def __init__(self, fmu: Path):
+        md = read_model_description(str(fmu))
+        self._dir = extract(str(fmu))
+        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=self._dir, modelIdentifier=md.coSimulation.modelIdentifier,
+                             instanceName="replay")
+        self.fmu.instantiate()
+        self.fmu.setupExperiment(startTime=0.0)
+        self.fmu.enterInitializationMode()
+
+    def set(self, values: dict[str, float]) -> None:
+        ints = [(NAMES[n], int(v)) for n, v in values.items() if n in INTEGERS]
+        reals = [(NAMES[n], v) for n, v in values.items() if n not in INTEGERS]
+        if ints:
+            self.fmu.setInteger(*map(list, zip(*ints)))
+        if reals:
+            self.fmu.setReal(*map(list, zip(*reals)))
+
+    def get(self, names, label: str = "") -> np.ndarray:
+        return np.array(self.fmu.getReal([NAMES[n] for n in names]))
+
+    def initialize(self) -> None:
+        self.fmu.exitInitializationMode()
+
+    def step(self, t: float, h: float) -> None:
+        self.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+
+    def close(self) -> None:
+        self.fmu.terminate()
+        self.fmu.freeInstance()
+
+
+def replay(controller, parameters: dict[str, float], rec: Recording, outputs=OUTPUTS) -> np.ndarray:
+    """Every output at every tick (ticks × outputs) as it stood when the tick's instant was over
+    (a period start's after its B and D, as /sensors has τ), the controller driven as the run drove
+    it: stepped to each input's time (a step shorter than MIN_STEP is none, as in the run), the input
+    set, the outputs computed."""
+    controller.set(parameters)
+    controller.initialize()
+    time, tick, rows = 0.0, None, []
+    for t, what, values in rec.events:
+        h = t - time
+        if h > MIN_STEP:
+            controller.step(time, h)
+            time = t
+        controller.set(values)
+        y = controller.get(outputs, label=what)
+        if what == "tick":
+            tick = t
+            rows.append(y)
+        elif t == tick:
+            rows[-1] = y
+    return np.array(rows)

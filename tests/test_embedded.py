@@ -1,0 +1,188 @@
+"""The module controller on a microcontroller (vdcsim embedded): the cross-built firmware's form,
+its outputs on an emulated core against the host FMU on a recorded run, its instruction counts,
+and the single-precision build in the closed loop. The toolchains come from `make test`."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import unicorn
+from elftools.elf.elffile import ELFFile
+
+from fmus.embedded.build import TARGETS, build
+from fmus.embedded.cli import budget_rows, replay_run
+from fmus.embedded.emulator import Controller
+from fmus.embedded.replay import NAMES, HostController, recorded, replay
+from orchestrator.cli import main
+from orchestrator.run import execute
+from orchestrator.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
+PAPER = ROOT / "scenarios" / "paper_3module.yaml"
+EM_ARM, EM_RISCV = 40, 243
+EF_ARM_ABI_FLOAT_HARD, EF_RISCV_FLOAT_ABI = 0x400, 0x6  # RISC-V: 0x4 is the double-float ABI
+
+
+@pytest.fixture(scope="module")
+def paper_run(tmp_path_factory):
+    """The paper's experiment, 2 s, with every slave tick's inputs recorded."""
+    sc, robot = load_scenario(PAPER, ["logging.sensors=true", "fmus.fmi_version=2"])
+    log = tmp_path_factory.mktemp("embedded") / "paper.mcap"
+    execute(sc, robot, log)
+    return sc, robot, log
+
+
+@pytest.mark.parametrize("name,precision", [(t.name, p) for t in TARGETS.values() for p in t.precisions])
+def test_cross_build_is_the_part_s_and_has_no_heap(name, precision):
+    image = build(TARGETS[name], precision)
+    with open(image.elf, "rb") as f:
+        elf = ELFFile(f)
+        symbols = {s.name for s in elf.get_section_by_name(".symtab").iter_symbols()}
+        header = elf.header
+        assert elf.elfclass == 32
+        if TARGETS[name].arch == "arm":
+            assert header["e_machine"] == "EM_ARM" and header["e_flags"] & EF_ARM_ABI_FLOAT_HARD
+        else:
+            assert header["e_machine"] == "EM_RISCV" and header["e_flags"] & EF_RISCV_FLOAT_ABI == 0x4
+    assert not symbols & {"malloc", "_sbrk", "sbrk", "free", "calloc"}, "the harness must not need a heap"
+    assert {"vdc_module", "vdc_step", "vdc_evaluate", "model_step", "vdc_regressor"} <= symbols
+    assert 0 < image.flash < 64 << 10 and 0 < image.ram < 8 << 10
+    # ModelData holds ~330 reals: 8 bytes each in the double build, 4 in the single one
+    assert (image.sections[".bss"] > 2600) == (precision == "double")
+
+
+def test_emulated_cortex_m7_equals_the_host_fmu_for_the_whole_paper_run(paper_run):
+    sc, robot, log = paper_run
+    results = replay_run(sc, robot, build(TARGETS["cortex-m7"], "double"), log)
+    assert [r.module for r in results] == [1, 2, 3]
+    for r in results:
+        assert r.host_vs_log == 0.0  # the replay is the run: the host FMU gives the run's τ at every tick
+        assert r.deviation <= 1e-12
+        assert 256 < r.stack < 8192
+
+
+def test_emulated_rv32_equals_the_host_fmu(paper_run):
+    sc, robot, log = paper_run
+    for r in replay_run(sc, robot, build(TARGETS["rv32imafdc"], "double"), log, periods=300):
+        assert r.host_vs_log == 0.0 and r.deviation <= 1e-12
+
+
+def test_a_wrong_input_shows_in_the_comparison(paper_run):
+    """The comparison can fail: the emulated controller given a B off by 1e-9 rad/s is not the host's."""
+    sc, robot, log = paper_run
+    from controllers.settings import module_settings
+    from fmus.parameters import module_parameters
+    from orchestrator.fmu_cache import default_fmu
+    from orchestrator.scenario import desired
+    rec = recorded(log, 1)
+    rec.events = [e for e in rec.events if e[0] < 0.05]
+    parameters = module_parameters(module_settings(sc.controller, robot, sc.T, q0=desired(sc, 3)(0.0)[0])[1])
+    host = HostController(default_fmu("module", 3, 2))
+    y_host = replay(host, parameters, rec)
+    host.close()
+    for t, what, values in rec.events:
+        if what == "B":
+            values["B.qd_dot"] += 1e-9
+    y_emu = replay(Controller(build(TARGETS["cortex-m7"], "double"), NAMES), parameters, rec)
+    assert np.abs(y_emu - y_host).max() > 1e-10
+
+
+def test_thumb_counts_issue_the_instructions_an_it_block_skips():
+    """cmp r0, r0; it ne; movne r1, #1; nop: four instructions issue (a Cortex-M spends a slot on the
+    skipped movne), three execute (unicorn's per-instruction hook does not see the skipped one)."""
+    from fmus.embedded.emulator import _thumb_lengths
+    code = bytes.fromhex("8042" "18bf" "0121" "00bf")
+    uc = unicorn.Uc(unicorn.UC_ARCH_ARM, unicorn.UC_MODE_THUMB)
+    uc.mem_map(0, 0x1000)
+    uc.mem_write(0, code)
+    executed = []
+    uc.hook_add(unicorn.UC_HOOK_CODE, lambda u, address, size, data: executed.append(address))
+    uc.emu_start(1, len(code))
+    assert _thumb_lengths(code) == 4 and executed == [0, 2, 6]
+
+
+@pytest.mark.parametrize("name", ["cortex-m7", "rv32imafdc"])
+def test_block_counts_equal_a_per_instruction_hook(name):
+    """The instruction counter (one hook per translated block, instructions decoded from its bytes)
+    against unicorn's own per-instruction hook on the same calls: equal on RISC-V; on Thumb-2 the
+    count also has the instructions IT blocks skip (above), a percent or so of them."""
+    c = Controller(build(TARGETS[name], "double"), NAMES)
+    c.set({"k": 50.0, "lambda": 50.0, "B.seq": 1, "B.C_V[6]": 0.3, "B.qd": 0.1, "q": 0.05, "qdot": 0.2})
+    c.initialize()
+    per_instruction = []
+    c.core.uc.hook_add(unicorn.UC_HOOK_CODE, lambda *a: per_instruction.append(1))
+    c.core.count(True)
+    for i in range(5):
+        c.get(["tau"], label="tick")
+        c.step(i * 1e-4, 1e-4)
+        c.set({"q": 0.05 + 1e-3 * i})
+    assert len(per_instruction) > 10000
+    if name == "rv32imafdc":
+        assert c.core.instructions == len(per_instruction)
+    else:
+        assert len(per_instruction) < c.core.instructions < 1.02 * len(per_instruction)
+
+
+def test_budget_grows_by_one_adaptation_sub_step_per_tick(paper_run):
+    """A tick's instructions: a fixed part and one adaptation sub-step per adaptation_step in the
+    slave period (10 at 1 kHz, 1 at 10 kHz); step 4 and D do not depend on the rate."""
+    sc, robot, _ = paper_run
+    rows = {r["rate"]: r for r in budget_rows(sc, robot, build(TARGETS["cortex-m7"], "double"), periods=3)}
+    assert [rows[f]["substeps"] for f in (1000.0, 2000.0, 5000.0, 10000.0)] == [10, 5, 2, 1]
+    per_substep = (rows[1000.0]["tick_mean"] - rows[10000.0]["tick_mean"]) / 9
+    assert per_substep > 100
+    assert (rows[2000.0]["tick_mean"] - rows[10000.0]["tick_mean"]) / 4 == pytest.approx(per_substep, rel=0.05)
+    assert rows[1000.0]["step4"] == pytest.approx(rows[10000.0]["step4"], rel=0.02)
+    per_second = rows[10000.0]["per_period"] * 1000.0
+    assert rows[10000.0]["load2"] == pytest.approx(2 * per_second / 480e6)
+
+
+def test_single_precision_build_computes_in_float(paper_run):
+    """The single build's τ departs from the double's by float rounding (~1e-7 relative), not more."""
+    sc, robot, log = paper_run
+    from controllers.settings import module_settings
+    from fmus.parameters import module_parameters
+    from orchestrator.fmu_cache import default_fmu
+    from orchestrator.scenario import desired
+    rec = recorded(log, 1)
+    rec.events = [e for e in rec.events if e[0] < 0.2]
+    parameters = module_parameters(module_settings(sc.controller, robot, sc.T, q0=desired(sc, 3)(0.0)[0])[1])
+    tau = {}
+    for precision in ("double", "single"):
+        host = HostController(default_fmu("module", 3, 2, precision=precision))
+        tau[precision] = replay(host, parameters, rec, outputs=["tau"])[:, 0]
+        host.close()
+    gap = np.abs(tau["single"] - tau["double"]) / np.abs(tau["double"]).max()
+    assert 1e-9 < gap.max() < 1e-4
+
+
+@pytest.mark.parametrize("scenario", ["paper_3module.yaml", "paper_3module_compliant.yaml"])
+def test_single_precision_tracks_as_the_double_build_in_the_closed_loop(scenario):
+    errors = {}
+    for precision in ("double", "single"):
+        sc, robot = load_scenario(ROOT / "scenarios" / scenario, [f"fmus.precision={precision}"])
+        errors[precision] = execute(sc, robot, None).max_error
+    assert not np.array_equal(errors["double"], errors["single"])
+    np.testing.assert_allclose(errors["single"], errors["double"], rtol=0.02)
+
+
+def test_precision_of_a_foreign_module_file_is_refused(tmp_path, capsys):
+    rc = main(["validate", str(PAPER), "--set", "fmus.precision=single", "--set",
+               f"fmus.module={ROOT / 'build' / 'no.fmu'}"])
+    assert rc == 2
+    assert "fmus.precision" in capsys.readouterr().err
+
+
+def test_embedded_run_of_a_jacobi_scenario_is_refused(capsys):
+    rc = main(["embedded", "run", str(PAPER), "--set", "network.coupling=jacobi", "--target", "cortex-m7"])
+    assert rc == 2
+    assert "jacobi" in capsys.readouterr().err
+
+
+def test_embedded_budget_prints_each_rate_and_the_fastest_loop(capsys):
+    assert main(["embedded", "budget", str(PAPER), "--target", "rv32imafdc", "--periods", "2"]) == 0
+    out = capsys.readouterr().out
+    rows = [line.split() for line in out.splitlines() if line.strip().split(" ")[0] in ("1000", "2000", "5000", "10000")]
+    assert [r[0] for r in rows] == ["1000", "2000", "5000", "10000"] and [r[1] for r in rows] == ["10", "5", "2", "1"]
+    assert "kHz at CPI 1" in out and "kHz at CPI 2" in out
