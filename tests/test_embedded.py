@@ -52,6 +52,7 @@ def test_cross_build_is_the_part_s_and_has_no_heap(name, precision):
     assert (image.sections[".bss"] > 2600) == (precision == "double")
 
 
+@pytest.mark.slow
 def test_emulated_cortex_m7_equals_the_host_fmu_for_the_whole_paper_run(paper_run):
     sc, robot, log = paper_run
     results = replay_run(sc, robot, build(TARGETS["cortex-m7"], "double"), log)
@@ -62,12 +63,14 @@ def test_emulated_cortex_m7_equals_the_host_fmu_for_the_whole_paper_run(paper_ru
         assert 256 < r.stack < 8192
 
 
+@pytest.mark.slow
 def test_emulated_rv32_equals_the_host_fmu(paper_run):
     sc, robot, log = paper_run
     for r in replay_run(sc, robot, build(TARGETS["rv32imafdc"], "double"), log, periods=300):
         assert r.host_vs_log == 0.0 and r.deviation <= 1e-12
 
 
+@pytest.mark.slow
 def test_a_wrong_input_shows_in_the_comparison(paper_run):
     """The comparison can fail: the emulated controller given a B off by 1e-9 rad/s is not the host's."""
     sc, robot, log = paper_run
@@ -124,6 +127,7 @@ def test_block_counts_equal_a_per_instruction_hook(name):
         assert len(per_instruction) < c.core.instructions < 1.02 * len(per_instruction)
 
 
+@pytest.mark.slow
 def test_budget_grows_by_one_adaptation_sub_step_per_tick(paper_run):
     """A tick's instructions: a fixed part and one adaptation sub-step per adaptation_step in the
     slave period (10 at 1 kHz, 1 at 10 kHz); step 4 and D do not depend on the rate."""
@@ -138,6 +142,7 @@ def test_budget_grows_by_one_adaptation_sub_step_per_tick(paper_run):
     assert rows[10000.0]["load2"] == pytest.approx(2 * per_second / 480e6)
 
 
+@pytest.mark.slow
 def test_single_precision_build_computes_in_float(paper_run):
     """The single build's τ departs from the double's by float rounding (~1e-7 relative), not more."""
     sc, robot, log = paper_run
@@ -157,6 +162,7 @@ def test_single_precision_build_computes_in_float(paper_run):
     assert 1e-9 < gap.max() < 1e-4
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scenario", ["paper_3module.yaml", "paper_3module_compliant.yaml"])
 def test_single_precision_tracks_as_the_double_build_in_the_closed_loop(scenario):
     errors = {}
@@ -180,6 +186,7 @@ def test_embedded_run_of_a_jacobi_scenario_is_refused(capsys):
     assert "jacobi" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_embedded_budget_prints_each_rate_and_the_fastest_loop(capsys):
     assert main(["embedded", "budget", str(PAPER), "--target", "rv32imafdc", "--periods", "2"]) == 0
     out = capsys.readouterr().out
