@@ -71,6 +71,15 @@ def test_emulated_rv32_equals_the_host_fmu(paper_run):
 
 
 @pytest.mark.slow
+def test_emulated_single_build_equals_the_single_host_fmu_to_float_rounding():
+    """Its own run (fmus.precision: single): the host replay is that run; the emulated part's float
+    functions (picolibc's) may round a last bit otherwise than the host's."""
+    sc, robot = load_scenario(PAPER, ["duration=0.3", "logging.sensors=true", "fmus.fmi_version=2"])
+    for r in replay_run(sc, robot, build(TARGETS["cortex-m4f"], "single")):
+        assert r.host_vs_log == 0.0 and r.deviation <= 1e-5
+
+
+@pytest.mark.slow
 def test_a_wrong_input_shows_in_the_comparison(paper_run):
     """The comparison can fail: the emulated controller given a B off by 1e-9 rad/s is not the host's."""
     sc, robot, log = paper_run

@@ -23,7 +23,10 @@ from .build import TARGETS, Image, ToolchainMissing, available, build
 
 CLOCK = 480e6  # Hz: a Cortex-M7 part's (STM32H7), the budget's reference core
 RATES = (1000.0, 2000.0, 5000.0, 10000.0)  # Hz: the slave rates of the precision study
-TOLERANCE = 1e-12  # the emulated part against the host FMU, every output at every tick
+# the emulated part against the host FMU, every output at every tick: a double build to the last
+# bits (the two C libraries' sin, cos, tanh round alike but for the last one); a single build to
+# float rounding, which the adaptation integrates
+TOLERANCE = {"double": 1e-12, "single": 1e-5}
 
 
 def _targets(names) -> list:
@@ -64,9 +67,10 @@ def replay_run(sc, robot, image: Image, log: Path | None = None, periods: int | 
     from .replay import NAMES, OUTPUTS, HostController, recorded, replay
 
     with tempfile.TemporaryDirectory() as tmp:
-        if log is None:
+        if log is None:  # run with the image's arithmetic: the host FMU replayed is then the run's
             log = Path(tmp) / f"{sc.name}.mcap"
-            execute(sc, robot, log)
+            execute(sc.model_copy(update={"fmus": sc.fmus.model_copy(update={"precision": image.precision})}), robot,
+                    log)
         fmu = default_fmu("module", robot.n, 2, precision=image.precision)
         qd0, _, _ = desired(sc, robot.n)(0.0)
         out = []
@@ -118,15 +122,15 @@ def _images(args, precision=None) -> list[Image]:
 
 def cmd_run(args) -> int:
     sc, robot = _scenario(args.scenario, args.set)
-    worst = 0.0
+    ok = True
     print(f"{sc.name}: {sc.duration:g} s, slave {sc.rates.slave:g} Hz; every output at every tick, emulated − host FMU")
     for im in _images(args):
+        tolerance = TOLERANCE[im.precision]
         for r in replay_run(sc, robot, im):
-            worst = max(worst, r.deviation)
-            print(f"{im.target.name:<12} {im.precision:<7} module {r.module}: max |emulated − host| {r.deviation:.3g}, "
-                  f"host replay − run τ {r.host_vs_log:.3g}, stack peak {r.stack} B")
-    ok = worst <= TOLERANCE
-    print(f"equal to {TOLERANCE:g}: {'yes' if ok else 'NO'}")
+            ok &= r.deviation <= tolerance and r.host_vs_log == 0.0
+            print(f"{im.target.name:<12} {im.precision:<7} module {r.module}: max |emulated − host| {r.deviation:.3g} "
+                  f"(≤ {tolerance:g}), host replay − run τ {r.host_vs_log:.3g}, stack peak {r.stack} B")
+    print(f"the emulated controllers equal the host FMU: {'yes' if ok else 'NO'}")
     return 0 if ok else 1
 
 
