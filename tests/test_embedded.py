@@ -202,3 +202,14 @@ def test_embedded_budget_prints_each_rate_and_the_fastest_loop(capsys):
     rows = [line.split() for line in out.splitlines() if line.strip().split(" ")[0] in ("1000", "2000", "5000", "10000")]
     assert [r[0] for r in rows] == ["1000", "2000", "5000", "10000"] and [r[1] for r in rows] == ["10", "5", "2", "1"]
     assert "kHz at CPI 1" in out and "kHz at CPI 2" in out
+
+
+@pytest.mark.slow
+def test_embedded_run_replays_a_given_log_and_refuses_one_without_inputs(paper_run, tmp_path, capsys):
+    sc, robot, log = paper_run
+    assert main(["embedded", "run", str(PAPER), "--log", str(log), "--target", "rv32imafdc"]) == 0
+    assert "equal the host FMU: yes" in capsys.readouterr().out
+    bare = tmp_path / "bare.mcap"
+    execute(*load_scenario(PAPER, ["duration=0.01"]), bare)
+    assert main(["embedded", "run", str(PAPER), "--log", str(bare)]) == 2
+    assert "logging.sensors=true" in capsys.readouterr().err

@@ -1,9 +1,10 @@
 """vdcsim embedded: the module controller on a slave's microcontroller.
 
     vdcsim embedded build  [--target T] [--precision P]   flash and RAM per module
-    vdcsim embedded run    SCENARIO [--set K=V] [--target T] [--precision P]
-                           the scenario run on the host, then each module's controller replayed on
-                           the emulated part on the run's recorded inputs, against the host FMU
+    vdcsim embedded run    SCENARIO [--set K=V] [--target T] [--precision P] [--log RUN.mcap]
+                           the scenario run on the host (or its run's log), then each module's
+                           controller replayed on the emulated part on the run's recorded inputs,
+                           against the host FMU
     vdcsim embedded budget SCENARIO [--target T] [--periods N]
                            instructions per slave tick and per period at 1, 2, 5, 10 kHz; the
                            slave rate a 480 MHz core sustains at CPI 1 and 2
@@ -122,16 +123,32 @@ def _images(args, precision=None) -> list[Image]:
 
 def cmd_run(args) -> int:
     sc, robot = _scenario(args.scenario, args.set)
+    log = Path(args.log) if args.log else None
+    if log is not None:
+        _check_log(log)
     ok = True
     print(f"{sc.name}: {sc.duration:g} s, slave {sc.rates.slave:g} Hz; every output at every tick, emulated − host FMU")
     for im in _images(args):
         tolerance = TOLERANCE[im.precision]
-        for r in replay_run(sc, robot, im):
-            ok &= r.deviation <= tolerance and r.host_vs_log == 0.0
+        # a given log was run in the scenario's precision: only a build of that precision is its run
+        same = log is None or im.precision == sc.fmus.precision
+        for r in replay_run(sc, robot, im, log):
+            ok &= r.deviation <= tolerance and (r.host_vs_log == 0.0 or not same)
             print(f"{im.target.name:<12} {im.precision:<7} module {r.module}: max |emulated − host| {r.deviation:.3g} "
                   f"(≤ {tolerance:g}), host replay − run τ {r.host_vs_log:.3g}, stack peak {r.stack} B")
     print(f"the emulated controllers equal the host FMU: {'yes' if ok else 'NO'}")
     return 0 if ok else 1
+
+
+def _check_log(log: Path) -> None:
+    """A run's log with the module controllers' inputs (logging.sensors), or exit 2 naming it."""
+    from controllers.description.yamlio import InputError, Problem
+    from orchestrator.runlog import read_topics
+    if not log.exists():
+        raise FileNotFoundError(2, "no such file", str(log))
+    if not {"/sensors", "/deliveries"} <= read_topics(log).keys():
+        raise InputError([Problem(str(log), None, "", "no /sensors and /deliveries: run the scenario with "
+                                                      "--set logging.sensors=true")])
 
 
 def budget_rows(sc, robot, image: Image, periods: int, rates=RATES) -> list[dict]:
@@ -194,6 +211,9 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
             p.add_argument("--periods", type=positive_int, default=50, help="periods counted per rate (default 50)")
         else:
             p.add_argument("--precision", choices=("double", "single"), help="the build (default: the target's first)")
+        if name == "run":
+            p.add_argument("--log", metavar="RUN.mcap", help="replay this run of the scenario (made with "
+                                                             "logging.sensors: true) instead of running it")
         p.set_defaults(embedded=fn)
 
 
