@@ -136,7 +136,7 @@ def part4(duration):
     h = 1.0 / sc.rates.slave
     nodes, cycle, ticks = sim.nodes, sim.exchange.cycle, sim.timeline.ticks  # the run's own calls (ideal network)
     desired = sim.timeline.desired_at(0)
-    nodes.sensors[:] = np.tile([0.01, 0.0], (sim.n, 1))
+    nodes.sensors[:] = np.tile([0.01, 0.0, 0.01], (sim.n, 1))
     start = time.perf_counter()
     for i in range(steps):  # per tick the modules' part, per period the whole A–D exchange
         t = i * h

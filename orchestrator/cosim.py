@@ -19,9 +19,10 @@ from controllers.settings import module_settings
 from plant_exudyn.plant import Plant
 
 from .activity import Activity
-from .exchange import choose
+from .exchange import InstantCycle, choose
 from .fmu_cache import fmu_paths
 from .monitor import Monitor, RunFailed, State, Summary  # noqa: F401 - RunFailed, Summary: the run's interface
+from .native import BlockTicks
 from .network import NetworkModel
 from .nodes import ControllerNetwork
 from .recording import Recorder
@@ -59,6 +60,21 @@ class CoSimulation:
         self.nodes = ControllerNetwork(sc, robot, self.settings, self.fmu_files, self.activity, fmu_dir, compiled,
                                        scratch)
         self.exchange = choose(self, compiled)
+        self.block = self._block() if compiled else None
+
+    def _block(self) -> BlockTicks | None:
+        """A period's ticks after its first as one C call, where nothing needs Python between them:
+        the ideal cycle on the compiled tick, no per-tick log, encoders without a history; else None
+        (and where the C loop cannot be built, the Python one, the same run)."""
+        ideal = isinstance(self.exchange, InstantCycle) and self.nodes.compiled
+        stepping = self.plant.stepping() if ideal and not (self.recorder and self.recorder.tick_topic) else None
+        if stepping is None:
+            return None
+        try:
+            return BlockTicks(self.nodes.tick, self.plant, stepping, self.nodes.sensors, self.nodes.tau,
+                              self.nodes.cache)
+        except OSError:
+            return None
 
     def state(self) -> State:
         """The run's statistics as they stand (for a supervisor's summary of a run that dies)."""
@@ -80,18 +96,24 @@ class CoSimulation:
 
     def run(self) -> Summary:
         tl, tick, rec, activity, log = self.timeline, self.exchange.tick, self.recorder, self.activity, self.log
+        block = self.block
         per_tick = rec if rec and rec.tick_topic else None
         sensors, tau, events = self.nodes.sensors, self.nodes.tau, tl.events
         start = self._start = wallclock.perf_counter()
         stopped = None
         try:
             for p in range(tl.periods):
-                for j, t in enumerate(tl.ticks_of(p)):
-                    if events:
-                        tl.run_before(t)
-                    tick(t, p, j)
-                    if per_tick:
-                        per_tick.tick(t, sensors, tau)
+                ticks = tl.ticks_of(p)
+                if block is not None:  # the period start's tick and cycle, then the others in C
+                    tick(ticks[0], p, 0)
+                    block(np.array(ticks[1:]))
+                else:
+                    for j, t in enumerate(ticks):
+                        if events:
+                            tl.run_before(t)
+                        tick(t, p, j)
+                        if per_tick:
+                            per_tick.tick(t, sensors, tau)
                 end = tl.end(p)
                 tl.run_through(end)  # this period's messages; one arriving exactly at its deadline too
                 if rec:

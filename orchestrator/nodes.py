@@ -117,7 +117,7 @@ class ControllerNetwork:
         self.sensors, self.tau, self.times = np.zeros((n, len(ports.SENSORS))), np.zeros(n), np.zeros(n)
         for k, fmu in enumerate(self.modules):
             fmu.clock = (self.times, k)  # their time is the array's, which the C tick advances too
-        self._cache, self._every = cache, every
+        self.cache, self._every = cache, every  # cache: where the compiled helpers are built
         self.tick, self.compiled = self._python_tick, False  # compiled: the tick is the one C call
         # the C tick sets the first sensors of each row: each module's must be q, q̇, … in that order
         prefix = all(p.sensors[1] is not None and np.array_equal(p.sensors[0], np.arange(p.sensors[0].size)) and p.tau[2]
@@ -148,7 +148,7 @@ class ControllerNetwork:
                 g[1].integer is not None for g in groups(p0) if g is not p0.B):
             return None
         return BatchCycle(m, self.modules, {**self._every, "cycle": self.master_cycle}, p0.A[1],
-                          p0.diag[1] if diagnostics else None, p0.B[1], p0.C[1], p0.D[1], p0.tau[1], self._cache)
+                          p0.diag[1] if diagnostics else None, p0.B[1], p0.C[1], p0.D[1], p0.tau[1], self.cache)
 
     def _python_tick(self, t: float) -> None:
         """A slave tick's module part: each controller stepped to t, its sensors in, its τ out."""

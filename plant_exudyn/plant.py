@@ -78,6 +78,29 @@ class OutputsModel:
                        kinetic, potential, poses)
 
 
+@dataclass(frozen=True)
+class Stepping:
+    """Plant.advance, read and set_torque as a compiled loop makes them (orchestrator/native/loop.c):
+    the Exudyn methods they call, and where each module's sensors lie in the coordinates."""
+
+    m: int  # ODE2 coordinates
+    it: object  # the solver's time integration settings
+    solve: object  # solver.SolveSteps
+    solve_args: tuple  # (mbs, simulation settings)
+    coordinates: object  # systemData.GetODE2Coordinates
+    rates: object  # systemData.GetODE2Coordinates_t
+    set_parameter: object  # mbs.SetObjectParameter
+    force_item: object
+    force_name: str
+    angle: np.ndarray  # per module: the encoder angle's coordinate, its rate's, the link angle's
+    rate: np.ndarray
+    link: np.ndarray
+    angle_resolution: np.ndarray  # 0: exact
+    link_resolution: np.ndarray
+    limit: np.ndarray  # torque limits, inf: none
+    d: np.ndarray  # the joints' disturbance torques
+
+
 class Plant:
     """The Exudyn arm of one robot description, stepped from an outer co-simulation loop."""
 
@@ -145,6 +168,28 @@ class Plant:
     def state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """q, q̇, θ_m/N, θ̇_m/N now: the cheap part of outputs()."""
         return self._state()
+
+    def stepping(self) -> Stepping | None:
+        """What a compiled loop needs to do advance, read and set_torque as they do them (the same
+        Exudyn calls with the same values); None where the encoders keep a history (a differenced
+        velocity), which only read() keeps."""
+        if self.encoders.settings.velocity != "exact":
+            return None
+        m = len(self._sd.GetODE2Coordinates())
+        q, qdot, theta, theta_dot = (np.asarray(i, dtype=np.int64) for i in self.variant.split(np.arange(m), np.arange(m)))
+        angle, rate = (theta, theta_dot) if self._motor_side else (q, qdot)
+        n = self.robot.n
+        res = self.encoders.resolution
+        link = self.encoders.link_resolution
+        limits = self.robot.torque_limits if self._limited else np.full(n, np.inf)
+        return Stepping(m, self._it, self._solver.SolveSteps, (self._mbs, self._ss), self._sd.GetODE2Coordinates,
+                        self._sd.GetODE2Coordinates_t, self._mbs.SetObjectParameter, self._force_item,
+                        self._force_name, angle, rate, q, np.zeros(n) if res is None else np.asarray(res, dtype=float),
+                        np.full(n, link or 0.0), np.asarray(limits, dtype=float), self.d.astype(float))
+
+    def resume(self, t: float, applied: np.ndarray) -> None:
+        """After a compiled loop stepped the plant to t, holding the torques applied."""
+        self.t, self._now, self._tau = t, None, applied.copy()
 
     def snapshot(self) -> Snapshot:
         """The state and the held torque now, for the outputs model (what a log writer is handed)."""

@@ -1,5 +1,7 @@
 """The compiled helpers (one C call per tick, the ideal A–D exchange in one C call) give the same
 run as the Python tick and the event handlers, which run where no C compiler is at hand."""
+from pathlib import Path
+
 import numpy as np
 import pytest
 from tests.support.checks import assert_same_logs
@@ -98,3 +100,52 @@ def test_without_a_c_compiler_the_run_takes_the_python_tick_and_the_event_handle
         log.close()
         logs[where] = read_topics(tmp_path / f"{where}.mcap")
     assert_same_logs(logs["compiler"], logs["none"])
+
+
+def block_or_not(tmp_path, path, *overrides) -> dict:
+    """One scenario run with a period's later ticks in one C call (loop.c) and with the Python loop."""
+    sc, robot = load_scenario(path, list(overrides))
+    logs = {}
+    for block in (True, False):
+        out = tmp_path / f"block{block}.mcap"
+        log = RunLog(out, 0.1)
+        sim = CoSimulation(sc, robot, log=log, fmu_dir=tmp_path / "fmus")
+        assert sim.block is not None
+        if not block:
+            sim.block = None
+        sim.run()
+        sim.close()
+        log.close()
+        logs[block] = read_topics(out)
+    return logs
+
+
+@pytest.mark.parametrize("name,overrides", [
+    ("paper_3module", ["plant.encoder.counts_per_rev=4096"]),
+    ("paper_3module_compliant", []),
+    ("paper_3module_compliant_dual", ["plant.encoder.link_counts_per_rev=65536"]),
+    ("paper_3module_compliant_real_drives", []),  # hysteresis: Exudyn's Python pre-step function inside the C loop
+    ("paper_3module", ["robot=LIMITED"]),  # module 2 clipped to 4 N m (it needs ~8)
+])
+def test_the_period_block_in_c_logs_the_same_run_as_the_python_loop(tmp_path, name, overrides):
+    root = Path(__file__).resolve().parents[1] / "scenarios"
+    limited = tmp_path / "limited.yaml"
+    limited.write_text(f"robot:\n  extends: {root / 'robots' / 'paper_3module.yaml'}\n  modules:\n"
+                       "    module2:\n      joint:\n        torque_limit: 4.0\n")
+    overrides = [o.replace("LIMITED", str(limited)) for o in overrides]
+    logs = block_or_not(tmp_path, root / f"{name}.yaml", "duration=0.05", *overrides)
+    assert_same_logs(logs[True], logs[False])
+    if "LIMITED" in "".join(overrides) or str(limited) in "".join(overrides):
+        assert np.abs(logs[True]["/torques"]["tau_applied"][:, 1]).max() == 4.0
+
+
+def test_the_period_block_is_left_out_where_python_is_needed_between_ticks(tmp_path):
+    """A per-tick log, a differenced velocity (the encoders' history), a non-ideal network."""
+    for changes in ({"logging": {"sensors": True}}, {"plant": {"variant": "rigid", "step": 1e-4,
+                                                              "encoder": {"velocity": "difference"}}},
+                    {"network": {"loss": 0.01}}):
+        sc, robot = load_scenario(write(tmp_path, scenario(**changes)))
+        sim = CoSimulation(sc, robot, log=RunLog(tmp_path / "x.mcap", 0.1), fmu_dir=tmp_path / "fmus")
+        assert sim.block is None, changes
+        sim.close()
+        sim.log.close()

@@ -5,6 +5,8 @@ import ctypes
 import hashlib
 import shutil
 import subprocess
+import sys
+import sysconfig
 import uuid
 from pathlib import Path
 
@@ -16,29 +18,34 @@ from ..activity import Activity
 HERE = Path(__file__).resolve().parent
 
 
-def _library(cache: Path) -> ctypes.CDLL | None:
-    """tick.c compiled into cache (once per source version); None without a C compiler."""
-    src = HERE / "tick.c"
-    lib = cache / f"vdcsim_tick_{hashlib.sha256(src.read_bytes()).hexdigest()[:12]}.so"
+def _library(cache: Path, python: bool = False) -> ctypes.CDLL | None:
+    """tick.c (with python, and loop.c, which calls Python: loaded keeping the GIL) compiled into
+    cache, once per source version; None without a C compiler (or Python's headers)."""
+    sources = [HERE / "tick.c"] + ([HERE / "loop.c"] if python else [])
+    digest = hashlib.sha256(b"".join(f.read_bytes() for f in [*sources, HERE / "tick.h"]))
+    if python:  # the interpreter's headers and ABI are part of the build
+        digest.update(f"{sysconfig.get_paths()['include']} {sys.version}".encode())
+    lib = cache / f"vdcsim_{'loop' if python else 'tick'}_{digest.hexdigest()[:12]}.so"
     if not lib.exists():
         cc = shutil.which("cc") or shutil.which("gcc")
         if not cc:
             return None
+        include = [f"-I{sysconfig.get_paths()['include']}"] if python else []
         cache.mkdir(parents=True, exist_ok=True)
         staged = cache / f".{lib.name}.{uuid.uuid4().hex}"
-        res = subprocess.run([cc, "-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra", "-Werror", "-o",
-                              str(staged), str(src)], capture_output=True, text=True)
+        res = subprocess.run([cc, "-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra", "-Werror", *include,
+                              "-o", str(staged), *map(str, sources)], capture_output=True, text=True)
         if res.returncode != 0:
             return None
         staged.replace(lib)
-    return ctypes.CDLL(str(lib))
+    return ctypes.PyDLL(str(lib)) if python else ctypes.CDLL(str(lib))
 
 
-def _function(cache: Path, name: str):
-    """One entry point of tick.c, returning int (the failed call's index, or -1)."""
-    lib = _library(cache)
+def _function(cache: Path, name: str, python: bool = False):
+    """One entry point of tick.c (or loop.c), returning int (the failed call's index, or -1)."""
+    lib = _library(cache, python)
     if lib is None:
-        raise OSError(f"no C compiler to build {name}")
+        raise OSError(f"no C compiler (or Python headers) to build {name}")
     fn = getattr(lib, name)
     fn.restype = ctypes.c_int
     return fn
@@ -95,6 +102,49 @@ class BatchTick:
         if failed >= 0:
             k, what = divmod(failed, 3)
             self.fmus[k]._failed(("doStep", "setReal", "getReal")[what])
+
+
+class _Loop(ctypes.Structure):
+    _fields_ = ([("tick", ctypes.POINTER(_Tick)), ("n", ctypes.c_int), ("m", ctypes.c_int)]
+                + [(name, ctypes.py_object) for name in ("it", "solve", "solve_args", "coordinates", "rates",
+                                                         "set_parameter", "force_item", "force_name")]
+                + [(name, ctypes.POINTER(ctypes.c_long)) for name in ("angle", "rate", "link")]
+                + [(name, _DOUBLES) for name in ("angle_resolution", "link_resolution", "limit", "d", "sensors",
+                                                 "applied", "t_plant", "x", "v")])
+
+
+class BlockTicks:
+    """A period's slave ticks after its first as one C call (loop.c): per tick what
+    Exchange.tick does — the plant advanced, its sensors read, every module ticked (tick's C),
+    the torques set — with Exudyn's methods called from C. stepping: Plant.stepping()."""
+
+    def __init__(self, tick: BatchTick, plant, stepping, sensors: np.ndarray, tau: np.ndarray, cache: Path):
+        fn = _function(cache, "vdcsim_ticks", python=True)
+        fn.argtypes = [ctypes.POINTER(_Loop), _DOUBLES, ctypes.c_int]
+        st, n = stepping, len(tau)
+        assert sensors.shape == (n, 3) and sensors.flags.c_contiguous
+        self.tick, self.plant, self.fn = tick, plant, fn
+        longs = [np.ascontiguousarray(a, dtype=ctypes.c_long) for a in (st.angle, st.rate, st.link)]
+        doubles = [np.ascontiguousarray(a, dtype=float) for a in (st.angle_resolution, st.link_resolution, st.limit,
+                                                                  st.d)]
+        self._applied, self._t = np.zeros(n), np.zeros(1)
+        self._x, self._v = np.zeros(st.m), np.zeros(st.m)
+        self._keep = (longs, doubles, sensors, tick)
+        self._ctx = ctypes.pointer(_Loop(
+            tick._ctx, n, st.m, st.it, st.solve, st.solve_args, st.coordinates, st.rates, st.set_parameter,
+            st.force_item, st.force_name, *(a.ctypes.data_as(ctypes.POINTER(ctypes.c_long)) for a in longs),
+            *(a.ctypes.data_as(_DOUBLES) for a in (*doubles, sensors, self._applied, self._t, self._x, self._v))))
+
+    def __call__(self, times: np.ndarray) -> None:
+        """Every tick of times (increasing, after the plant's time); τ as the tick leaves it."""
+        self._t[0], self._applied[:] = self.plant.t, self.plant.torque
+        try:
+            failed = self.fn(self._ctx, times.ctypes.data_as(_DOUBLES), len(times))
+        finally:  # also where Exudyn raised: the plant as far as it got
+            self.plant.resume(self._t[0], self._applied)
+        if failed >= 0:
+            k, what = divmod(failed, 3)
+            self.tick.fmus[k]._failed(("doStep", "setReal", "getReal")[what])
 
 
 class _Cycle(ctypes.Structure):

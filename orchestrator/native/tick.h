@@ -1,0 +1,41 @@
+/* The slave-loop tick of every module controller (tick.c), shared by the Python-driven loop and
+ * the period-block loop (loop.c). */
+#ifndef VDCSIM_TICK_H
+#define VDCSIM_TICK_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+typedef struct {
+    int requested, call;
+    double t;
+} Activity;
+
+#define ANNOUNCE(c, i) ((c)->activity->call = (c)->codes[i])
+#define DONE(c) ((c)->activity->call = 0)
+
+typedef int (*step2_t)(void *, double, double, int);
+typedef int (*step3_t)(void *, double, double, bool, bool *, bool *, bool *, double *);
+typedef int (*set2_t)(void *, const unsigned *, size_t, const double *);
+typedef int (*set3_t)(void *, const unsigned *, size_t, const double *, size_t);
+typedef int (*get2_t)(void *, const unsigned *, size_t, double *);
+typedef int (*get3_t)(void *, const unsigned *, size_t, double *, size_t);
+
+/* What a tick needs, set up once: the call per tick passes this and the time alone. */
+typedef struct {
+    int fmi, n, ns;             /* ns: sensors per module in the rows below (q, q̇, q_link) */
+    void *const *comp, *const *step, *const *set, *const *get;
+    double *times;              /* the modules' times, advanced here */
+    const unsigned *vr_sensors; /* module k's from ns k, the first ns_k[k] of them set */
+    const int *ns_k;
+    const double *sensors;
+    const unsigned *vr_tau;
+    double *tau;
+    Activity *activity;
+    const int *codes;
+} Tick;
+
+int vdcsim_tick(const Tick *c, double t);
+
+#endif
