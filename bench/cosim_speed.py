@@ -11,7 +11,8 @@ machine, best of a few repeats where cheap).
 4. the controller FMUs alone through the run's own calls (the compiled tick and ideal cycle) versus
    libcosim for the same steps;
 5. one run's loop split by part, each measured alone: plant, FMU calls, Python bookkeeping,
-   logging (the run's side and the writer process), with the largest own times of a profile.
+   logging (the run's side and the writer process), with the largest own times of a profile;
+6. a period's later ticks as one C call (loop.c) against the Python loop, period by period.
 """
 from __future__ import annotations
 
@@ -199,6 +200,30 @@ def part5(duration, results, plant_alone):
         for (file, _, func), v in top))
 
 
+def part6(duration):
+    """The period block in C (loop.c) against the Python loop for the same ticks, alternating period
+    by period in one run, so that the machine's drift hits both alike."""
+    print("6. a period's ticks after its first: the C block (loop.c) vs the Python loop, alternating periods")
+    for variant, name in (("rigid", "paper_3module"), ("compliant", "paper_3module_compliant")):
+        sc, robot = scenario(name, f"duration={max(duration, 0.5)}")
+        sim = CoSimulation(sc, robot, fmu_dir=TMP / "fmus")
+        tl, tick, block = sim.timeline, sim.exchange.tick, sim.block
+        spent = {True: [], False: []}
+        for p in range(tl.periods):
+            ticks = tl.ticks_of(p)
+            tick(ticks[0], p, 0)
+            start = time.perf_counter()
+            if p % 2 == 0:
+                block(np.array(ticks[1:]))
+            else:
+                for j, t in enumerate(ticks[1:], start=1):
+                    tick(t, p, j)
+            spent[p % 2 == 0].append((time.perf_counter() - start) / (len(ticks) - 1))
+        sim.close()
+        py, c = (1e6 * np.median(spent[k]) for k in (False, True))
+        print(f"   {variant:<10} Python loop {py:.2f} µs a tick, C block {c:.2f} µs a tick, ratio {c / py:.2f}")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=0.5, help="simulated s per measurement")
@@ -208,6 +233,7 @@ def main():
     plant_alone = part3(results)
     libcosim = part4(args.duration)
     part5(args.duration, results, plant_alone)
+    part6(args.duration)
     compliant = results[("compliant", 10000)][0]
     ratios = [results[(v, 10000)][0] / plant_alone[v] for v in ("rigid", "compliant")]
     print("goals (issue 8)")
