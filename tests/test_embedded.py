@@ -213,3 +213,9 @@ def test_embedded_run_replays_a_given_log_and_refuses_one_without_inputs(paper_r
     execute(*load_scenario(PAPER, ["duration=0.01"]), bare)
     assert main(["embedded", "run", str(PAPER), "--log", str(bare)]) == 2
     assert "logging.sensors=true" in capsys.readouterr().err
+
+
+def test_embedded_run_without_a_target_to_run_says_so(capsys):
+    """The Cortex-M4F has no double-precision build: nothing is compared, and that is no success."""
+    assert main(["embedded", "run", str(PAPER), "--target", "cortex-m4f", "--precision", "double"]) == 1
+    assert "no target to run" in capsys.readouterr().err

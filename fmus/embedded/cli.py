@@ -110,14 +110,22 @@ def cmd_build(args) -> int:
     return 0
 
 
-def _images(args, precision=None) -> list[Image]:
+class NoTarget(Exception):
+    pass
+
+
+def _images(args) -> list[Image]:
+    """The images of the targets asked for that have their toolchain (the others named on stderr);
+    NoTarget where none has."""
     out = []
     for t in _targets(args.target):
-        p = precision or getattr(args, "precision", None) or t.precisions[0]
-        if p in t.precisions and available(t):
-            out.append(build(t, p))
-        elif not available(t):
+        p = getattr(args, "precision", None) or t.precisions[0]
+        if not available(t):
             print(f"{t.name}: not built ({t.cc} not found; make embedded-toolchains)", file=sys.stderr)
+        elif p in t.precisions:
+            out.append(build(t, p))
+    if not out:
+        raise NoTarget("no target to run: none of those asked for has its toolchain and that precision")
     return out
 
 
@@ -126,9 +134,9 @@ def cmd_run(args) -> int:
     log = Path(args.log) if args.log else None
     if log is not None:
         _check_log(log)
-    ok = True
+    ok, images = True, _images(args)
     print(f"{sc.name}: {sc.duration:g} s, slave {sc.rates.slave:g} Hz; every output at every tick, emulated − host FMU")
-    for im in _images(args):
+    for im in images:
         tolerance = TOLERANCE[im.precision]
         # a given log was run in the scenario's precision: only a build of that precision is its run
         same = log is None or im.precision == sc.fmus.precision
@@ -218,4 +226,8 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
 
 
 def run(args) -> int:
-    return args.embedded(args)
+    try:
+        return args.embedded(args)
+    except NoTarget as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
