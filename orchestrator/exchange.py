@@ -131,7 +131,7 @@ class Messages(Exchange):
             self.nodes.advance(k, t)
             if msg.fate == DELIVERED:
                 node.put(node.B, msg.values)  # step 4 runs on the new B
-                self._delivered(t, k, "B", msg.values)
+            self._delivered(t, k, "B", msg.values if msg.fate == DELIVERED else ())  # held: stepped all the same
             c.C_ready[k], c.C_values[k] = t + self.net.compute_slave(), node.take(node.C, ports.words("C"))
         c.pending -= 1
         if c.pending:

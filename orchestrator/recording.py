@@ -144,7 +144,9 @@ class Recorder:
 
     def delivered(self, t: float, k: int, kind: str, values) -> None:
         """/deliveries: a B or D as module controller k (0-based) got it, its values in the order of
-        ports.FIELDS (with /sensors, every input of the controllers: a replay elsewhere needs no more)."""
+        ports.FIELDS; no values (NaN): a B that did not come, where the controller was stepped and
+        answered all the same (policy hold). With /sensors, every input of the controllers and every
+        instant they were stepped at: a replay elsewhere needs no more."""
         if self.delivery_topic is not None:
             rec = np.full(self.delivery_topic.size, np.nan)
             rec[:3] = t, k + 1, KINDS.index(kind)

@@ -71,6 +71,17 @@ def test_emulated_rv32_equals_the_host_fmu(paper_run):
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("policy", ["hold", "skip"])
+def test_a_lossy_late_network_replays_exactly(policy):
+    """Messages at their own instants between ticks, lost ones, late ones: the replay steps each
+    controller where the run did (a held B too), so the host FMU gives the run's τ at every tick."""
+    sc, robot = load_scenario(PAPER, ["duration=0.2", "logging.sensors=true", "network.loss=0.05", f"network.policy={policy}",
+                                      "network.latency={type: uniform, low: 0.0, high: 6.0e-4}"])
+    for r in replay_run(sc, robot, build(TARGETS["rv32imafdc"], "double")):
+        assert r.host_vs_log == 0.0 and r.deviation <= 1e-12
+
+
+@pytest.mark.slow
 def test_emulated_single_build_equals_the_single_host_fmu_to_float_rounding():
     """Its own run (fmus.precision: single): the host replay is that run; the emulated part's float
     functions (picolibc's) may round a last bit otherwise than the host's."""

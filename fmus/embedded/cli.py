@@ -151,10 +151,16 @@ def cmd_run(args) -> int:
 def _check_log(log: Path) -> None:
     """A run's log with the module controllers' inputs (logging.sensors), or exit 2 naming it."""
     from controllers.description.yamlio import InputError, Problem
-    from orchestrator.runlog import read_topics
+
+    from .replay import has_inputs
+    from mcap.exceptions import McapError
     if not log.exists():
         raise FileNotFoundError(2, "no such file", str(log))
-    if not {"/sensors", "/deliveries"} <= read_topics(log).keys():
+    try:
+        inputs = has_inputs(log)
+    except McapError as exc:
+        raise InputError([Problem(str(log), None, "", f"not a complete MCAP log ({exc})")]) from None
+    if not inputs:
         raise InputError([Problem(str(log), None, "", "no /sensors and /deliveries: run the scenario with "
                                                       "--set logging.sensors=true")])
 

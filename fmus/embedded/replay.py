@@ -10,10 +10,10 @@ from pathlib import Path
 import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
+from mcap.reader import make_reader
 
 from orchestrator import ports
 from orchestrator.network import KINDS
-from orchestrator.runlog import read_topics
 from orchestrator.timeline import MIN_STEP
 
 from .. import variables
@@ -28,26 +28,52 @@ _FIELDS = {kind: ports.module_names(kind) for kind in "BD"}
 @dataclass
 class Recording:
     """Module k's inputs as the run gave them, in order: (t, what, values by name); what is 'tick'
-    for the sensors (then the outputs are compared), 'B' or 'D' for a delivery."""
+    for the sensors (then the outputs are compared), 'B' or 'D' for a delivery (a B without values:
+    one that did not come, the controller stepped to its instant all the same)."""
 
     events: list = field(default_factory=list)
     tau: np.ndarray = None  # the torque the run's controller commanded at each tick
 
 
+def _logged(log: Path):
+    """/sensors and /deliveries records in the order the run wrote them (the file's order)."""
+    with open(log, "rb") as f:
+        for _, channel, message in make_reader(f).iter_messages(topics=["/sensors", "/deliveries"],
+                                                                log_time_order=False):
+            yield channel.topic, np.frombuffer(message.data[4:], dtype="<f8")  # after CDR's 4-byte header
+
+
+def has_inputs(log: Path) -> bool:
+    """Whether a run's log has the controllers' inputs (its channels, from the file's summary)."""
+    with open(log, "rb") as f:
+        summary = make_reader(f).get_summary()
+    return summary is not None and {"/sensors", "/deliveries"} <= {c.topic for c in summary.channels.values()}
+
+
 def recorded(log: Path, k: int) -> Recording:
-    """Module k's (0-based) recording from a run's log; the run must have had logging.sensors."""
-    d = read_topics(log)
-    if "/sensors" not in d or "/deliveries" not in d:
+    """Module k's (0-based) recording from a run's log; the run must have had logging.sensors.
+
+    The order is the run's own: a /sensors record is written when its tick is over, so the
+    deliveries written before it came before the tick (an event between ticks, or one the period's
+    end handled, a last bit after the tick's time), except those at the tick's own instant, which
+    its cycle made after the readings went in."""
+    if not has_inputs(log):
         raise ValueError(f"{log}: no /sensors and /deliveries (the run needs logging.sensors: true)")
-    s, dv = d["/sensors"], d["/deliveries"]
-    events = [(t, 0, "tick", {"q": q[k], "qdot": qd[k], "q_link": ql[k]})
-              for t, q, qd, ql in zip(s["t"], s["q"], s["qdot"], s["q_link"])]
-    for t, module, kind, values in zip(dv["t"], dv["module"], dv["kind"], dv["values"]):
-        if int(module) == k + 1:
-            name = KINDS[int(kind)]
-            events.append((t, 1 + "BD".index(name), name, dict(zip(_FIELDS[name], values))))
-    events.sort(key=lambda e: (e[0], e[1]))  # at one instant: the tick's readings, then B, then D (as the cycle)
-    return Recording([(t, what, values) for t, _, what, values in events], s["tau"][:, k])
+    events, tau, pending = [], [], []
+    for topic, rec in _logged(log):
+        if topic == "/deliveries":
+            if int(rec[1]) == k + 1:
+                name = KINDS[int(rec[2])]
+                given = {f: v for f, v in zip(_FIELDS[name], rec[3:]) if not np.isnan(v)}  # none: a held B
+                pending.append((rec[0], name, given))
+            continue
+        t, n = rec[0], (len(rec) - 1) // 4  # t, q, q̇, q_link, τ of every module
+        events += [e for e in pending if e[0] != t]
+        events.append((t, "tick", {"q": rec[1 + k], "qdot": rec[1 + n + k], "q_link": rec[1 + 2 * n + k]}))
+        events += [e for e in pending if e[0] == t]
+        tau.append(rec[1 + 3 * n + k])
+        pending = []
+    return Recording(events, np.array(tau))
 
 
 class HostController:
