@@ -230,3 +230,13 @@ def test_embedded_run_without_a_target_to_run_says_so(capsys):
     """The Cortex-M4F has no double-precision build: nothing is compared, and that is no success."""
     assert main(["embedded", "run", str(PAPER), "--target", "cortex-m4f", "--precision", "double"]) == 1
     assert "no target to run" in capsys.readouterr().err
+
+
+def test_a_fault_in_the_emulated_part_is_reported_with_where():
+    """An undefined instruction at vdc_step's entry: the call stops with the function and address."""
+    from fmus.embedded.emulator import EmulationError
+    c = Controller(build(TARGETS["cortex-m7"], "double"), NAMES)
+    c.initialize()
+    c.core.write(c.core.symbols["vdc_step"], b"\xff\xde")  # udf #255
+    with pytest.raises(EmulationError, match=r"vdc_step faulted at pc 0x"):
+        c.step(0.0, 1e-4)

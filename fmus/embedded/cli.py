@@ -232,8 +232,9 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
 
 
 def run(args) -> int:
+    from .emulator import EmulationError
     try:
         return args.embedded(args)
-    except NoTarget as exc:
+    except (NoTarget, EmulationError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1

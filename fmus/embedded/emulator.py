@@ -43,6 +43,10 @@ def _riscv_lengths(code: bytes) -> int:
     return n
 
 
+class EmulationError(RuntimeError):
+    """The emulated part stopped inside a call: a fault (an undefined instruction, a bad address)."""
+
+
 class Core:
     """One emulated part running one controller image."""
 
@@ -95,7 +99,14 @@ class Core:
 
     def call(self, name: str, ints=(), doubles=()) -> int:
         """Call a harness function with integer/pointer and double arguments; its int result.
-        self.instructions grows by the instructions it executed."""
+        self.instructions grows by the instructions it executed; EmulationError where it faults."""
+        try:
+            return self._call(name, ints, doubles)
+        except unicorn.UcError as exc:
+            pc = self.uc.reg_read(arm.UC_ARM_REG_PC if self.arm else rv.UC_RISCV_REG_PC)
+            raise EmulationError(f"{self.image.elf.name}: {name} faulted at pc {pc:#x}: {exc}") from None
+
+    def _call(self, name: str, ints, doubles) -> int:
         uc, fn = self.uc, self.symbols[name]
         if self.arm:
             for i, v in enumerate(ints):
