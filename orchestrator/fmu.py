@@ -11,14 +11,15 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-from fmpy import calloc, extract, free, read_model_description
+from fmpy import calloc, extract, free
 from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
                        fmi2CallbackLoggerTYPE)
 from fmpy.fmi3 import FMU3Slave
 from fmpy.logging import addLoggerProxy
 
 from . import activity as act
-from .portmap import archive_problem
+from .portmap import archive_problem, read_description
+
 
 
 def _text(message) -> str:
@@ -94,7 +95,7 @@ class FMUInstance:
         if why is not None:
             raise FMUError(f"FMU '{instance_name}' ({self.path}): {why}")
         try:
-            self.md = read_model_description(str(self.path))
+            self.md = read_description(self.path)
         except Exception as exc:
             raise FMUError(f"FMU '{instance_name}' ({self.path}): cannot read its modelDescription.xml: {exc}") from None
         self.variables = {v.name: v for v in self.md.modelVariables}

@@ -3,15 +3,16 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from fmpy import read_model_description
 
 from fmus import variables
 from fmus.build import DEFAULT_OUT, build_fmu, token
 
+from .portmap import read_description
+
 
 def _current(path: Path, guid: str) -> bool:
     try:
-        return read_model_description(str(path)).guid == guid
+        return read_description(path).guid == guid
     except Exception:
         return False
 

@@ -2,8 +2,10 @@
 the right causality, and a unit compatible with ours where the FMU declares one."""
 from __future__ import annotations
 
+import os
 import zipfile
 from functools import lru_cache
+from pathlib import Path
 
 from fmpy import read_model_description
 
@@ -37,13 +39,26 @@ def archive_problem(path) -> str | None:
     return None
 
 
+@lru_cache(maxsize=64)
+def _description(path: str, identity: tuple):
+    return read_model_description(path)
+
+
+def read_description(path) -> object:
+    """fmpy's model description of an FMU file, parsed once per version of the file (its path,
+    inode, size and modification time: a rebuilt FMU, replaced atomically, is read anew). A run
+    reads each file's several times, a sweep's runs the same files again; callers only read it."""
+    st = os.stat(path)
+    return _description(str(Path(path).resolve()), (st.st_ino, st.st_size, st.st_mtime_ns))
+
+
 def fmu_problem(path) -> str | None:
     """Why a file cannot be a co-simulation FMU (None: it can): archive_problem's, or its
     modelDescription.xml malformed or without co-simulation."""
     if (why := archive_problem(path)) is not None:
         return why
     try:
-        md = read_model_description(str(path))
+        md = read_description(path)
     except Exception as exc:  # noqa: BLE001 - lxml's, fmpy's own, a missing attribute: all the file's fault
         return f"its modelDescription.xml cannot be read: {str(exc).strip() or type(exc).__name__}"
     if md.coSimulation is None:
@@ -53,7 +68,7 @@ def fmu_problem(path) -> str | None:
 
 def parameter_problems(path, parameters) -> list[str]:
     """The given parameters the FMU does not have as parameters."""
-    variables = {v.name: v for v in read_model_description(str(path)).modelVariables}
+    variables = {v.name: v for v in read_description(path).modelVariables}
     out = []
     for name in parameters:
         var = variables.get(name)
@@ -67,7 +82,7 @@ def parameter_problems(path, parameters) -> list[str]:
 
 def modules_of_master(path) -> int:
     """How many modules a master FMU with vdcsim's variable names serves (its A[k].q inputs)."""
-    names = {v.name for v in read_model_description(str(path)).modelVariables}
+    names = {v.name for v in read_description(path).modelVariables}
     n = 0
     while f"A[{n + 1}].q" in names:
         n += 1
@@ -93,7 +108,7 @@ REQUIRED = {"module": {"q", P.TORQUE}}
 def resolve(path: str, role: str, n: int, mapping: dict[str, str]) -> tuple[dict[str, str | None], list[str]]:
     """port → the FMU's variable name (None: the FMU lacks it) and the problems found, each naming
     the variable."""
-    md = read_model_description(path)
+    md = read_description(path)
     fmu_vars = {v.name: v for v in md.modelVariables}
     ours = port_table(role, n)
     problems, resolved = [], {}

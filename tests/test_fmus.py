@@ -483,3 +483,15 @@ def test_an_importer_that_interpolates_continuous_inputs_gets_the_outputs_of_the
     assert got.shape == want.shape == (steps, len(out))
     assert np.abs(got - want).max() <= 1e-12 * max(np.abs(want).max(), 1.0), np.abs(got - want).max()
     assert np.ptp(want[:, 0]) > 0  # the torque moves: the comparison is not of constants
+
+
+def test_a_rebuilt_fmu_is_read_anew_at_the_same_path(tmp_path):
+    """The parsed model descriptions are kept per version of the file, not per path."""
+    from fmus.build import build_fmu, token
+    from orchestrator.portmap import read_description
+    table = variables.module()
+    fmu = build_fmu(table, 2, tmp_path)
+    assert read_description(fmu).guid == token(table)
+    assert read_description(fmu) is read_description(fmu)  # parsed once
+    build_fmu(table, 2, tmp_path, precision="single")  # the same path, another build
+    assert read_description(fmu).guid == token(table, precision="single") != token(table)
