@@ -12,12 +12,10 @@ from pathlib import Path
 
 import numpy as np
 
-from controllers.settings import module_settings
-from fmus.embedded.replay import HostController, recorded, replay
-from fmus.parameters import module_parameters
+from fmus.embedded.replay import host_replay, recorded, run_parameters
 from orchestrator.fmu_cache import default_fmu
 from orchestrator.run import execute
-from orchestrator.scenario import desired, load_scenario
+from orchestrator.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parent.parent
 QUANTITIES = ["tau", "tau_star", "qdot_r", "C.A_Fstar_r[1]", "theta_hat_A[1]", "theta_hat_C[1]", "I_m_hat", "d_hat"]
@@ -37,14 +35,10 @@ def open_loop() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         log = Path(tmp) / "paper.mcap"
         execute(sc, robot, log)
-        settings = module_settings(sc.controller, robot, sc.T, q0=desired(sc, robot.n)(0.0)[0])
         print("open loop on the recorded run, module 2: max |single − double| / max |double|")
-        rec, parameters = recorded(log, 1), module_parameters(settings[1])
-        y = {}
-        for precision in ("double", "single"):
-            host = HostController(default_fmu("module", robot.n, 2, precision=precision))
-            y[precision] = replay(host, parameters, rec, outputs=QUANTITIES)
-            host.close()
+        rec, parameters = recorded(log)[1], run_parameters(sc, robot)[1]
+        y = {precision: host_replay(default_fmu("module", robot.n, 2, precision=precision), parameters, rec,
+                                    outputs=QUANTITIES) for precision in ("double", "single")}
     scale = np.abs(y["double"]).max(axis=0)
     for i, name in enumerate(QUANTITIES):
         gap = np.abs(y["single"][:, i] - y["double"][:, i]).max()

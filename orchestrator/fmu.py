@@ -21,7 +21,6 @@ from . import activity as act
 from .portmap import archive_problem, read_description
 
 
-
 def _text(message) -> str:
     return message.decode(errors="replace") if isinstance(message, bytes) else str(message)
 

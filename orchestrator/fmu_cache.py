@@ -3,7 +3,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-
 from fmus import variables
 from fmus.build import DEFAULT_OUT, build_fmu, token
 

@@ -181,11 +181,10 @@ class Plant:
         n = self.robot.n
         res = self.encoders.resolution
         link = self.encoders.link_resolution
-        limits = self.robot.torque_limits if self._limited else np.full(n, np.inf)
         return Stepping(m, self._it, self._solver.SolveSteps, (self._mbs, self._ss), self._sd.GetODE2Coordinates,
                         self._sd.GetODE2Coordinates_t, self._mbs.SetObjectParameter, self._force_item,
                         self._force_name, angle, rate, q, np.zeros(n) if res is None else np.asarray(res, dtype=float),
-                        np.full(n, link or 0.0), np.asarray(limits, dtype=float), self.d.astype(float))
+                        np.full(n, link or 0.0), self.robot.torque_limits.astype(float), self.d.astype(float))
 
     def resume(self, t: float, applied: np.ndarray) -> None:
         """After a compiled loop stepped the plant to t, holding the torques applied."""

@@ -13,7 +13,8 @@ from elftools.elf.elffile import ELFFile
 from fmus.embedded.build import TARGETS, build
 from fmus.embedded.cli import budget_rows, replay_run
 from fmus.embedded.emulator import Controller
-from fmus.embedded.replay import NAMES, HostController, recorded, replay
+from fmus.embedded.replay import NAMES, host_replay, recorded, replay, run_parameters
+from orchestrator.fmu_cache import default_fmu
 from orchestrator.cli import main
 from orchestrator.run import execute
 from orchestrator.scenario import load_scenario
@@ -31,6 +32,14 @@ def paper_run(tmp_path_factory):
     log = tmp_path_factory.mktemp("embedded") / "paper.mcap"
     execute(sc, robot, log)
     return sc, robot, log
+
+
+def module_2(paper_run, until: float):
+    """Module 2's recorded inputs up to a time, and its parameters as the run set them."""
+    sc, robot, log = paper_run
+    rec = recorded(log)[1]
+    rec.events = [e for e in rec.events if e[0] < until]
+    return rec, run_parameters(sc, robot)[1]
 
 
 @pytest.mark.parametrize("name,precision", [(t.name, p) for t in TARGETS.values() for p in t.precisions])
@@ -93,17 +102,8 @@ def test_emulated_single_build_equals_the_single_host_fmu_to_float_rounding():
 @pytest.mark.slow
 def test_a_wrong_input_shows_in_the_comparison(paper_run):
     """The comparison can fail: the emulated controller given a B off by 1e-9 rad/s is not the host's."""
-    sc, robot, log = paper_run
-    from controllers.settings import module_settings
-    from fmus.parameters import module_parameters
-    from orchestrator.fmu_cache import default_fmu
-    from orchestrator.scenario import desired
-    rec = recorded(log, 1)
-    rec.events = [e for e in rec.events if e[0] < 0.05]
-    parameters = module_parameters(module_settings(sc.controller, robot, sc.T, q0=desired(sc, 3)(0.0)[0])[1])
-    host = HostController(default_fmu("module", 3, 2))
-    y_host = replay(host, parameters, rec)
-    host.close()
+    rec, parameters = module_2(paper_run, until=0.05)
+    y_host = host_replay(default_fmu("module", 3, 2), parameters, rec)
     for t, what, values in rec.events:
         if what == "B":
             values["B.qd_dot"] += 1e-9
@@ -165,19 +165,9 @@ def test_budget_grows_by_one_adaptation_sub_step_per_tick(paper_run):
 @pytest.mark.slow
 def test_single_precision_build_computes_in_float(paper_run):
     """The single build's τ departs from the double's by float rounding (~1e-7 relative), not more."""
-    sc, robot, log = paper_run
-    from controllers.settings import module_settings
-    from fmus.parameters import module_parameters
-    from orchestrator.fmu_cache import default_fmu
-    from orchestrator.scenario import desired
-    rec = recorded(log, 1)
-    rec.events = [e for e in rec.events if e[0] < 0.2]
-    parameters = module_parameters(module_settings(sc.controller, robot, sc.T, q0=desired(sc, 3)(0.0)[0])[1])
-    tau = {}
-    for precision in ("double", "single"):
-        host = HostController(default_fmu("module", 3, 2, precision=precision))
-        tau[precision] = replay(host, parameters, rec, outputs=["tau"])[:, 0]
-        host.close()
+    rec, parameters = module_2(paper_run, until=0.2)
+    tau = {precision: host_replay(default_fmu("module", 3, 2, precision=precision), parameters, rec,
+                                  outputs=["tau"])[:, 0] for precision in ("double", "single")}
     gap = np.abs(tau["single"] - tau["double"]) / np.abs(tau["double"]).max()
     assert 1e-9 < gap.max() < 1e-4
 

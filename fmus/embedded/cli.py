@@ -58,14 +58,11 @@ def replay_run(sc, robot, image: Image, log: Path | None = None, periods: int | 
                count: bool = False) -> list[Replayed]:
     """Run sc (unless log is a run of it), then replay every module on the host FMU and on image's
     emulated part: the whole run, or its first periods; count: the instructions of every call."""
-    from controllers.settings import module_settings
-    from fmus.parameters import module_parameters
     from orchestrator.fmu_cache import default_fmu
     from orchestrator.run import execute
-    from orchestrator.scenario import desired
 
     from .emulator import Controller
-    from .replay import NAMES, OUTPUTS, HostController, recorded, replay
+    from .replay import NAMES, OUTPUTS, host_replay, recorded, replay, run_parameters
 
     with tempfile.TemporaryDirectory() as tmp:
         if log is None:  # run with the image's arithmetic: the host FMU replayed is then the run's
@@ -73,19 +70,12 @@ def replay_run(sc, robot, image: Image, log: Path | None = None, periods: int | 
             execute(sc.model_copy(update={"fmus": sc.fmus.model_copy(update={"precision": image.precision})}), robot,
                     log)
         fmu = default_fmu("module", robot.n, 2, precision=image.precision)
-        qd0, _, _ = desired(sc, robot.n)(0.0)
         out = []
-        for k, settings in enumerate(module_settings(sc.controller, robot, sc.T, q0=qd0)):
-            rec = recorded(log, k)
+        for k, (rec, parameters) in enumerate(zip(recorded(log), run_parameters(sc, robot))):
             if periods is not None:
                 rec.events = [e for e in rec.events if e[0] < periods * sc.T]
                 rec.tau = rec.tau[:sum(1 for e in rec.events if e[1] == "tick")]
-            parameters = module_parameters(settings)
-            host = HostController(fmu)
-            try:
-                y_host = replay(host, parameters, rec)
-            finally:
-                host.close()
+            y_host = host_replay(fmu, parameters, rec)
             emulated = Controller(image, NAMES)
             emulated.core.count(count)
             y_emu = replay(emulated, parameters, rec)

@@ -50,8 +50,9 @@ def has_inputs(log: Path) -> bool:
     return summary is not None and {"/sensors", "/deliveries"} <= {c.topic for c in summary.channels.values()}
 
 
-def recorded(log: Path, k: int) -> Recording:
-    """Module k's (0-based) recording from a run's log; the run must have had logging.sensors.
+def recorded(log: Path) -> list[Recording]:
+    """Every module's recording from a run's log (one pass), module 1 first; the run must have had
+    logging.sensors.
 
     The order is the run's own: a /sensors record is written when its tick is over, so the
     deliveries written before it came before the tick (an event between ticks, or one the period's
@@ -59,21 +60,35 @@ def recorded(log: Path, k: int) -> Recording:
     its cycle made after the readings went in."""
     if not has_inputs(log):
         raise ValueError(f"{log}: no /sensors and /deliveries (the run needs logging.sensors: true)")
-    events, tau, pending = [], [], []
+    out, pending = [], []  # pending: (module, delivery) written since the last tick
     for topic, rec in _logged(log):
         if topic == "/deliveries":
-            if int(rec[1]) == k + 1:
-                name = KINDS[int(rec[2])]
-                given = {f: v for f, v in zip(_FIELDS[name], rec[3:]) if not np.isnan(v)}  # none: a held B
-                pending.append((rec[0], name, given))
+            name = KINDS[int(rec[2])]
+            given = {f: v for f, v in zip(_FIELDS[name], rec[3:]) if not np.isnan(v)}  # none: a held B
+            pending.append((int(rec[1]) - 1, (rec[0], name, given)))
             continue
         t, n = rec[0], (len(rec) - 1) // 4  # t, q, q̇, q_link, τ of every module
-        events += [e for e in pending if e[0] != t]
-        events.append((t, "tick", {"q": rec[1 + k], "qdot": rec[1 + n + k], "q_link": rec[1 + 2 * n + k]}))
-        events += [e for e in pending if e[0] == t]
-        tau.append(rec[1 + 3 * n + k])
+        out = out or [Recording([], []) for _ in range(n)]
+        for k, r in enumerate(out):
+            mine = [e for j, e in pending if j == k]
+            r.events += [e for e in mine if e[0] != t]
+            r.events.append((t, "tick", {"q": rec[1 + k], "qdot": rec[1 + n + k], "q_link": rec[1 + 2 * n + k]}))
+            r.events += [e for e in mine if e[0] == t]
+            r.tau.append(rec[1 + 3 * n + k])
         pending = []
-    return Recording(events, np.array(tau))
+    for r in out:
+        r.tau = np.array(r.tau)
+    return out
+
+
+def run_parameters(sc, robot) -> list[dict[str, float]]:
+    """Each module controller's FMU parameters, as the run of sc sets them (its settings at the
+    trajectory's start)."""
+    from controllers.settings import module_settings
+    from fmus.parameters import module_parameters
+    from orchestrator.scenario import desired
+    qd0 = desired(sc, robot.n)(0.0)[0]
+    return [module_parameters(s) for s in module_settings(sc.controller, robot, sc.T, q0=qd0)]
 
 
 class HostController:
@@ -108,6 +123,15 @@ class HostController:
     def close(self) -> None:
         self.fmu.terminate()
         self.fmu.freeInstance()
+
+
+def host_replay(fmu: Path, parameters: dict[str, float], rec: Recording, outputs=OUTPUTS) -> np.ndarray:
+    """replay() on the module FMU through fmpy."""
+    host = HostController(fmu)
+    try:
+        return replay(host, parameters, rec, outputs)
+    finally:
+        host.close()
 
 
 def replay(controller, parameters: dict[str, float], rec: Recording, outputs=OUTPUTS) -> np.ndarray:
