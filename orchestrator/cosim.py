@@ -10,6 +10,7 @@ has it in a process of its own (supervise.py), watched through its activity and 
 """
 from __future__ import annotations
 
+import gc
 import time as wallclock
 
 import numpy as np
@@ -22,12 +23,18 @@ from .activity import Activity
 from .exchange import InstantCycle, choose
 from .fmu_cache import fmu_paths
 from .monitor import Monitor, RunFailed, State, Summary  # noqa: F401 - RunFailed, Summary: the run's interface
-from .native import BlockTicks
+from .native import BlockTicks, PeriodBlock, notice
 from .network import NetworkModel
 from .nodes import ControllerNetwork
 from .recording import Recorder
 from .scenario import Scenario, desired
 from .timeline import Timeline
+
+# periods a PeriodBlock call takes at most: the run's records reach a supervisor at least this often, so
+# that an FMU that crashes or hangs costs the log no more than these last 10 ms (the derived records at
+# 100 Hz end most blocks sooner; longer blocks measured no faster)
+MAX_BLOCK = 10
+
 
 class CoSimulation:
     """compiled: use the compiled tick and ideal cycle where a C compiler is at hand (False: the
@@ -61,6 +68,7 @@ class CoSimulation:
                                        scratch)
         self.exchange = choose(self, compiled)
         self.block = self._block() if compiled else None
+        self.periods = self._periods()
 
     def _block(self) -> BlockTicks | None:
         """A period's ticks after its first as one C call, where nothing needs Python between them:
@@ -73,8 +81,34 @@ class CoSimulation:
         try:
             return BlockTicks(self.nodes.tick, self.plant, stepping, self.nodes.sensors, self.nodes.tau,
                               self.nodes.cache)
-        except OSError:
+        except OSError as exc:
+            notice("the period's ticks in one call (loop.c)", exc)
             return None
+
+    def _periods(self) -> PeriodBlock | None:
+        """Whole periods as one C call where the period block runs on the ideal cycle; else None."""
+        if self.block is None:
+            return None
+        m, cycle = self.monitor, self.exchange.cycle
+        try:
+            return PeriodBlock(self.block, cycle, self.T, self.timeline.ticks, m.stats, m.lo, m.hi, cycle.nd,
+                               MAX_BLOCK, self.nodes.cache)
+        except OSError as exc:
+            notice("whole periods in one call (loop.c)", exc)
+            return None
+
+    def _ordinary(self, p: int) -> int:
+        """How many periods from p a PeriodBlock may take: none with a record due at its start that
+        needs the plant (Recorder.due), the last one the period whose end the log's next flush falls
+        in; at most MAX_BLOCK."""
+        tl, rec, log = self.timeline, self.recorder, self.log
+        last = min(tl.periods, p + MAX_BLOCK)
+        for q in range(p, last):
+            if rec and rec.due(tl.time(q, 0)):
+                return q - p
+            if log is not None and tl.end(q) >= log.next_flush:
+                return q - p + 1
+        return last - p
 
     def state(self) -> State:
         """The run's statistics as they stand (for a supervisor's summary of a run that dies)."""
@@ -101,21 +135,27 @@ class CoSimulation:
         sensors, tau, events = self.nodes.sensors, self.nodes.tau, tl.events
         start = self._start = wallclock.perf_counter()
         stopped = None
+        p = 0
+        gc.freeze()  # the collector's full passes skip what the set-up made: they would cost ~4 % of the loop
         try:
-            for p in range(tl.periods):
-                ticks = tl.ticks_of(p)
-                if block is not None:  # the period start's tick and cycle, then the others in C
-                    tick(ticks[0], p, 0)
-                    block(np.array(ticks[1:]))
+            while p < tl.periods:
+                if self.periods is not None and (count := self._ordinary(p)):
+                    p += self.exchange.periods(p, count)
                 else:
-                    for j, t in enumerate(ticks):
-                        if events:
-                            tl.run_before(t)
-                        tick(t, p, j)
-                        if per_tick:
-                            per_tick.tick(t, sensors, tau)
-                end = tl.end(p)
-                tl.run_through(end)  # this period's messages; one arriving exactly at its deadline too
+                    ticks = tl.ticks_of(p)
+                    if block is not None:  # the period start's tick and cycle, then the others in C
+                        tick(ticks[0], p, 0)
+                        block(np.array(ticks[1:]))
+                    else:
+                        for j, t in enumerate(ticks):
+                            if events:
+                                tl.run_before(t)
+                            tick(t, p, j)
+                            if per_tick:
+                                per_tick.tick(t, sensors, tau)
+                    p += 1
+                end = tl.end(p - 1)
+                tl.run_through(end)  # these periods' messages; one arriving exactly at its deadline too
                 if rec:
                     rec.flush(end)
                 elif log is not None:
@@ -127,6 +167,7 @@ class CoSimulation:
             stopped = "interrupted"
             raise
         finally:
+            gc.unfreeze()
             self.summary = self.monitor.summary(wallclock.perf_counter() - start, stopped, self.net.table)
         return self.summary
 

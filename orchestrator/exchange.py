@@ -21,7 +21,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import ports
+from .native import DIVERGED
 from .network import DELIVERED, Message
+from .recording import PeriodRow
 from .timeline import PRIO_A, PRIO_B, PRIO_C, PRIO_D
 
 
@@ -199,6 +201,28 @@ class InstantCycle(Exchange):
                     rec.delivered(t0, k, kind, values[k])
         self.nodes.tau[:] = cc.tau
         self.plant.set_torque(self.nodes.tau)
+
+    def periods(self, first: int, count: int) -> int:
+        """Periods from first, up to count of them, whole in one C call (native.PeriodBlock), where no
+        derived record is due in them: what tick() and start() do for each. Returns those done (fewer
+        on a stop request); a crossed bound or a failed FMU call raises, the periods before it logged."""
+        tl, rec, monitor, block = self.timeline, self.recorder, self.sim.monitor, self.sim.periods
+        outcome = None
+        try:
+            outcome, _, _ = block(first, [tl.desired_at(p) for p in range(first, first + count)])
+        finally:  # what was done, also where Exudyn raised
+            recorded, cycled = block.done
+            monitor.periods += recorded
+            self.net.instant_cycles(cycled)
+            if rec:
+                rec.periods(first, block.rows[:recorded], cycled, self.net.instant)
+        if outcome == DIVERGED:
+            row, at = block.rows[recorded - 1], rec.row.at if rec else PeriodRow(self.n).at
+            q, qd = row[at["q"]], row[at["qd"]]
+            monitor.check(tl.time(first + recorded - 1, 0), q, row[at["qdot"]], qd - q)
+            raise AssertionError("the C block and the monitor disagree on a bound")  # check() raised
+        block.failed(outcome)
+        return cycled
 
 
 class Jacobi(Exchange):

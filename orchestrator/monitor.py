@@ -78,8 +78,8 @@ class Monitor:
         self.qdot_max = np.array([j.velocity_limit for j in joints])
         # the same bounds on (q, q̇, e) stacked: one comparison pair per period while they hold
         e_max = np.full(n, max_error)
-        self._lo = np.concatenate([self.q_lo, -self.qdot_max, -e_max])
-        self._hi = np.concatenate([self.q_hi, self.qdot_max, e_max])
+        self.lo = np.concatenate([self.q_lo, -self.qdot_max, -e_max])
+        self.hi = np.concatenate([self.q_hi, self.qdot_max, e_max])
 
     def period(self, q, e, tau) -> None:
         """One period's start: the error e = q_d − q and the torques commanded."""
@@ -93,7 +93,7 @@ class Monitor:
     def check(self, t: float, q, qdot, e) -> None:
         """Stop at the first declared bound a joint crosses, naming it (the log keeps the way there)."""
         x = np.concatenate((q, qdot, e))
-        if ((self._lo <= x) & (x <= self._hi)).all():
+        if ((self.lo <= x) & (x <= self.hi)).all():
             return  # every bound holds (a NaN fails every comparison)
         checks = [(~np.isfinite(q) | ~np.isfinite(qdot), "has a non-finite state"),
                   ((q < self.q_lo) | (q > self.q_hi), "left its position limits"),

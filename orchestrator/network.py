@@ -55,10 +55,10 @@ class NetworkModel:
         self.table = np.zeros((len(KINDS), len(FATES)), dtype=np.int64)  # messages by kind and fate
         self.counts = dict(zip(KINDS, self.table))  # kind → its row (a view)
         # a cycle of an ideal network: every message delivered at the period start, in the order the
-        # events would bring them (A, B, C, D; module by module)
+        # events would bring them (A, B, C, D; module by module); its times the last instant_cycle's
         m = 4 * n
         bits = np.array([self.bits(kind, 1) for kind in KINDS], dtype=float)
-        self._instant = np.stack([np.repeat(np.arange(4.0), n), np.tile(np.arange(1.0, n + 1), 4), np.zeros(m),
+        self.instant = np.stack([np.repeat(np.arange(4.0), n), np.tile(np.arange(1.0, n + 1), 4), np.zeros(m),
                                   np.zeros(m), np.full(m, float(DELIVERED)), np.repeat(bits, n)])
 
     def bits(self, kind: str, modules: int) -> int:
@@ -113,10 +113,13 @@ class NetworkModel:
         """The 4n messages of a period on an ideal network, all delivered at t0 and counted, as the
         columns of a RECORD block (6 × 4n, valid until the next call): the log takes them like
         messages that travelled."""
-        for kind in KINDS:
-            self.counts[kind][DELIVERED] += self.n
-        self._instant[2:4] = t0
-        return self._instant
+        self.instant_cycles(1)
+        self.instant[2:4] = t0
+        return self.instant
+
+    def instant_cycles(self, count: int) -> None:
+        """count periods' messages of an ideal network counted (their records: instant_cycle's, at each t0)."""
+        self.table[:, DELIVERED] += count * self.n
 
     def compute_master(self) -> float:
         return draw(self.net.compute_master, self.rng)

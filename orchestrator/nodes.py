@@ -19,7 +19,7 @@ from fmus.parameters import master_parameters, module_parameters
 from . import ports
 from .activity import Activity
 from .fmu import FMUInstance
-from .native import BatchCycle, BatchTick
+from .native import BatchCycle, BatchTick, notice
 from .network import KINDS
 from .portmap import port_table, resolve
 from .timeline import MIN_STEP
@@ -127,8 +127,8 @@ class ControllerNetwork:
                 self.tick = BatchTick(self.modules, [p.sensors[1] for p in self.ports], [p.tau[1] for p in self.ports],
                                       self.sensors, self.times, self.tau, cache)
                 self.compiled = True
-            except OSError:
-                pass
+            except OSError as exc:
+                notice("the controllers' tick (tick.c)", exc)
 
     def compiled_cycle(self, diagnostics: bool) -> BatchCycle | None:
         """The whole A–D exchange of an ideal network at a period start as one C call (with every

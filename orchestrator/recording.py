@@ -41,10 +41,14 @@ class Schedule:
         self.dt, self.k = (1.0 / rate if rate > 0 else math.inf), 0
 
     def __call__(self, t: float) -> bool:
-        if t < self.k * self.dt - SAME_INSTANT:
+        if not self.due(t):
             return False
         self.k = math.floor((t + SAME_INSTANT) / self.dt) + 1
         return True
+
+    def due(self, t: float) -> bool:
+        """Whether a call at t would say due (the schedule left as it is)."""
+        return t >= self.k * self.dt - SAME_INSTANT
 
 
 class PeriodRow:
@@ -129,10 +133,22 @@ class Recorder:
         self.log.write_text("/robot_description", 0.0, description)
 
     def period(self, t: float, q, qdot, qd, qd_dot, A: np.ndarray, tau: np.ndarray, diag: np.ndarray, plant) -> None:
-        self.log.call("rec", "period", t, self.row.pack(qd, qd_dot, q, qdot, A, tau, diag).tobytes())
+        self.log.call("rec", "periods", [t], self.row.pack(qd, qd_dot, q, qdot, A, tau, diag).tobytes())
         plant_due, display_due = self.plant_due(t), self.display_due(t)
         if plant_due or display_due:
             self.log.call("rec", "plant", t, plant.snapshot(), plant_due, display_due)
+
+    def due(self, t: float) -> bool:
+        """Whether a period starting at t has a record due that needs the plant (poses, energies, power
+        flows): one that a block of periods in C (InstantCycle.periods) cannot take."""
+        return self.display_due.due(t) or self.plant_due.due(t) or self.power_due.due(t)
+
+    def periods(self, first: int, rows: np.ndarray, cycled: int, instant: np.ndarray) -> None:
+        """Periods from first whose rows (PeriodRow, one each) a block in C recorded, with nothing else
+        due; the first cycled of them completed their ideal network's cycle (instant: its RECORD block,
+        times apart), each of those a /network record after its own."""
+        ts = (first + np.arange(len(rows))) * self.sim.T
+        self.log.call("rec", "periods", ts, rows.tobytes(), instant.tobytes(), first, cycled)
 
     def power_flows(self, t: float, *motion) -> None:
         """The virtual power flows (41), (42) at step 6 from the cycle's A and C and the true motion."""
@@ -217,28 +233,39 @@ class RecordWriter:
                                                      ("values", ports.words("B"))], "vdcsim/msg/Delivery")
                            if sim.sc.logging.sensors else None)
 
-    def period(self, log: RunLog, t: float, raw: bytes) -> None:
-        n, row, at = self.n, np.frombuffer(raw), self.row.at  # a PeriodRow
-        diag = row[self.row.diag].reshape(n, -1)
-        j = self._joints  # each record filled in place: t, then its fields in their order
-        j[0], j[1:1 + 6 * n], j[1 + 6 * n:] = t, row[at["qd"].start:at["qdot_A"].stop], row[at["qd"]] - row[at["q"]]
-        log.write(self.joints, t, j)
-        tr = self._torques
-        tr[0], tr[1:1 + n], tr[1 + n:1 + 2 * n] = t, row[at["tau"]], diag[:, TAU_STAR]
-        tr[1 + 2 * n:1 + 3 * n] = tr[1:1 + n] - tr[1 + n:1 + 2 * n]
-        tr[1 + 3 * n:] = self.robot.applied(tr[1:1 + n])
-        log.write(self.torques, t, tr)
-        es = self._estimates
-        es[:, 0], es[:, 1:] = t, diag[:, ESTIMATES]
-        for k, topic in enumerate(self.adaptation):
-            log.write(topic, t, es[k])
-        st = self._stability
-        st[0], st[1:1 + 4 * n] = t, diag[:, NU].T.ravel()
-        st[-1] = st[1 + 3 * n:1 + 4 * n].sum()
-        log.write(self.stability, t, st)
-        dr = self._drive
-        dr[0], dr[1:] = t, diag[:, DRIVE].T.ravel()
-        log.write(self.drive, t, dr)
+    def periods(self, log: RunLog, ts, raw: bytes, instant: bytes | None = None, first: int = 0,
+                cycled: int = 0) -> None:
+        """The records of periods starting at ts from their rows (PeriodRow) in raw, period by period;
+        the first cycled of them (numbered from first) each followed by its /network record (instant:
+        an ideal network's RECORD block, its times set to the period's start)."""
+        ts = np.asarray(ts, dtype=float)
+        n, at, P = self.n, self.row.at, len(ts)
+        row = np.frombuffer(raw).reshape(P, -1)
+        diag = row[:, self.row.diag].reshape(P, n, -1)
+        j = np.empty((P, self.joints.size))  # each record: t, then its fields in their order
+        j[:, 0], j[:, 1:1 + 6 * n] = ts, row[:, at["qd"].start:at["qdot_A"].stop]
+        j[:, 1 + 6 * n:] = row[:, at["qd"]] - row[:, at["q"]]
+        tr = np.empty((P, self.torques.size))
+        tr[:, 0], tr[:, 1:1 + n], tr[:, 1 + n:1 + 2 * n] = ts, row[:, at["tau"]], diag[:, :, TAU_STAR]
+        tr[:, 1 + 2 * n:1 + 3 * n] = tr[:, 1:1 + n] - tr[:, 1 + n:1 + 2 * n]
+        tr[:, 1 + 3 * n:] = self.robot.applied(tr[:, 1:1 + n])
+        es = np.empty((P, n, self.adaptation[0].size))
+        es[:, :, 0], es[:, :, 1:] = ts[:, None], diag[:, :, ESTIMATES]
+        st = np.empty((P, self.stability.size))
+        st[:, 0], st[:, 1:1 + 4 * n] = ts, diag[:, :, NU].transpose(0, 2, 1).reshape(P, 4 * n)
+        st[:, -1] = st[:, 1 + 3 * n:1 + 4 * n].sum(axis=1)
+        dr = np.empty((P, self.drive.size))
+        dr[:, 0], dr[:, 1:] = ts, diag[:, :, DRIVE].transpose(0, 2, 1).reshape(P, 3 * n)
+        records = [(self.joints, j), (self.torques, tr), *zip(self.adaptation, es.transpose(1, 0, 2)),
+                   (self.stability, st), (self.drive, dr)]
+        if cycled:
+            block = np.frombuffer(instant).reshape(len(RECORD), -1)
+            net = np.empty((cycled, self.network_topic.size))
+            net[:, 0], net[:, 1], net[:, 2:] = ts[:cycled], first + np.arange(cycled), block.ravel()
+            m = block.shape[1]
+            net[:, 2 + 2 * m:2 + 4 * m] = ts[:cycled, None]  # t_send, t_arrival: the period's start
+            records.append((self.network_topic, net))
+        log.write_rows(ts, records)
 
     def plant(self, log: RunLog, t, snapshot, plant_due: bool, display_due: bool) -> None:
         out = self.outputs.at(snapshot)

@@ -1,5 +1,6 @@
 """The compiled helpers (one C call per tick, the ideal A–D exchange in one C call) give the same
 run as the Python tick and the event handlers, which run where no C compiler is at hand."""
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -7,7 +8,7 @@ import pytest
 from tests.support.checks import assert_same_logs
 from tests.support.scenarios import scenario, write
 
-from orchestrator.cosim import CoSimulation
+from orchestrator.cosim import CoSimulation, RunFailed
 from orchestrator.exchange import InstantCycle, Messages
 from orchestrator.runlog import RunLog, read_metadata, read_topics
 from orchestrator.scenario import load_scenario
@@ -102,21 +103,31 @@ def test_without_a_c_compiler_the_run_takes_the_python_tick_and_the_event_handle
     assert_same_logs(logs["compiler"], logs["none"])
 
 
+MODES = ("periods", "block", "python")  # whole periods in C, a period's later ticks in C, the Python loop
+
+
+def in_mode(sim: CoSimulation, mode: str) -> CoSimulation:
+    assert sim.block is not None and sim.periods is not None
+    if mode != "periods":
+        sim.periods = None
+    if mode == "python":
+        sim.block = None
+    return sim
+
+
 def block_or_not(tmp_path, path, *overrides) -> dict:
-    """One scenario run with a period's later ticks in one C call (loop.c) and with the Python loop."""
+    """One scenario run with whole periods in one C call, with a period's later ticks in one C call
+    (loop.c) and with the Python loop."""
     sc, robot = load_scenario(path, list(overrides))
     logs = {}
-    for block in (True, False):
-        out = tmp_path / f"block{block}.mcap"
+    for mode in MODES:
+        out = tmp_path / f"{mode}.mcap"
         log = RunLog(out, 0.1)
-        sim = CoSimulation(sc, robot, log=log, fmu_dir=tmp_path / "fmus")
-        assert sim.block is not None
-        if not block:
-            sim.block = None
+        sim = in_mode(CoSimulation(sc, robot, log=log, fmu_dir=tmp_path / "fmus"), mode)
         sim.run()
         sim.close()
         log.close()
-        logs[block] = read_topics(out)
+        logs[mode] = read_topics(out)
     return logs
 
 
@@ -134,9 +145,84 @@ def test_the_period_block_in_c_logs_the_same_run_as_the_python_loop(tmp_path, na
                        "    module2:\n      joint:\n        torque_limit: 4.0\n")
     overrides = [o.replace("LIMITED", str(limited)) for o in overrides]
     logs = block_or_not(tmp_path, root / f"{name}.yaml", "duration=0.05", *overrides)
-    assert_same_logs(logs[True], logs[False])
-    if "LIMITED" in "".join(overrides) or str(limited) in "".join(overrides):
-        assert np.abs(logs[True]["/torques"]["tau_applied"][:, 1]).max() == 4.0
+    assert_same_logs(logs["periods"], logs["python"])
+    assert_same_logs(logs["block"], logs["python"])
+    if str(limited) in "".join(overrides):
+        assert np.abs(logs["periods"]["/torques"]["tau_applied"][:, 1]).max() == 4.0
+
+
+def test_whole_periods_in_c_stop_at_the_bound_the_python_loop_stops_at_with_the_same_log(tmp_path):
+    """A bound crossed inside a block of periods: the same message, the same records up to it (the
+    crossing period's row, no /network record of it) and the same statistics as the Python loop."""
+    sc, robot = load_scenario(write(tmp_path, scenario(duration=0.2, divergence={"max_error": 1.2e-5})))
+    logs, messages, states = {}, {}, {}
+    for mode in ("periods", "python"):
+        out = tmp_path / f"{mode}.mcap"
+        log = RunLog(out, 0.1)
+        sim = in_mode(CoSimulation(sc, robot, log=log, fmu_dir=tmp_path / "fmus"), mode)
+        with pytest.raises(RunFailed) as info:
+            sim.run()
+        sim.close()
+        log.close()
+        logs[mode], messages[mode], states[mode] = read_topics(out), str(info.value), sim.state()[:3]
+    assert messages["periods"] == messages["python"] and "exceeded divergence.max_error" in messages["periods"]
+    assert states["periods"] == states["python"]
+    assert_same_logs(logs["periods"], logs["python"])
+    last = round(logs["periods"]["/joints"]["t"][-1] * 1000)  # the crossing period: inside a block
+    assert last % 10 and len(logs["periods"]["/network"]["t"]) == last
+
+
+def test_a_stop_request_ends_whole_periods_in_c_after_a_period_with_its_records(tmp_path):
+    """The supervisor's stop request (the shared activity) made inside a block, in period 12 (from
+    Exudyn's pre-step function): the run stops after that period, and the log holds exactly the
+    periods the statistics count."""
+    sc, robot = load_scenario(write(tmp_path, scenario(duration=0.1, logging={"plant_rate": 1.0,
+                                                                            "display_rate": 1.0,
+                                                                            "power_flow_rate": 0.0})))
+    log = RunLog(tmp_path / "stop.mcap", 10.0)
+    sim = CoSimulation(sc, robot, log=log, fmu_dir=tmp_path / "fmus")
+    assert sim.periods is not None
+
+    def request(mbs, t):
+        if t > 0.0125:
+            sim.activity.requested = 1
+        return True
+
+    sim.plant.model.mbs.SetPreStepUserFunction(request)
+    with pytest.raises(KeyboardInterrupt):
+        sim.run()
+    sim.close()
+    log.close()
+    d = read_topics(tmp_path / "stop.mcap")
+    assert sim.state().periods == 13  # periods 0–12: the block of periods 11–20 ended after 12
+    assert np.array_equal(d["/joints"]["t"], np.arange(13) * 1e-3)
+    assert np.array_equal(d["/network"]["period"], np.arange(13))
+    assert sim.net.table[:, 0].sum() == 4 * 3 * 13  # every message of those periods delivered, no more
+    assert sim.plant.t == pytest.approx(0.0129, abs=1e-12)  # the stopped period's last tick
+
+
+def test_a_c_loop_whose_self_test_fails_is_left_out_with_a_notice(tmp_path, monkeypatch, capsys):
+    """Coordinates that are not the m doubles the C loop reads (here: one more announced) fail the
+    start-up self-test: the run takes the Python loop, says so in one line, and is the same run."""
+    from orchestrator import native
+    from plant_exudyn.plant import Plant
+
+    monkeypatch.setattr(native, "_noticed", set())
+    sc, robot = load_scenario(write(tmp_path, scenario(duration=0.03)))
+    reference = CoSimulation(sc, robot, log=RunLog(tmp_path / "c.mcap", 0.1), fmu_dir=tmp_path / "fmus")
+    assert reference.block is not None and reference.periods is not None
+    capsys.readouterr()
+    stepping = Plant.stepping
+    monkeypatch.setattr(Plant, "stepping", lambda self: dataclasses.replace(stepping(self), m=stepping(self).m + 1))
+    sim = CoSimulation(sc, robot, log=RunLog(tmp_path / "py.mcap", 0.1), fmu_dir=tmp_path / "fmus")
+    assert sim.block is None and sim.periods is None
+    lines = [line for line in capsys.readouterr().err.splitlines() if line.startswith("vdcsim: notice:")]
+    assert len(lines) == 1 and "self-test" in lines[0] and "the Python path" in lines[0], lines
+    for run in (reference, sim):
+        run.run()
+        run.close()
+        run.log.close()
+    assert_same_logs(read_topics(tmp_path / "c.mcap"), read_topics(tmp_path / "py.mcap"))
 
 
 def test_the_period_block_is_left_out_where_python_is_needed_between_ticks(tmp_path):
@@ -149,3 +235,46 @@ def test_the_period_block_is_left_out_where_python_is_needed_between_ticks(tmp_p
         assert sim.block is None, changes
         sim.close()
         sim.log.close()
+
+
+def test_a_block_of_periods_puts_every_number_of_its_rows_where_the_topics_name_it(tmp_path):
+    """The writer's records of three periods at once, from rows of distinct numbers: each field holds
+    the row's value of its name (PeriodRow's blocks, the diagnostics by ports.DIAGNOSTICS), module by
+    module; each /network record its period's ideal cycle."""
+    from orchestrator import ports
+    from orchestrator.recording import PeriodRow
+
+    sc, robot = load_scenario(write(tmp_path, scenario(duration=0.01)))
+    log = RunLog(tmp_path / "rows.mcap", 0.1)
+    sim = CoSimulation(sc, robot, log=log, fmu_dir=tmp_path / "fmus")
+    n, P, first, names = 3, 3, 7, ports.DIAGNOSTICS
+    layout = PeriodRow(n)
+    rows = np.arange(P * (7 + len(names)) * n, dtype=float).reshape(P, -1) * 1e-3 + 0.5
+    ts = (first + np.arange(P)) * sc.T
+    sim.recorder.writer.periods(log, ts, rows.tobytes(), sim.net.instant.tobytes(), first, 2)
+    sim.close()
+    log.close()
+    d = read_topics(tmp_path / "rows.mcap")
+
+    def diag(name):  # (P, n): module k's diagnostic of that name
+        return rows[:, layout.diag].reshape(P, n, -1)[:, :, names.index(name)]
+
+    assert np.array_equal(d["/joints"]["t"], ts) and np.array_equal(d["/network"]["period"], [first, first + 1])
+    for field, block in (("qd", "qd"), ("q", "q"), ("qdot", "qdot"), ("q_measured", "q_A"), ("qdot_measured", "qdot_A")):
+        assert np.array_equal(d["/joints"][field], rows[:, layout.at[block]]), field
+    assert np.array_equal(d["/joints"]["error"], rows[:, layout.at["qd"]] - rows[:, layout.at["q"]])
+    assert np.array_equal(d["/torques"]["tau"], rows[:, layout.at["tau"]])
+    assert np.array_equal(d["/torques"]["tau_star"], diag("tau_star"))
+    for field, name in (("nu_a", "nu_A"), ("nu_c", "nu_C"), ("nu_joint", "nu_joint"), ("nu_m", "nu_m")):
+        assert np.array_equal(d["/stability"][field], diag(name)), field
+    assert np.allclose(d["/stability"]["nu"], diag("nu_m").sum(axis=1), rtol=1e-15)
+    for field in ("tau_s_hat", "phi_hat", "delta_hat"):
+        assert np.array_equal(d["/drive"][field], diag(field)), field
+    for k in range(n):
+        est = d[f"/module{k + 1}/estimates"]
+        assert np.array_equal(est["d_hat"], diag("d_hat")[:, k])
+        assert np.array_equal(est["theta_hat_a"][:, 0], diag("theta_hat_A[1]")[:, k])
+    net = d["/network"]
+    assert np.array_equal(net["t_send"], np.repeat(ts[:2, None], 4 * n, axis=1)) and np.array_equal(net["t_arrival"],
+                                                                                                   net["t_send"])
+    assert np.array_equal(net["kind"][0], np.repeat(np.arange(4.0), n))

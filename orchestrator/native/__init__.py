@@ -61,6 +61,18 @@ class _Tick(ctypes.Structure):
                 ("codes", ctypes.POINTER(ctypes.c_int))]
 
 
+_noticed: set[str] = set()
+
+
+def notice(what: str, exc: OSError) -> None:
+    """One line on stderr, once per process and mechanism, where a compiled helper is not to be had:
+    the run goes on in Python (the same results, slower)."""
+    if what not in _noticed:
+        _noticed.add(what)
+        print(f"vdcsim: notice: {what} not compiled ({exc}); the run takes the Python path, the same run, slower",
+              file=sys.stderr)
+
+
 def _codes(calls) -> ctypes.Array:
     """The activity codes of a C helper's calls, in the order it numbers them: (FMU, function)."""
     return (ctypes.c_int * len(calls))(*[fmu._codes[function] for fmu, function in calls])
@@ -98,16 +110,19 @@ class BatchTick:
 
     def __call__(self, t: float) -> None:
         """Writes τ into the array given at construction."""
-        failed = self.fn(self._ctx, t)
-        if failed >= 0:
-            k, what = divmod(failed, 3)
+        self.failed(self.fn(self._ctx, t))
+
+    def failed(self, code: int) -> None:
+        """Raise for vdcsim_tick's failed call (code ≥ 0), naming the module and the call."""
+        if code >= 0:
+            k, what = divmod(code, 3)
             self.fmus[k]._failed(("doStep", "setReal", "getReal")[what])
 
 
 class _Loop(ctypes.Structure):
     _fields_ = ([("tick", ctypes.POINTER(_Tick)), ("n", ctypes.c_int), ("m", ctypes.c_int)]
-                + [(name, ctypes.py_object) for name in ("it", "solve", "solve_args", "coordinates", "rates",
-                                                         "set_parameter", "force_item", "force_name")]
+                + [(name, ctypes.py_object) for name in ("it", "end_time", "solve", "solve_args", "coordinates",
+                                                         "rates", "set_parameter", "force_item", "force_name", "load")]
                 + [(name, ctypes.POINTER(ctypes.c_long)) for name in ("angle", "rate", "link")]
                 + [(name, _DOUBLES) for name in ("angle_resolution", "link_resolution", "limit", "d", "sensors",
                                                  "applied", "t_plant", "x", "v")])
@@ -131,20 +146,37 @@ class BlockTicks:
         self._x, self._v = np.zeros(st.m), np.zeros(st.m)
         self._keep = (longs, doubles, sensors, tick)
         self._ctx = ctypes.pointer(_Loop(
-            tick._ctx, n, st.m, st.it, st.solve, st.solve_args, st.coordinates, st.rates, st.set_parameter,
-            st.force_item, st.force_name, *(a.ctypes.data_as(ctypes.POINTER(ctypes.c_long)) for a in longs),
+            tick._ctx, n, st.m, st.it, "endTime", st.solve, st.solve_args, st.coordinates, st.rates, st.set_parameter,
+            st.force_item, st.force_name, [0.0] * n, *(a.ctypes.data_as(ctypes.POINTER(ctypes.c_long)) for a in longs),
             *(a.ctypes.data_as(_DOUBLES) for a in (*doubles, sensors, self._applied, self._t, self._x, self._v))))
+
+        self._self_test(st, cache)
+
+    def _self_test(self, st, cache: Path) -> None:
+        """Exudyn's coordinates and rates read from C as Python reads them, or OSError (the mechanism
+        is not what this loop relies on: the run takes the Python loop)."""
+        read = _function(cache, "vdcsim_read", python=True)
+        read.argtypes = [ctypes.POINTER(_Loop)]
+        try:
+            read(self._ctx)
+        except TypeError as exc:  # not a buffer of m doubles
+            raise OSError(f"the self-test of the C loop: {exc}") from None
+        theirs = np.concatenate([st.coordinates(), st.rates()])
+        if not np.array_equal(np.concatenate([self._x, self._v]), theirs):
+            raise OSError("the self-test of the C loop read other coordinates than Exudyn's Python methods")
 
     def __call__(self, times: np.ndarray) -> None:
         """Every tick of times (increasing, after the plant's time); τ as the tick leaves it."""
+        self.tick.failed(self.stepping(lambda: self.fn(self._ctx, times.ctypes.data_as(_DOUBLES), len(times))))
+
+    def stepping(self, call):
+        """call() (a C loop that steps the plant), with the plant's time and torques handed to it and
+        taken back, also where Exudyn raised: the plant as far as it got."""
         self._t[0], self._applied[:] = self.plant.t, self.plant.torque
         try:
-            failed = self.fn(self._ctx, times.ctypes.data_as(_DOUBLES), len(times))
-        finally:  # also where Exudyn raised: the plant as far as it got
+            return call()
+        finally:
             self.plant.resume(self._t[0], self._applied)
-        if failed >= 0:
-            k, what = divmod(failed, 3)
-            self.tick.fmus[k]._failed(("doStep", "setReal", "getReal")[what])
 
 
 class _Cycle(ctypes.Structure):
@@ -182,7 +214,7 @@ class BatchCycle:
             return port.integer.vrs if port.integer is not None else []
 
         m_B, self._cycle_port = master.port(m_ports["B"]), m_ports["cycle"]
-        nd = ports_diag.n if ports_diag is not None else 0
+        nd = self.nd = ports_diag.n if ports_diag is not None else 0
         self.nB, self.nBi, self.nC = ports_B.real.n, len(ints(ports_B)), ports_C.n
         self.A, self.diag, self.B = np.zeros((n, 2)), np.zeros((n, max(nd, 1))), np.zeros((n, self.nB))
         self.C, self.D, self.tau = np.zeros((n, self.nC)), np.zeros(n), np.zeros(n)
@@ -212,18 +244,84 @@ class BatchCycle:
             m_geti=ctypes.cast(master._raw_get_int, ptr).value, activity=ctypes.pointer(master.activity),
             cycle_i=self.cycle_i.ctypes.data, Bi=self.Bi.ctypes.data, **self._keep, **arrays))
 
-    def __call__(self, p: int, t0: float, qd, qd_dot, qd_ddot) -> None:
-        """The cycle's inputs (seq p + 1, t0, the trajectory) in; self.A, .diag, .B, .C, .D, .tau out."""
+    def inputs(self, p: int, t0: float, qd, qd_dot, qd_ddot, real: np.ndarray, integer: np.ndarray) -> None:
+        """The cycle's inputs (seq p + 1, t0, the trajectory) into real and integer (self.cycle's and
+        self.cycle_i's shapes), split as the master's port types them."""
         n, inputs, port = self.n, self._inputs, self._cycle_port
         inputs[0], inputs[1] = p + 1, t0
         inputs[2:2 + n], inputs[2 + n:2 + 2 * n], inputs[2 + 2 * n:] = qd, qd_dot, qd_ddot
         if port.integer is None:
-            self.cycle[:] = inputs
+            real[:] = inputs
         else:
-            self.cycle[:], self.cycle_i[:port.integer.n] = inputs[port.real_at], inputs[port.integer_at]
-        failed = self.fn(self._ctx)
-        if failed >= 0:
-            if failed < 5:
-                self.master._failed(("set A", "set cycle", "get B", "set C", "get D")[failed])
-            k, what = divmod(failed - 5, 6)
+            real[:], integer[:port.integer.n] = inputs[port.real_at], inputs[port.integer_at]
+
+    def __call__(self, p: int, t0: float, qd, qd_dot, qd_ddot) -> None:
+        """The cycle's inputs in; self.A, .diag, .B, .C, .D, .tau out."""
+        self.inputs(p, t0, qd, qd_dot, qd_ddot, self.cycle, self.cycle_i)
+        self.failed(self.fn(self._ctx))
+
+    def failed(self, code: int) -> None:
+        """Raise for vdcsim_cycle's failed call (code ≥ 0), naming the FMU and the call."""
+        if code >= 0:
+            if code < 5:
+                self.master._failed(("set A", "set cycle", "get B", "set C", "get D")[code])
+            k, what = divmod(code - 5, 6)
             self.modules[k]._failed(("get A", "get diagnostics", "set B", "get C", "set D", "get tau")[what])
+
+
+class _Periods(ctypes.Structure):
+    _fields_ = ([("loop", ctypes.POINTER(_Loop)), ("cycle", ctypes.POINTER(_Cycle)), ("cycle_in", _DOUBLES),
+                 ("cycle_in_i", ctypes.c_void_p)] + [(name, ctypes.c_int) for name in ("first", "count", "ticks")]
+                + [("T", ctypes.c_double), ("h", ctypes.c_double), ("inputs", _DOUBLES), ("inputs_i", ctypes.c_void_p)]
+                + [(name, _DOUBLES) for name in ("desired", "rows", "stats", "lo", "hi")]
+                + [("recorded", ctypes.c_int), ("cycled", ctypes.c_int)])
+
+
+DIVERGED, STOPPED, CYCLE = -3, -4, 1000  # vdcsim_periods' outcomes besides -1 and a tick's failed call
+
+
+class PeriodBlock:
+    """Whole periods of an ideal network as one C call (loop.c, vdcsim_periods): per period the start's
+    tick, the A–D cycle, the log's row (recording.PeriodRow) with the monitor's statistics (updated in
+    place in stats) and bounds (lo, hi), the torques, the period's other ticks; it ends early at a
+    bound crossed, a failed FMU call or a stop request. At most `size` periods a call."""
+
+    def __init__(self, block: BlockTicks, cycle: BatchCycle, T: float, ticks: int, stats: np.ndarray,
+                 lo: np.ndarray, hi: np.ndarray, nd: int, size: int, cache: Path):
+        fn = _function(cache, "vdcsim_periods", python=True)
+        fn.argtypes = [ctypes.POINTER(_Periods)]
+        n = cycle.n
+        assert stats.flags.c_contiguous and stats.dtype == float and lo.size == hi.size == 3 * n
+        self.block, self.cycle, self.fn, self.n, self.T = block, cycle, fn, n, T
+        self.inputs = np.zeros((size, cycle.cycle.size))
+        self.inputs_i = np.zeros((size, cycle.cycle_i.size), dtype=cycle.cycle_i.dtype)
+        self.desired = np.zeros((size, 2 * n))
+        self.rows = np.zeros((size, (7 + nd) * n))
+        self._keep = (np.ascontiguousarray(lo, dtype=float), np.ascontiguousarray(hi, dtype=float), stats)
+        self._ctx = _Periods(block._ctx, cycle._ctx, cycle.cycle.ctypes.data_as(_DOUBLES), cycle.cycle_i.ctypes.data,
+                             0, 0, ticks, T, T / ticks, self.inputs.ctypes.data_as(_DOUBLES), self.inputs_i.ctypes.data,
+                             *(a.ctypes.data_as(_DOUBLES) for a in (self.desired, self.rows, stats, *self._keep[:2])),
+                             0, 0)
+
+    def __call__(self, first: int, desired: list) -> tuple[int, int, int]:
+        """The periods from first, one per desired (q_d, q̇_d, q̈_d at its start): (outcome, rows recorded,
+        cycles completed); the rows in self.rows. Where Exudyn raised, the counts are in self.done."""
+        count, cycle, T, ctx = len(desired), self.cycle, self.T, self._ctx
+        for i, (qd, qd_dot, qd_ddot) in enumerate(desired):
+            p = first + i
+            cycle.inputs(p, p * T, qd, qd_dot, qd_ddot, self.inputs[i], self.inputs_i[i])
+            self.desired[i, :self.n], self.desired[i, self.n:] = qd, qd_dot
+        ctx.first, ctx.count = first, count
+        return self.block.stepping(lambda: self.fn(ctypes.byref(ctx))), ctx.recorded, ctx.cycled
+
+    @property
+    def done(self) -> tuple[int, int]:
+        """The rows recorded and the cycles completed by the last call, however it ended."""
+        return self._ctx.recorded, self._ctx.cycled
+
+    def failed(self, outcome: int) -> None:
+        """Raise for a failed FMU call (outcome ≥ 0)."""
+        if outcome >= CYCLE:
+            self.cycle.failed(outcome - CYCLE)
+        else:
+            self.block.tick.failed(outcome)

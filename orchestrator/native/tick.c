@@ -55,28 +55,6 @@ int vdcsim_tick(const Tick *c, double t) {
  * Returns -1, or the number of the failing call: 0 master set A, 1 master set cycle, 2 master get B,
  * 3 master set C, 4 master get D, 5 + 6k + {0: get A, 1: get diagnostics, 2: set B, 3: get C,
  * 4: set D, 5: get τ} of module k. */
-typedef int (*set_t)(void *, const unsigned *, size_t, const double *, size_t);
-typedef int (*get_t)(void *, const unsigned *, size_t, double *, size_t);
-typedef int (*seti2_t)(void *, const unsigned *, size_t, const int *);
-typedef int (*geti2_t)(void *, const unsigned *, size_t, int *);
-typedef int (*seti3_t)(void *, const unsigned *, size_t, const int64_t *, size_t);
-typedef int (*geti3_t)(void *, const unsigned *, size_t, int64_t *, size_t);
-
-/* What a cycle needs, set up once: the call per period passes this alone. */
-typedef struct {
-    int fmi, n, nB, nC, nd, n_cycle, nBi, n_cycle_i;
-    void *m_comp, *m_set, *m_get, *m_seti, *m_geti;
-    void *const *comp, *const *set, *const *get, *const *seti;
-    const unsigned *m_vr_A, *m_vr_cycle, *m_vr_B, *m_vr_C, *m_vr_D, *m_vr_cycle_i, *m_vr_Bi;
-    const unsigned *vr_A, *vr_diag, *vr_B, *vr_C, *vr_D, *vr_tau, *vr_Bi;
-    double *A, *diag;
-    const double *cycle;
-    double *B, *C, *D, *tau;
-    void *cycle_i, *Bi; /* int (FMI 2) or int64_t (FMI 3) */
-    Activity *activity;
-    const int *codes;
-} Cycle;
-
 /* Element i of an Integer buffer of the cycle's FMI version. */
 static void *integer_at(const Cycle *c, void *buf, size_t i) {
     return (char *)buf + i * (c->fmi == 3 ? sizeof(int64_t) : sizeof(int));

@@ -1,5 +1,5 @@
 /* The slave-loop tick of every module controller (tick.c), shared by the Python-driven loop and
- * the period-block loop (loop.c). */
+ * the period-block loop (loop.c), and the A–D cycle of an ideal network. */
 #ifndef VDCSIM_TICK_H
 #define VDCSIM_TICK_H
 
@@ -37,5 +37,30 @@ typedef struct {
 } Tick;
 
 int vdcsim_tick(const Tick *c, double t);
+
+typedef int (*set_t)(void *, const unsigned *, size_t, const double *, size_t);
+typedef int (*get_t)(void *, const unsigned *, size_t, double *, size_t);
+typedef int (*seti2_t)(void *, const unsigned *, size_t, const int *);
+typedef int (*geti2_t)(void *, const unsigned *, size_t, int *);
+typedef int (*seti3_t)(void *, const unsigned *, size_t, const int64_t *, size_t);
+typedef int (*geti3_t)(void *, const unsigned *, size_t, int64_t *, size_t);
+
+/* What a cycle (tick.c: vdcsim_cycle, documented there) needs, set up once: the call per period
+ * passes this alone. */
+typedef struct {
+    int fmi, n, nB, nC, nd, n_cycle, nBi, n_cycle_i;
+    void *m_comp, *m_set, *m_get, *m_seti, *m_geti;
+    void *const *comp, *const *set, *const *get, *const *seti;
+    const unsigned *m_vr_A, *m_vr_cycle, *m_vr_B, *m_vr_C, *m_vr_D, *m_vr_cycle_i, *m_vr_Bi;
+    const unsigned *vr_A, *vr_diag, *vr_B, *vr_C, *vr_D, *vr_tau, *vr_Bi;
+    double *A, *diag;
+    const double *cycle;
+    double *B, *C, *D, *tau;
+    void *cycle_i, *Bi; /* int (FMI 2) or int64_t (FMI 3) */
+    Activity *activity;
+    const int *codes;
+} Cycle;
+
+int vdcsim_cycle(const Cycle *c);
 
 #endif
