@@ -112,9 +112,12 @@ def _gain(diag):
     return np.diag(diag).ravel().tolist()
 
 
+MASTER, MODULE = "vdc_master", "vdc_module"  # the FMUs' model identifiers
+
+
 def master(n: int) -> Table:
     m = dict(per_module=True)
-    return Table("vdc_master", f"VDC master node: kinematics of a {n}-module arm (paper §2.3 steps 2 and 6)", [
+    return Table(MASTER, f"VDC master node: kinematics of a {n}-module arm (paper §2.3 steps 2 and 6)", [
         Row("lambda", "lambda_", "parameter", start=50.0, unit="1/s", description="λ of (1)"),
         Row("gravity", "g", "parameter", 3, [0.0, 0.0, 9.8], "m/s2", "Ig, the upward gravity vector in {I}"),
         Row("base.R", "base_R", "parameter", 9, EYE3, None, "IRB_1, row by row"),
@@ -149,7 +152,7 @@ def master(n: int) -> Table:
 
 
 def module() -> Table:
-    return Table("vdc_module", "VDC slave node: dynamics control of one module (paper §2.3 steps 4 and 8)", [
+    return Table(MODULE, "VDC slave node: dynamics control of one module (paper §2.3 steps 4 and 8)", [
         Row("K_A", "K_A", "parameter", 36, _gain([200, 200, 200, 2, 2, 2]), None, "K_A of (10), row by row"),
         Row("K_C", "K_C", "parameter", 36, _gain([200, 200, 200, 2, 2, 2]), None, "K_C of (11), row by row"),
         Row("k", "k", "parameter", 1, 50.0, "N.m.s/rad", "k_k of (29)"),

@@ -19,6 +19,7 @@ from controllers.description.robot import Robot
 from controllers.settings import module_settings
 from plant_exudyn.plant import Plant
 
+from . import handover
 from .activity import Activity
 from .exchange import InstantCycle, choose
 from .fmu_cache import fmu_paths
@@ -30,21 +31,16 @@ from .recording import Recorder
 from .scenario import Scenario, desired
 from .timeline import Timeline
 
-# periods a PeriodBlock call takes at most: the run's records reach a supervisor at least this often, so
-# that an FMU that crashes or hangs costs the log no more than these last 10 ms (the derived records at
-# 100 Hz end most blocks sooner; longer blocks measured no faster)
-MAX_BLOCK = 10
-
-
 class CoSimulation:
     """compiled: use the compiled tick and ideal cycle where a C compiler is at hand (False: the
     Python tick and the event handlers throughout, the same run). activity: where the loop
     announces its FMU calls and finds a stop request (shared with a supervisor; else its own);
     scratch: where the FMUs are unpacked (ControllerNetwork). record: write the records (False: a
-    supervised run without a file, whose log hands over the statistics alone)."""
+    supervised run without a file, whose log hands over the statistics alone). shared: where a
+    block of periods in C keeps its rows (handover.attach: shared with a supervisor; else its own)."""
 
     def __init__(self, sc: Scenario, robot: Robot, log=None, fmu_dir=None, compiled: bool = True,
-                 activity: Activity | None = None, scratch=None, record: bool = True):
+                 activity: Activity | None = None, scratch=None, record: bool = True, shared=None):
         self.sc, self.robot = sc, robot
         self.activity = activity if activity is not None else Activity()
         self._start = None  # the loop's start on the wall clock
@@ -59,7 +55,7 @@ class CoSimulation:
         self.settings = module_settings(sc.controller, robot, sc.T, q0=qd0)
         self.net = NetworkModel(sc.network, n, np.random.default_rng(sc.seed))
         self.monitor = Monitor(robot, sc.divergence.max_error, sc.T)
-        self.log = log
+        self.log, self.periods = log, None  # periods: the PeriodBlock, once built
         if log is not None:
             log.state = self.state
         # the log's header, before the FMUs; record=False: the log carries the statistics alone
@@ -68,7 +64,7 @@ class CoSimulation:
                                        scratch)
         self.exchange = choose(self, compiled)
         self.block = self._block() if compiled else None
-        self.periods = self._periods()
+        self.periods = self._periods(shared or handover.own(n))
 
     def _block(self) -> BlockTicks | None:
         """A period's ticks after its first as one C call, where nothing needs Python between them:
@@ -85,14 +81,14 @@ class CoSimulation:
             notice("the period's ticks in one call (loop.c)", exc)
             return None
 
-    def _periods(self) -> PeriodBlock | None:
+    def _periods(self, shared) -> PeriodBlock | None:
         """Whole periods as one C call where the period block runs on the ideal cycle; else None."""
         if self.block is None:
             return None
         m, cycle = self.monitor, self.exchange.cycle
         try:
-            return PeriodBlock(self.block, cycle, self.T, self.timeline.ticks, m.stats, m.lo, m.hi, cycle.nd,
-                               MAX_BLOCK, self.nodes.cache)
+            return PeriodBlock(self.block, cycle, self.T, self.timeline.ticks, m.stats, m.lo, m.hi, *shared,
+                               self.nodes.cache)
         except OSError as exc:
             notice("whole periods in one call (loop.c)", exc)
             return None
@@ -100,9 +96,9 @@ class CoSimulation:
     def _ordinary(self, p: int) -> int:
         """How many periods from p a PeriodBlock may take: none with a record due at its start that
         needs the plant (Recorder.due), the last one the period whose end the log's next flush falls
-        in; at most MAX_BLOCK."""
+        in; at most handover.BLOCK."""
         tl, rec, log = self.timeline, self.recorder, self.log
-        last = min(tl.periods, p + MAX_BLOCK)
+        last = min(tl.periods, p + handover.BLOCK)
         for q in range(p, last):
             if rec and rec.due(tl.time(q, 0)):
                 return q - p
@@ -112,7 +108,8 @@ class CoSimulation:
 
     def state(self) -> State:
         """The run's statistics as they stand (for a supervisor's summary of a run that dies)."""
-        return self.monitor.state(self.net.table, 0.0 if self._start is None else wallclock.perf_counter() - self._start)
+        wall = 0.0 if self._start is None else wallclock.perf_counter() - self._start
+        return self.monitor.state(self.net.table, wall, self.periods.pending.seq if self.periods else 0)
 
     def record_period(self, t0: float, A, desired, diag=None) -> None:
         """A period's start: its statistics, its log row (A as sent; diag: the modules' diagnostics,

@@ -215,7 +215,7 @@ class InstantCycle(Exchange):
             monitor.periods += recorded
             self.net.instant_cycles(cycled)
             if rec:
-                rec.periods(first, block.rows[:recorded], cycled, self.net.instant)
+                rec.periods(first, block.rows[:recorded], cycled)
         if outcome == DIVERGED:
             row, at = block.rows[recorded - 1], rec.row.at if rec else PeriodRow(self.n).at
             q, qd = row[at["q"]], row[at["qd"]]

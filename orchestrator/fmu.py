@@ -75,6 +75,12 @@ class Port:
         self.integer = Block([v for v, f in zip(self.vrs, flags) if f], integer_ctype) if flags.any() else None
 
 
+def _needed_to_run(name: str) -> bool:
+    """An archive's member that loading and running the FMU needs: not its sources, documentation or
+    icons (unpacking the sources was a third of a run's FMU set-up)."""
+    return name.split("/", 1)[0] not in ("sources", "documentation", "terminalsAndIcons")
+
+
 class FMUInstance:
     """into: the folder to unpack the FMU into (its owner removes it; default: a temporary one this
     instance removes when closed). index: the FMU's place in the run (0 the master, k module k), for
@@ -112,7 +118,7 @@ class FMUInstance:
     def _load(self) -> None:
         cls = FMU3Slave if self.fmi3 else FMU2Slave
         try:
-            extract(str(self.path), unzipdir=self.unzipdir)
+            extract(str(self.path), unzipdir=self.unzipdir, include=_needed_to_run)
             self.activity.call = self._codes[act.LOAD]  # a library's constructors run as it loads
             self.fmu = cls(guid=self.md.guid, unzipDirectory=self.unzipdir,
                            modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=self.name)

@@ -50,6 +50,7 @@ class State(NamedTuple):
     stats: bytes  # Monitor.stats
     counts: bytes  # NetworkModel.table
     wall: float  # s of wall time in the loop
+    block: int = 0  # the last block of periods in C whose records are handed over with these (handover.py)
 
 
 def empty_state(n: int) -> State:
@@ -105,9 +106,9 @@ class Monitor:
                 raise RunFailed(f"diverged: joint {k + 1} {what} at t = {t:.6g} s "
                                 f"(q = {q[k]:.6g} rad, q̇ = {qdot[k]:.6g} rad/s, error = {e[k]:.6g} rad)")
 
-    def state(self, table: np.ndarray, wall: float) -> State:
+    def state(self, table: np.ndarray, wall: float, block: int = 0) -> State:
         """table: the network model's messages, a row of counts per fate for each kind."""
-        return State(self.periods, self.stats.tobytes(), table.tobytes(), wall)
+        return State(self.periods, self.stats.tobytes(), table.tobytes(), wall, block)
 
     def summary(self, wall: float, stopped: str | None, table: np.ndarray) -> Summary:
         return summary_of(self.state(table, wall), self.T, stopped)

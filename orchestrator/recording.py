@@ -143,12 +143,12 @@ class Recorder:
         flows): one that a block of periods in C (InstantCycle.periods) cannot take."""
         return self.display_due.due(t) or self.plant_due.due(t) or self.power_due.due(t)
 
-    def periods(self, first: int, rows: np.ndarray, cycled: int, instant: np.ndarray) -> None:
+    def periods(self, first: int, rows: np.ndarray, cycled: int) -> None:
         """Periods from first whose rows (PeriodRow, one each) a block in C recorded, with nothing else
-        due; the first cycled of them completed their ideal network's cycle (instant: its RECORD block,
-        times apart), each of those a /network record after its own."""
+        due; the first cycled of them completed their ideal network's cycle, each of those a /network
+        record after its own."""
         ts = (first + np.arange(len(rows))) * self.sim.T
-        self.log.call("rec", "periods", ts, rows.tobytes(), instant.tobytes(), first, cycled)
+        self.log.call("rec", "periods", ts, rows.tobytes(), first, cycled)
 
     def power_flows(self, t: float, *motion) -> None:
         """The virtual power flows (41), (42) at step 6 from the cycle's A and C and the true motion."""
@@ -201,6 +201,7 @@ class RecordWriter:
         self.outputs = sim.plant.outputs_model
         self._fixed = [(f, quaternion(f.R)) for f in fixed_joints(sim.robot)]  # the URDF's constant transforms
         self.lam = sim.sc.controller.lambda_
+        self.instant = sim.net.instant.copy()  # an ideal network's cycle (NetworkModel.instant_cycle), times apart
         self.joints = log.topic("/joints", [("t", 1), ("qd", n), ("qd_dot", n), ("q", n), ("qdot", n),
                                             ("q_measured", n), ("qdot_measured", n), ("error", n)],
                                 "vdcsim/msg/Joints")
@@ -233,11 +234,10 @@ class RecordWriter:
                                                      ("values", ports.words("B"))], "vdcsim/msg/Delivery")
                            if sim.sc.logging.sensors else None)
 
-    def periods(self, log: RunLog, ts, raw: bytes, instant: bytes | None = None, first: int = 0,
-                cycled: int = 0) -> None:
+    def periods(self, log: RunLog, ts, raw: bytes, first: int = 0, cycled: int = 0) -> None:
         """The records of periods starting at ts from their rows (PeriodRow) in raw, period by period;
-        the first cycled of them (numbered from first) each followed by its /network record (instant:
-        an ideal network's RECORD block, its times set to the period's start)."""
+        the first cycled of them (numbered from first) each followed by its /network record, their
+        ideal network's cycle (its messages delivered at the period's start)."""
         ts = np.asarray(ts, dtype=float)
         n, at, P = self.n, self.row.at, len(ts)
         row = np.frombuffer(raw).reshape(P, -1)
@@ -259,7 +259,7 @@ class RecordWriter:
         records = [(self.joints, j), (self.torques, tr), *zip(self.adaptation, es.transpose(1, 0, 2)),
                    (self.stability, st), (self.drive, dr)]
         if cycled:
-            block = np.frombuffer(instant).reshape(len(RECORD), -1)
+            block = self.instant
             net = np.empty((cycled, self.network_topic.size))
             net[:, 0], net[:, 1], net[:, 2:] = ts[:cycled], first + np.arange(cycled), block.ravel()
             m = block.shape[1]

@@ -1,10 +1,11 @@
 """Supervised runs: the loop in a process of its own, watched by the process the user started.
 
 The supervisor writes the log. The loop hands it each period's records as one batch (with the
-run's statistics so far), so whatever happens to the loop — a signal such as SIGSEGV or SIGABRT
-inside a foreign FMU, an exit() there, the out-of-memory killer, a call that never returns — the
-supervisor finishes the file with every period the loop completed and a summary saying why it
-stopped, naming the FMU call in progress (activity.py) and the simulated time.
+run's statistics so far), or a block's where periods run in C, whose rows in flight the supervisor
+reads from shared memory (handover.py); so whatever happens to the loop — a signal such as SIGSEGV
+or SIGABRT inside a foreign FMU, an exit() there, the out-of-memory killer, a call that never
+returns — the supervisor finishes the file with every period the loop completed and a summary saying
+why it stopped, naming the FMU call in progress (activity.py) and the simulated time.
 
 - A watchdog ends a loop that hands over nothing for `watchdog.timeout` s of wall time.
 - SIGINT and SIGTERM ask the loop to stop after its period; a loop that cannot (stuck in C) is
@@ -34,9 +35,9 @@ from pathlib import Path
 
 import numpy as np
 
-from . import interrupts
+from . import handover, interrupts
 from .activity import Activity, describe
-from .monitor import RunFailed, Summary, empty_state, summary_of
+from .monitor import Monitor, RunFailed, Summary, empty_state, summary_of
 from .runlog import LogWriterFailed, RunLog
 
 GRACE = 0.5  # s a stop request gives the loop to finish its period
@@ -136,7 +137,7 @@ class Downlink:
         raise EOFError
 
 
-def _loop(sc, robot, fmu_dir, out: Path, scratch: str, uplink: Uplink, activity: Activity) -> None:
+def _loop(sc, robot, fmu_dir, out: Path, scratch: str, uplink: Uplink, activity: Activity, shared) -> None:
     """The child process: the co-simulation, its log handed over batch by batch, then its outcome."""
     from .cosim import CoSimulation
     from .fmu import FMUError
@@ -149,7 +150,7 @@ def _loop(sc, robot, fmu_dir, out: Path, scratch: str, uplink: Uplink, activity:
     sim, outcome, message = None, FAILED, ""
     try:
         sim = CoSimulation(sc, robot, log=log, fmu_dir=fmu_dir, activity=activity, scratch=scratch,
-                           record=out is not None)
+                           record=out is not None, shared=shared)
         sim.run()
         outcome = DONE
     except KeyboardInterrupt:  # the supervisor's stop request, at the end of a period
@@ -324,8 +325,9 @@ def _serve(sock: socket.socket) -> None:
 
 
 def _child(args: tuple, uplink: int, shared: int) -> None:
-    memory = mmap.mmap(shared, ctypes.sizeof(Activity))
-    _loop(*args, Uplink(uplink), Activity.from_buffer(memory))
+    n = args[1].n
+    activity, pending, rows = handover.attach(mmap.mmap(shared, handover.size(n)), n)
+    _loop(*args, Uplink(uplink), activity, (pending, rows))
 
 
 def _death(exitcode: int) -> str:
@@ -350,12 +352,13 @@ class Supervisor:
     def run(self) -> Summary:
         """The loop's summary; raises RunFailed (with .summary) for a loop that failed or was ended,
         KeyboardInterrupt for one that stopped at a stop request. The summary is in the log either way."""
-        # the activity record, mapped by both processes; the folder the loop unpacks its FMUs into,
-        # removed here however the loop ends
+        # the activity record and the block of periods in flight (handover.py), mapped by both
+        # processes; the folder the loop unpacks its FMUs into, removed here however the loop ends
+        n = self.robot.n
         with tempfile.TemporaryFile() as shared, tempfile.TemporaryDirectory(prefix="vdcsim-run-") as scratch:
-            shared.truncate(ctypes.sizeof(Activity))
-            memory = mmap.mmap(shared.fileno(), ctypes.sizeof(Activity))
-            self.activity = Activity.from_buffer(memory)
+            shared.truncate(handover.size(n))
+            memory = mmap.mmap(shared.fileno(), handover.size(n))
+            self.activity, pending, rows = handover.attach(memory, n)
             r, w = os.pipe()
             if hasattr(fcntl, "F_SETPIPE_SZ"):
                 try:
@@ -369,6 +372,11 @@ class Supervisor:
                 os.close(w)  # the loop holds the only writing end: its death is this end's EOF
                 w = None
                 outcome, message, summary = self._watch(Downlink(r))
+                if summary is None:  # the loop died or was ended: the periods it finished in C, too
+                    self.proc.kill()
+                    self.proc.wait()
+                    monitor = Monitor(self.robot, self.sc.divergence.max_error, self.sc.T)
+                    self.state = handover.salvage(pending, rows, self.state, monitor, n, self.sc.T, self.log)
             finally:
                 if self.proc is not None:
                     self.proc.kill()
@@ -376,7 +384,7 @@ class Supervisor:
                 for fd in (r, w):
                     if fd is not None:
                         os.close(fd)
-                del self.activity
+                del self.activity, pending, rows
                 memory.close()
         if summary is None:
             summary = summary_of(self.state, self.sc.T, None)

@@ -251,7 +251,7 @@ def test_a_block_of_periods_puts_every_number_of_its_rows_where_the_topics_name_
     layout = PeriodRow(n)
     rows = np.arange(P * (7 + len(names)) * n, dtype=float).reshape(P, -1) * 1e-3 + 0.5
     ts = (first + np.arange(P)) * sc.T
-    sim.recorder.writer.periods(log, ts, rows.tobytes(), sim.net.instant.tobytes(), first, 2)
+    sim.recorder.writer.periods(log, ts, rows.tobytes(), first, 2)
     sim.close()
     log.close()
     d = read_topics(tmp_path / "rows.mcap")

@@ -253,3 +253,30 @@ def test_a_requested_stop_ends_the_run_after_the_current_period(tmp_path):
     assert sim.summary.duration == pytest.approx(0.038)
     assert np.array_equal(d["/network"]["period"], np.arange(38)) and len(d["/joints"]["t"]) == 38
     assert len(d["/sensors"]["t"]) == 380
+
+
+@pytest.mark.parametrize("fault, at, periods", [("segv", 0.0455, 45), ("hang", 0.0455, 45), ("segv", 0.0505, 50)])
+def test_a_module_that_crashes_or_hangs_inside_a_block_of_periods_in_c_costs_the_log_none_it_finished(tmp_path,
+                                                                                                     fault, at, periods):
+    """vdcsim's own module FMU, faulted from t = at: its periods run as blocks in C (handover.py).
+    In period 45 the block of periods 41–49 is in flight, and the supervisor takes periods 41–44 from
+    the shared memory; period 50 starts in Python (a derived record is due), the block before it
+    handed over, and nothing is taken twice. The log holds every period before the fault's exactly,
+    and the summary their statistics."""
+    injected = {"segv": "if (m->time >= AT) { volatile int *p = 0; *p = 1; }",
+                "hang": "if (m->time >= AT) { volatile int spin = 1; while (spin) { } }"}[fault].replace("AT", str(at))
+    fmu = faulty_module(tmp_path, fault, "int model_step(ModelData *m, double h, char *msg, size_t len) {", injected)
+    sc, robot = load_scenario(write(tmp_path, scenario(duration=0.2, fmus={"module": str(fmu)},
+                                                       watchdog={"timeout": 1.0})))
+    out = tmp_path / "run.mcap"
+    with pytest.raises(RunFailed) as info:
+        execute(sc, robot, out)
+    assert ("SIGSEGV" if fault == "segv" else "no progress for 1 s") in str(info.value)
+    d, summary = read_topics(out), summary_of(out)
+    assert np.array_equal(d["/joints"]["t"], np.arange(periods) * 1e-3)
+    assert np.array_equal(d["/network"]["period"], np.arange(periods))
+    assert summary["duration"] == pytest.approx(periods * 1e-3)
+    assert np.array_equal(np.abs(d["/joints"]["error"]).max(axis=0), summary["max_error"])
+    assert np.array_equal(np.abs(d["/torques"]["tau"]).max(axis=0), summary["peak_torque"])
+    assert np.allclose(np.sqrt((d["/joints"]["error"] ** 2).sum(axis=0) / periods), summary["rms_error"], rtol=1e-14)
+    assert sum(summary["messages"]["D"].values()) == summary["messages"]["D"]["delivered"] == periods * 3

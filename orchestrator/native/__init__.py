@@ -274,7 +274,7 @@ class _Periods(ctypes.Structure):
                  ("cycle_in_i", ctypes.c_void_p)] + [(name, ctypes.c_int) for name in ("first", "count", "ticks")]
                 + [("T", ctypes.c_double), ("h", ctypes.c_double), ("inputs", _DOUBLES), ("inputs_i", ctypes.c_void_p)]
                 + [(name, _DOUBLES) for name in ("desired", "rows", "stats", "lo", "hi")]
-                + [("recorded", ctypes.c_int), ("cycled", ctypes.c_int)])
+                + [("recorded", ctypes.c_int), ("cycled", ctypes.c_int), ("pending", ctypes.c_void_p)])
 
 
 DIVERGED, STOPPED, CYCLE = -3, -4, 1000  # vdcsim_periods' outcomes besides -1 and a tick's failed call
@@ -284,24 +284,27 @@ class PeriodBlock:
     """Whole periods of an ideal network as one C call (loop.c, vdcsim_periods): per period the start's
     tick, the A–D cycle, the log's row (recording.PeriodRow) with the monitor's statistics (updated in
     place in stats) and bounds (lo, hi), the torques, the period's other ticks; it ends early at a
-    bound crossed, a failed FMU call or a stop request. At most `size` periods a call."""
+    bound crossed, a failed FMU call or a stop request. At most rows.shape[0] periods a call; the rows
+    and the periods finished (pending: a handover.Pending) where a supervisor can read them."""
 
     def __init__(self, block: BlockTicks, cycle: BatchCycle, T: float, ticks: int, stats: np.ndarray,
-                 lo: np.ndarray, hi: np.ndarray, nd: int, size: int, cache: Path):
+                 lo: np.ndarray, hi: np.ndarray, pending, rows: np.ndarray, cache: Path):
         fn = _function(cache, "vdcsim_periods", python=True)
         fn.argtypes = [ctypes.POINTER(_Periods)]
-        n = cycle.n
+        n, size = cycle.n, rows.shape[0]
         assert stats.flags.c_contiguous and stats.dtype == float and lo.size == hi.size == 3 * n
         self.block, self.cycle, self.fn, self.n, self.T = block, cycle, fn, n, T
         self.inputs = np.zeros((size, cycle.cycle.size))
         self.inputs_i = np.zeros((size, cycle.cycle_i.size), dtype=cycle.cycle_i.dtype)
         self.desired = np.zeros((size, 2 * n))
-        self.rows = np.zeros((size, (7 + nd) * n))
-        self._keep = (np.ascontiguousarray(lo, dtype=float), np.ascontiguousarray(hi, dtype=float), stats)
+        self.pending, width = pending, (7 + cycle.nd) * n
+        pending.width = width
+        self.rows = rows.reshape(-1)[:size * width].reshape(size, width)  # C-contiguous, in rows' memory
+        self._keep = (np.ascontiguousarray(lo, dtype=float), np.ascontiguousarray(hi, dtype=float), stats, rows)
         self._ctx = _Periods(block._ctx, cycle._ctx, cycle.cycle.ctypes.data_as(_DOUBLES), cycle.cycle_i.ctypes.data,
                              0, 0, ticks, T, T / ticks, self.inputs.ctypes.data_as(_DOUBLES), self.inputs_i.ctypes.data,
                              *(a.ctypes.data_as(_DOUBLES) for a in (self.desired, self.rows, stats, *self._keep[:2])),
-                             0, 0)
+                             0, 0, ctypes.addressof(pending))
 
     def __call__(self, first: int, desired: list) -> tuple[int, int, int]:
         """The periods from first, one per desired (q_d, q̇_d, q̈_d at its start): (outcome, rows recorded,
@@ -312,6 +315,8 @@ class PeriodBlock:
             cycle.inputs(p, p * T, qd, qd_dot, qd_ddot, self.inputs[i], self.inputs_i[i])
             self.desired[i, :self.n], self.desired[i, self.n:] = qd, qd_dot
         ctx.first, ctx.count = first, count
+        self.pending.first, self.pending.finished = first, 0
+        self.pending.seq += 1
         return self.block.stepping(lambda: self.fn(ctypes.byref(ctx))), ctx.recorded, ctx.cycled
 
     @property

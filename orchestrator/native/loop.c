@@ -117,6 +117,12 @@ int vdcsim_ticks(const Loop *c, const double *times, int count) {
     return -1;
 }
 
+/* The block as a supervisor reads it (orchestrator/handover.py): its periods finished so far. */
+typedef struct {
+    int64_t seq, first;
+    int finished, width;
+} Pending;
+
 /* Whole periods [first, first + count) of an ideal network: what CoSimulation.run does for one
  * with InstantCycle where no derived record is due. */
 typedef struct {
@@ -133,6 +139,7 @@ typedef struct {
     double *stats;              /* 4 × n: Monitor.stats, updated */
     const double *lo, *hi;      /* 3n: Monitor's bounds on (q, q̇, e) */
     int recorded, cycled;       /* out: the rows written, the cycles completed */
+    Pending *pending;           /* ... and the periods finished, where a supervisor sees them */
 } Periods;
 
 static double maximum(double a, double b) { /* np.maximum: NaN wins */
@@ -175,7 +182,7 @@ int vdcsim_periods(Periods *pp) {
     const Cycle *cc = pp->cycle;
     int i, j, failed, n = c->n;
     size_t integer = cc->fmi == 3 ? sizeof(int64_t) : sizeof(int);
-    pp->recorded = pp->cycled = 0;
+    pp->recorded = pp->cycled = pp->pending->finished = 0;
     for (i = 0; i < pp->count; i++) {
         double t0 = (pp->first + i) * pp->T;
         /* the period start's tick; its torques go to the plant after the cycle (no step between) */
@@ -192,6 +199,7 @@ int vdcsim_periods(Periods *pp) {
         pp->cycled++;
         for (j = 1; j < pp->ticks; j++)
             if ((failed = tick(c, t0 + j * pp->h)) != -1) return failed;
+        pp->pending->finished++;
         if (c->tick->activity->requested) return -4;
     }
     return -1;
