@@ -6,8 +6,8 @@ machine, best of a few repeats where cheap).
 1. the paper's scenario, rigid and compliant, at slave rates 1, 5, 10 and 20 kHz (the run loop,
    supervised, with its log);
 2. the rigid and the compliant arm with n = 3, 6, 12, 24 generated modules at 10 kHz, with the
-   fitted exponents (the compliant arms hold still: the paper's gains do not keep the generated
-   compliant arms stable on a trajectory);
+   fitted exponents, and Exudyn's own steps alone for each (the paper's gains do not keep the
+   generated compliant arms beyond a few modules stable: those runs are named, not timed);
 3. the loop without a log against Exudyn's own integration of the same steps in one call (the
    floor of a loop that exchanges per tick), alternating; and the plant alone at the same steps
    stepped from Python per tick, with the torques replayed from a recorded run;
@@ -84,22 +84,36 @@ def part1(duration):
 def generated(n: int, variant: str, duration: float):
     robot = generated_robot(n, seed=n, twisted=False)
     base, _ = scenario("paper_3module" if variant == "rigid" else "paper_3module_compliant", f"duration={duration}")
-    end = 0.05 if variant == "rigid" else 0.0  # the compliant arms at rest: see the docstring
     sc = Scenario.model_validate({**base.model_dump(by_alias=True), "robot": robot.model_dump(), "name": f"n{n}",
-                                  "trajectory": {"type": "quintic", "start": 0.0, "end": end, "duration": 1.0}})
+                                  "trajectory": {"type": "quintic", "start": 0.0, "end": 0.05, "duration": 1.0}})
     fmu_paths(sc, n, TMP / "fmus")  # build the master FMU for n modules outside the timing
     return sc, robot
 
 
 def part2(duration):
-    print("2. 10 kHz slaves, generated robots (s per simulated s)")
+    """The loop with its log, and Exudyn's own steps in one call (the floor), per n. A run that
+    diverges is named, its loop not timed."""
+    from orchestrator.monitor import RunFailed
+
+    print("2. 10 kHz slaves, generated robots (s per simulated s): the loop with its log / Exudyn's steps alone")
     ns, out = (3, 6, 12, 24), {}
     for variant in ("rigid", "compliant"):
-        walls = [timed_run(*generated(n, variant, duration), repeats=1)[0] for n in ns]
-        exponent = np.polyfit(np.log(ns), np.log(walls), 1)[0]
-        print(f"   {variant:<10}" + "  ".join(f"n={n}: {w:.3f}" for n, w in zip(ns, walls)) +
-              f"   growth n^{exponent:.2f}")
-        out[variant] = exponent, walls[-1]
+        loops, floors, cells = [], [], []
+        for n in ns:
+            sc, robot = generated(n, variant, duration)
+            floors.append(floor_of(sc, robot))
+            try:
+                loops.append(timed_run(sc, robot, repeats=1)[0])
+                cells.append(f"n={n}: {loops[-1]:.3f} / {floors[-1]:.3f}")
+            except RunFailed:
+                loops.append(np.nan)
+                cells.append(f"n={n}: diverged / {floors[-1]:.3f}")
+        fit = [(n, w) for n, w in zip(ns, loops) if np.isfinite(w)]
+        exponent = np.polyfit(np.log([n for n, _ in fit]), np.log([w for _, w in fit]), 1)[0] if len(fit) > 1 \
+            else np.nan
+        floor_exponent = np.polyfit(np.log(ns), np.log(floors), 1)[0]
+        print(f"   {variant:<10}" + "  ".join(cells) + f"   growth n^{exponent:.2f} / n^{floor_exponent:.2f}")
+        out[variant] = exponent, loops[-1], floors[-1]
     return out
 
 
@@ -293,11 +307,11 @@ def main():
              " / ".join(f"{e2e[v][1] / e2e[v][2]:.2f}" for v in ("rigid", "compliant")),
              all(e2e[v][1] <= e2e[v][2] for v in e2e)),
             ("controller FMUs ≤ libcosim's cost", f"{libcosim:.2f}", libcosim <= 1.0),
-            ("growth with n ≤ n^1.5 (rigid, compliant)",
+            ("growth with n ≤ n^1.5 (rigid, compliant; the loops that ran)",
              " / ".join(f"n^{growth[v][0]:.2f}" for v in ("rigid", "compliant")),
-             max(g[0] for g in growth.values()) <= 1.5),
-            ("n = 24 compliant at 10 kHz ≥ 1× real time", f"×{1 / growth['compliant'][1]:.1f}",
-             growth["compliant"][1] <= 1.0)]:
+             all(g[0] <= 1.5 for g in growth.values())),  # NaN (no two loops ran): not met
+            ("n = 24 compliant at 10 kHz ≥ 1× real time (Exudyn's steps alone)",
+             f"×{1 / growth['compliant'][1]:.2f} (×{1 / growth['compliant'][2]:.2f})", growth["compliant"][1] <= 1.0)]:
         print(f"   {goal:<66} {value:>16}  {'met' if met else 'NOT met'}")
 
 

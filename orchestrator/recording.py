@@ -26,10 +26,7 @@ from .timeline import SAME_INSTANT
 
 # where each logged quantity sits in a module's diagnostics (ports.DIAGNOSTICS)
 _AT = {name: i for i, name in enumerate(ports.DIAGNOSTICS)}
-TAU_STAR = _AT["tau_star"]
-ESTIMATES = slice(_AT["theta_hat_A[1]"], _AT["d_hat"] + 1)  # θ̂_A, θ̂_C, Î_m, d̂
-NU = [_AT[x] for x in ("nu_A", "nu_C", "nu_joint", "nu_m")]
-DRIVE = [_AT[x] for x in ("tau_s_hat", "phi_hat", "delta_hat")]
+ESTIMATES = ports.DIAGNOSTICS[_AT["theta_hat_A[1]"]:_AT["d_hat"] + 1]  # θ̂_A, θ̂_C, Î_m, d̂
 
 
 class Schedule:
@@ -202,6 +199,7 @@ class RecordWriter:
         self._fixed = [(f, quaternion(f.R)) for f in fixed_joints(sim.robot)]  # the URDF's constant transforms
         self.lam = sim.sc.controller.lambda_
         self.instant = sim.net.instant.copy()  # an ideal network's cycle (NetworkModel.instant_cycle), times apart
+        self._take = None  # periods()' columns, for rows of one width
         self.joints = log.topic("/joints", [("t", 1), ("qd", n), ("qd_dot", n), ("q", n), ("qdot", n),
                                             ("q_measured", n), ("qdot_measured", n), ("error", n)],
                                 "vdcsim/msg/Joints")
@@ -224,9 +222,7 @@ class RecordWriter:
         self.network_topic = log.topic("/network", [("t", 1), ("period", 1), ("kind", m), ("module", m),
                                                     ("t_send", m), ("t_arrival", m), ("fate", m), ("bits", m)],
                                        "vdcsim/msg/Messages")
-        self._joints, self._torques = np.empty(self.joints.size), np.empty(self.torques.size)
-        self._estimates = np.empty((n, self.adaptation[0].size))
-        self._stability, self._drive = np.empty(self.stability.size), np.empty(self.drive.size)
+        self._period_topics = [self.joints, self.torques, *self.adaptation, self.stability, self.drive]  # in order
         self.sensors = (log.topic("/sensors", [("t", 1), ("q", n), ("qdot", n), ("q_link", n), ("tau", n)],
                                   "vdcsim/msg/Sensors") if sim.sc.logging.sensors else None)
         # kind as in /network (1 B, 3 D); values: B's fields, or D's one and NaN
@@ -241,23 +237,16 @@ class RecordWriter:
         ts = np.asarray(ts, dtype=float)
         n, at, P = self.n, self.row.at, len(ts)
         row = np.frombuffer(raw).reshape(P, -1)
-        diag = row[:, self.row.diag].reshape(P, n, -1)
-        j = np.empty((P, self.joints.size))  # each record: t, then its fields in their order
-        j[:, 0], j[:, 1:1 + 6 * n] = ts, row[:, at["qd"].start:at["qdot_A"].stop]
-        j[:, 1 + 6 * n:] = row[:, at["qd"]] - row[:, at["q"]]
-        tr = np.empty((P, self.torques.size))
-        tr[:, 0], tr[:, 1:1 + n], tr[:, 1 + n:1 + 2 * n] = ts, row[:, at["tau"]], diag[:, :, TAU_STAR]
-        tr[:, 1 + 2 * n:1 + 3 * n] = tr[:, 1:1 + n] - tr[:, 1 + n:1 + 2 * n]
-        tr[:, 1 + 3 * n:] = self.robot.applied(tr[:, 1:1 + n])
-        es = np.empty((P, n, self.adaptation[0].size))
-        es[:, :, 0], es[:, :, 1:] = ts[:, None], diag[:, :, ESTIMATES]
-        st = np.empty((P, self.stability.size))
-        st[:, 0], st[:, 1:1 + 4 * n] = ts, diag[:, :, NU].transpose(0, 2, 1).reshape(P, 4 * n)
-        st[:, -1] = st[:, 1 + 3 * n:1 + 4 * n].sum(axis=1)
-        dr = np.empty((P, self.drive.size))
-        dr[:, 0], dr[:, 1:] = ts, diag[:, :, DRIVE].transpose(0, 2, 1).reshape(P, 3 * n)
-        records = [(self.joints, j), (self.torques, tr), *zip(self.adaptation, es.transpose(1, 0, 2)),
-                   (self.stability, st), (self.drive, dr)]
+        take = self._columns(row.shape[1])
+        # every field of every record is a column of [t | the row | e | τ_a | τ applied | ν]
+        ext = np.empty((P, take["width"]))
+        ext[:, 0], ext[:, 1:1 + row.shape[1]] = ts, row
+        tau = row[:, at["tau"]]
+        ext[:, take["error"]] = row[:, at["qd"]] - row[:, at["q"]]
+        ext[:, take["tau_a"]] = tau - ext[:, take["tau_star"]]
+        ext[:, take["applied"]] = self.robot.applied(tau)
+        ext[:, take["nu"]] = ext[:, take["nu_m"]].sum(axis=1)
+        records = [(topic, ext[:, take[topic.channel]]) for topic in self._period_topics]
         if cycled:
             block = self.instant
             net = np.empty((cycled, self.network_topic.size))
@@ -267,14 +256,41 @@ class RecordWriter:
             records.append((self.network_topic, net))
         log.write_rows(ts, records)
 
+    def _columns(self, width: int) -> dict:
+        """Where each period record's fields lie in periods()' extended row, for rows of width (the
+        diagnostics in ports.DIAGNOSTICS' order, module by module): by topic channel, and the derived."""
+        if self._take is not None and self._take["row"] == width:
+            return self._take
+        n, at = self.n, self.row.at
+        nd = (width - self.row.diag.start) // n
+
+        def col(block):  # a PeriodRow block's columns
+            return list(range(1 + at[block].start, 1 + at[block].stop))
+
+        def diag(name):  # one diagnostic of every module
+            return [1 + self.row.diag.start + k * nd + _AT[name] for k in range(n)]
+
+        error, tau_a, applied = (list(range(1 + width + i * n, 1 + width + (i + 1) * n)) for i in range(3))
+        nu = 1 + width + 3 * n
+        take = {"row": width, "width": nu + 1, "error": error, "tau_a": tau_a, "applied": applied, "nu": nu,
+                "tau_star": diag("tau_star"), "nu_m": diag("nu_m"),
+                self.joints.channel: [0, *range(1 + at["qd"].start, 1 + at["qdot_A"].stop), *error],
+                self.torques.channel: [0, *col("tau"), *diag("tau_star"), *tau_a, *applied],
+                self.stability.channel: [0, *(c for x in ("nu_A", "nu_C", "nu_joint", "nu_m") for c in diag(x)), nu],
+                self.drive.channel: [0, *(c for x in ("tau_s_hat", "phi_hat", "delta_hat") for c in diag(x))]}
+        for k, topic in enumerate(self.adaptation):
+            take[topic.channel] = [0, *(1 + self.row.diag.start + k * nd + _AT[x] for x in ESTIMATES)]
+        self._take = take
+        return take
+
     def plant(self, log: RunLog, t, snapshot, plant_due: bool, display_due: bool) -> None:
-        out = self.outputs.at(snapshot)
         if plant_due:
+            out = self.outputs.at(snapshot)
             log.write(self.plant_topic, t, np.concatenate([[t, out.kinetic_energy, out.potential_energy,
                                                             out.total_energy], out.theta, out.deflection,
                                                            out.spring_torque]))
         if display_due:
-            self._poses(log, t, out.q)
+            self._poses(log, t, snapshot.q)
 
     def _poses(self, log: RunLog, t: float, q) -> None:
         """/tf as the URDF's tree: its fixed joints and each joint's turn Rz(q_k) of {A_k} in {C_k}."""
