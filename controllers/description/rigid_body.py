@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .spatial import skew
+from .spatial import cross, skew
 
 N_THETA = 13
 
@@ -67,7 +67,7 @@ def coriolis_matrix(m: float, r: np.ndarray, I: np.ndarray, omega: np.ndarray) -
 
 def gravity_vector(m: float, r: np.ndarray, g: np.ndarray) -> np.ndarray:
     """G_X = [m g; m (r×) g] with g the upward gravity vector in {X}."""
-    return np.concatenate([m * g, m * np.cross(r, g)])
+    return np.concatenate([m * g, m * cross(r, g)])
 
 
 def link_dynamics(m, r, I, dV, V, omega, g) -> np.ndarray:
@@ -93,8 +93,8 @@ def regressor(dVr: np.ndarray, Vr: np.ndarray, omega: np.ndarray, g: np.ndarray)
     n = h × a + I_o dωr + ω × (I_o ωr) + I_o (ω × ωr) − m|r|² (ω × ωr),  m|r|² = θ5 + θ6 + θ7.
     """
     dv, dw, v, w = dVr[:3], dVr[3:], Vr[:3], Vr[3:]
-    a = dv + np.cross(omega, v) + g
-    w_x_wr = np.cross(omega, w)
+    a = dv + cross(omega, v) + g
+    w_x_wr = cross(omega, w)
     Y = np.zeros((6, N_THETA))
     Y[:3, 0] = a
     Y[:3, 1:4] = skew(dw) + skew(omega) @ skew(w)

@@ -12,6 +12,14 @@ z_tau = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 1.0])  # zτ: the joint axis as a 6-D
 _z_hat = np.array([0.0, 0.0, 1.0])
 
 
+def cross(a, b) -> np.ndarray:
+    """a × b of two 3-vectors with np.cross's arithmetic (a1 b2 − a2 b1, …: the same numbers) without
+    its axis handling, which made it ~40 % of the log writer's power flows."""
+    a0, a1, a2 = a
+    b0, b1, b2 = b
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
 def skew(r: np.ndarray) -> np.ndarray:
     """(r×): skew(r) @ b == cross(r, b)."""
     return np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
@@ -39,7 +47,7 @@ def U_joint(q: float) -> np.ndarray:
 def dU_joint_T_times(q: float, qdot: float, V: np.ndarray) -> np.ndarray:
     """d/dt(C_kU_A_k^T) V = −q̇ diag(ẑ×, ẑ×) C_kU_A_k^T V (spec §5.1)."""
     W = U_joint(q).T @ V
-    return -qdot * np.concatenate([np.cross(_z_hat, W[:3]), np.cross(_z_hat, W[3:])])
+    return -qdot * np.concatenate([cross(_z_hat, W[:3]), cross(_z_hat, W[3:])])
 
 
 def rotation_from_rpy(rpy) -> np.ndarray:
@@ -70,7 +78,7 @@ def segment(p0, p1) -> tuple[np.ndarray, np.ndarray, float]:
     if length == 0:
         return 0.5 * (p0 + p1), np.eye(3), 0.0
     u = d / length
-    axis, c = np.cross(_z_hat, u), float(u @ _z_hat)
+    axis, c = cross(_z_hat, u), float(u @ _z_hat)
     s = float(np.linalg.norm(axis))
     if s < 1e-12:  # along z: no turn, or half a turn about x
         return 0.5 * (p0 + p1), np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0]), length
