@@ -209,7 +209,7 @@ class InstantCycle(Exchange):
         tl, rec, monitor, block = self.timeline, self.recorder, self.sim.monitor, self.sim.periods
         outcome = None
         try:
-            outcome, _, _ = block(first, [tl.desired_at(p) for p in range(first, first + count)])
+            outcome = block(first, [tl.desired_at(p) for p in range(first, first + count)])
         finally:  # what was done, also where Exudyn raised
             recorded, cycled = block.done
             monitor.periods += recorded
@@ -217,7 +217,7 @@ class InstantCycle(Exchange):
             if rec:
                 rec.periods(first, block.rows[:recorded], cycled)
         if outcome == DIVERGED:
-            row, at = block.rows[recorded - 1], rec.row.at if rec else PeriodRow(self.n).at
+            row, at = block.rows[recorded - 1], PeriodRow(self.n).at
             q, qd = row[at["q"]], row[at["qd"]]
             monitor.check(tl.time(first + recorded - 1, 0), q, row[at["qdot"]], qd - q)
             raise AssertionError("the C block and the monitor disagree on a bound")  # check() raised

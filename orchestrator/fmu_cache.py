@@ -6,7 +6,7 @@ from pathlib import Path
 from fmus import variables
 from fmus.build import COMMON, DEFAULT_OUT, GENERATED, HERE, build_fmu, token
 
-from .portmap import read_description
+from .portmap import file_version, read_description
 
 
 SOURCE_FOLDERS = (COMMON, GENERATED, HERE / "master", HERE / "module")  # what a token hashes lies in these
@@ -23,12 +23,11 @@ _checked: dict[tuple, tuple] = {}  # an FMU found current → the versions of it
 
 
 def _versions(files) -> tuple:
-    """What tells a file's version apart without reading it: (path, inode, size, mtime) of each."""
+    """Each file's path and version (portmap.file_version; None where it does not exist)."""
     out = []
     for f in files:
         try:
-            st = f.stat()
-            out.append((str(f), st.st_ino, st.st_size, st.st_mtime_ns))
+            out.append((str(f), file_version(f)))
         except OSError:
             out.append((str(f), None))
     return tuple(out)

@@ -18,14 +18,14 @@ from .network import DELIVERED, FATES, KINDS
 from .recording import PeriodRow
 from .runlog import CALL
 
-# periods a block takes at most: a crash or hang inside one costs the run these 10 ms of loop time
-# (the derived records at 100 Hz end most blocks sooner; longer blocks measured no faster)
+# periods a block takes at most: the supervisor hears of the run (its progress, its statistics) at
+# least this often (the derived records at 100 Hz end most blocks sooner; longer blocks measured no faster)
 BLOCK = 10
 
 
 class Pending(ctypes.Structure):
     """The block as it stands: its number (from 1), its first period, the periods it has finished and
-    its rows' width. Mirrored by `Pending` in native/tick.h."""
+    its rows' width. Mirrored by `Pending` in native/loop.c."""
 
     _fields_ = [("seq", ctypes.c_int64), ("first", ctypes.c_int64), ("finished", ctypes.c_int), ("width", ctypes.c_int)]
 

@@ -44,12 +44,17 @@ def _description(path: str, identity: tuple):
     return read_model_description(path)
 
 
-def read_description(path) -> object:
-    """fmpy's model description of an FMU file, parsed once per version of the file (its path,
-    inode, size and modification time: a rebuilt FMU, replaced atomically, is read anew). A run
-    reads each file's several times, a sweep's runs the same files again; callers only read it."""
+def file_version(path) -> tuple:
+    """What tells a file's versions apart without reading it: its inode, size and modification time
+    (a rebuilt file, replaced atomically, differs); OSError where there is none."""
     st = os.stat(path)
-    return _description(str(Path(path).resolve()), (st.st_ino, st.st_size, st.st_mtime_ns))
+    return st.st_ino, st.st_size, st.st_mtime_ns
+
+
+def read_description(path) -> object:
+    """fmpy's model description of an FMU file, parsed once per version of the file (file_version).
+    A run reads each file's several times, a sweep's runs the same files again; callers only read it."""
+    return _description(str(Path(path).resolve()), file_version(path))
 
 
 def fmu_problem(path) -> str | None:

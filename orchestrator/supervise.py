@@ -372,8 +372,8 @@ class Supervisor:
                 os.close(w)  # the loop holds the only writing end: its death is this end's EOF
                 w = None
                 outcome, message, summary = self._watch(Downlink(r))
-                if summary is None:  # the loop died or was ended: the periods it finished in C, too
-                    self.proc.kill()
+                if summary is None:  # the loop died or was ended: the periods it finished in C, too,
+                    self.proc.kill()  # read once it can write no more
                     self.proc.wait()
                     monitor = Monitor(self.robot, self.sc.divergence.max_error, self.sc.T)
                     self.state = handover.salvage(pending, rows, self.state, monitor, n, self.sc.T, self.log)

@@ -84,7 +84,7 @@ class Stepping:
     the Exudyn methods they call, and where each module's sensors lie in the coordinates."""
 
     m: int  # ODE2 coordinates
-    it: object  # the solver's time integration settings
+    it: object  # the solver's time integration settings (their endTime)
     solve: object  # solver.SolveSteps
     solve_args: tuple  # (mbs, simulation settings)
     coordinates: object  # systemData.GetODE2Coordinates
@@ -153,8 +153,7 @@ class Plant:
         """Integrate from the current time to t_end with the held torques."""
         if t_end <= self.t:
             return
-        it = self._it
-        it.startTime, it.endTime = self.t, t_end
+        self._it.endTime = t_end  # the solver carries its own time between calls: startTime is unused
         self._solver.SolveSteps(self._mbs, self._ss)
         self.t, self._now = t_end, None
 

@@ -277,7 +277,7 @@ class _Periods(ctypes.Structure):
                 + [("recorded", ctypes.c_int), ("cycled", ctypes.c_int), ("pending", ctypes.c_void_p)])
 
 
-DIVERGED, STOPPED, CYCLE = -3, -4, 1000  # vdcsim_periods' outcomes besides -1 and a tick's failed call
+DIVERGED, CYCLE = -3, 1000  # vdcsim_periods' outcomes besides -1, -4 (stopped: the run loop asks) and a tick's failure
 
 
 class PeriodBlock:
@@ -306,9 +306,9 @@ class PeriodBlock:
                              *(a.ctypes.data_as(_DOUBLES) for a in (self.desired, self.rows, stats, *self._keep[:2])),
                              0, 0, ctypes.addressof(pending))
 
-    def __call__(self, first: int, desired: list) -> tuple[int, int, int]:
-        """The periods from first, one per desired (q_d, q̇_d, q̈_d at its start): (outcome, rows recorded,
-        cycles completed); the rows in self.rows. Where Exudyn raised, the counts are in self.done."""
+    def __call__(self, first: int, desired: list) -> int:
+        """The periods from first, one per desired (q_d, q̇_d, q̈_d at its start): vdcsim_periods' outcome;
+        the rows in self.rows, the rows recorded and cycles completed in self.done, however it ended."""
         count, cycle, T, ctx = len(desired), self.cycle, self.T, self._ctx
         for i, (qd, qd_dot, qd_ddot) in enumerate(desired):
             p = first + i
@@ -317,7 +317,7 @@ class PeriodBlock:
         ctx.first, ctx.count = first, count
         self.pending.first, self.pending.finished = first, 0
         self.pending.seq += 1
-        return self.block.stepping(lambda: self.fn(ctypes.byref(ctx))), ctx.recorded, ctx.cycled
+        return self.block.stepping(lambda: self.fn(ctypes.byref(ctx)))
 
     @property
     def done(self) -> tuple[int, int]:
