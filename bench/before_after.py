@@ -27,6 +27,7 @@ from pathlib import Path
 from orchestrator.cosim import CoSimulation
 from orchestrator.run import execute
 from orchestrator.scenario import load_scenario
+from orchestrator import interrupts
 sc, robot = load_scenario(sys.argv[2], sys.argv[3:])
 tmp = Path(tempfile.mkdtemp())
 def once():
@@ -91,4 +92,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    interrupts.script(main)

@@ -37,6 +37,7 @@ from orchestrator.run import execute
 from orchestrator.runlog import read_topics
 from orchestrator.scenario import Scenario, load_scenario
 from plant_exudyn.plant import Plant
+from orchestrator import interrupts
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 TMP = Path(tempfile.mkdtemp(prefix="vdcsim-bench-"))
@@ -297,7 +298,7 @@ def main():
     part5(args.duration, results)
     part6(args.duration)
     e2e = part7()
-    print("goals (issue 17)")
+    print("speed goals")
     for goal, value, met in [
             ("vdcsim run, compliant and rigid, 10 kHz, log: ≥ 10× real time",
              " / ".join(f"×{1 / e2e[v][0]:.1f}" for v in ("compliant", "rigid")), max(e2e[v][0] for v in e2e) <= 0.1),
@@ -316,4 +317,4 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    interrupts.script(main)

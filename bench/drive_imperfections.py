@@ -21,6 +21,7 @@ from orchestrator.run import execute
 from orchestrator.runlog import read_topics
 from orchestrator.scenario import load_scenario
 from controllers.description.robot import load_robot
+from orchestrator import interrupts
 
 ROOT = Path(__file__).resolve().parent.parent
 MODES = {"none": "paper_3module_compliant", "deflection": "paper_3module_compliant_deflection",
@@ -69,4 +70,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    interrupts.script(main)

@@ -22,6 +22,7 @@ import json, resource, sys, time
 from orchestrator.run import execute
 from orchestrator.runlog import read_topics
 from orchestrator.scenario import load_scenario
+from orchestrator import interrupts
 sc, robot = load_scenario(sys.argv[1], [f"duration={sys.argv[2]}"])
 start = time.perf_counter()
 execute(sc, robot, sys.argv[3])
@@ -52,4 +53,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    interrupts.script(main)

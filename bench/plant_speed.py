@@ -16,6 +16,7 @@ import numpy as np
 from controllers.description.robot import generated_robot
 from plant_exudyn.plant import Plant
 from plant_exudyn.settings import PlantSettings
+from orchestrator import interrupts
 
 T = 1e-3  # torque update period
 
@@ -54,4 +55,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    interrupts.script(main)

@@ -7,12 +7,14 @@ quantities drifts from the double build's.
 """
 from __future__ import annotations
 
+import argparse
 import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from fmus.embedded.replay import host_replay, recorded, run_parameters
+from orchestrator import interrupts
 from orchestrator.fmu_cache import default_fmu
 from orchestrator.run import execute
 from orchestrator.scenario import load_scenario
@@ -45,6 +47,11 @@ def open_loop() -> None:
         print(f"  {name:<16} {gap / scale[i]:9.2e}  (max |double| {scale[i]:.4g})")
 
 
-if __name__ == "__main__":
+def main() -> None:
+    argparse.ArgumentParser(description=__doc__.split("\n\n")[0]).parse_args()  # --help: this, not the bench
     closed_loop()
     open_loop()
+
+
+if __name__ == "__main__":
+    interrupts.script(main)

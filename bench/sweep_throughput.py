@@ -13,6 +13,7 @@ from pathlib import Path
 import yaml
 
 from orchestrator.sweep import execute_sweep
+from orchestrator import interrupts
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 
@@ -66,4 +67,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    interrupts.script(main)

@@ -10,6 +10,7 @@ import json  # noqa: E402
 import os  # noqa: E402
 import sys  # noqa: E402
 import traceback  # noqa: E402
+from contextlib import contextmanager, nullcontext  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
@@ -33,6 +34,35 @@ def console() -> Console:
     """Rich output on a terminal; elsewhere (a file, a pipe) plain text, never wrapped or cut."""
     return Console() if sys.stdout.isatty() else Console(width=10_000, no_color=True, soft_wrap=True,
                                                          force_terminal=False)
+
+
+@contextmanager
+def steps(description: str, total: float | None, quiet: bool = False, con: Console | None = None):
+    """A progress bar on a terminal for a command that takes more than a moment; elsewhere (or
+    quiet) nothing. Yields show(**fields) (advance, completed, total, status: rich's task fields).
+    It refreshes only when shown: no thread, so a run's loop can still be forked under it."""
+    con = con or console()
+    with Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.fields[status]}"),
+                  TimeElapsedColumn(), console=con, transient=True, disable=quiet or not con.is_terminal,
+                  auto_refresh=False) as bar:
+        task = bar.add_task(description, total=total, status="")
+        bar.refresh()
+        yield lambda **fields: bar.update(task, refresh=True, **fields)
+
+
+# commands without a bar of their own that can take seconds (compiling FMUs, reading a long log):
+# a spinner on a terminal (its thread is safe here: none of them forks a loop)
+SPUN = {"validate": "checking", "build-fmus": "building the FMUs", "codegen": "generating the regressor",
+        "export-ssp": "packing the SSP", "recover": "reading what is whole", "inspect": "reading the log",
+        "embedded": "building for the part"}
+
+
+def spinner(args):
+    con = console()
+    what = SPUN.get(args.command) if con.is_terminal and not getattr(args, "quiet", False) else None
+    if what is None or (args.command == "embedded" and args.action != "build"):  # run, budget: bars of their own
+        return nullcontext()
+    return con.status(f"{what}…")
 
 
 def eprint(message: str) -> None:
@@ -79,7 +109,12 @@ def cmd_robot(args) -> int:
     out.print(table)
     # The feed-forward torques the paper's motion (q_kd = k q_d, §4) needs, by the VDC inverse dynamics.
     t = np.arange(0.0, args.duration + 1e-12, 1e-3)
-    tau = np.array([inverse_dynamics(robot, *paper_experiment(ti, robot.n)) for ti in t])
+    tau = np.empty((len(t), robot.n))
+    with steps("the paper's motion's torques", len(t)) as advance:
+        for i, ti in enumerate(t):
+            tau[i] = inverse_dynamics(robot, *paper_experiment(ti, robot.n))
+            if i % 50 == 49:
+                advance(advance=50, status=f"t = {ti:.2f} s")
     table = Table(title="rigid-body torques along the paper's trajectory (no friction), N m")
     for col in ("joint", "q_d(end) rad", "τ(0)", "max |τ|", "at t s"):
         table.add_column(col, justify="right")
@@ -143,14 +178,9 @@ def cmd_run(args) -> int:
         warn(args.scenario, sc, robot)
     out = Path(args.output or Path("runs") / f"{sc.name}.mcap")
     con = console()
-    with Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.fields[status]}"),
-                  TimeElapsedColumn(), console=con, transient=not con.is_terminal,
-                  disable=args.quiet, auto_refresh=False) as bar:  # no refresh thread: the loop is forked
-        task = bar.add_task(sc.name, total=sc.duration, status="")
-
+    with steps(sc.name, sc.duration, args.quiet, con) as show:
         def progress(t, wall):
-            bar.update(task, completed=t, status=f"t = {t:.3f} s, ×{t / wall if wall else 0:.2f} real time",
-                       refresh=True)
+            show(completed=t, status=f"t = {t:.3f} s, ×{t / wall if wall else 0:.2f} real time")
 
         try:
             summary = execute(sc, robot, out, None if args.quiet else progress)
@@ -221,7 +251,9 @@ def cmd_inspect(args) -> int:
 def cmd_plot(args) -> int:
     from orchestrator.plots import plot_run
 
-    for f in plot_run(args.run, args.output, args.format):
+    with steps(f"figures of {Path(args.run).name}", None) as advance:
+        files = plot_run(args.run, args.output, args.format, progress=lambda what: advance(status=what))
+    for f in files:
         print(f)
     return EXIT_OK
 
@@ -231,18 +263,17 @@ def cmd_sweep(args) -> int:
 
     sw = load_sweep(args.sweep)
     con = console()
-    with Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.completed}/{task.total} runs"),
-                  TimeElapsedColumn(), console=con, transient=not con.is_terminal) as bar:
-        task = bar.add_task(sw.name, total=None)
+    with steps(sw.name, None, con=con) as show:
         table, rows = execute_sweep(args.sweep, args.workers, args.scheduler,
-                                    progress=lambda done, total: bar.update(task, completed=done, total=total))
+                                    progress=lambda done, total: show(completed=done, total=total,
+                                                                      status=f"{done}/{total} runs"))
     failed = [r for r in rows if r.get("status") == "failed"]
     con.print(f"{len(rows)} runs in {table}: {sum(r.get('status') == 'ok' for r in rows)} ok, "
                   f"{sum(r.get('status') == 'diverged' for r in rows)} diverged, {len(failed)} failed")
     for r in failed[:5]:
         eprint(f"run {r['run_id']} failed: {r.get('error', '')}")
     if sw.plot:
-        con.print(f"figure: {plot_sweep(rows, sw.plot, table.with_name('results.png'))}")
+        con.print(f"figure: {plot_sweep(rows, sw.plot, table.with_name('results.png'), sw.name)}")
     if failed:
         eprint(f"{len(failed)} of {len(rows)} runs failed (their reasons: the 'error' column of {table})")
         return EXIT_FAILED
@@ -277,8 +308,9 @@ def cmd_layout(args) -> int:
     except ModuleNotFoundError as exc:
         if exc.name != "foxglove" and not (exc.name or "").startswith("foxglove."):
             raise
-        raise InputError([Problem("--modules", None, "", "the layout is made with foxglove-sdk, which is not "
-                                  "installed: pip install -c constraints.txt -e '.[layout]' (make test installs it)")])
+        raise InputError([Problem("vdcsim layout", None, "", "the layout is made with foxglove-sdk, an extra that "
+                                  "is not installed: .venv/bin/pip install -c constraints.txt -e '.[layout]' "
+                                  "(make test installs it)")])
     if args.output is None:
         sys.stdout.write(text)
         return EXIT_OK
@@ -390,7 +422,8 @@ def main(argv=None) -> int:
         if not interrupts.arm():
             raise KeyboardInterrupt  # a signal came while the CLI was starting
         args = build_parser().parse_args(argv)
-        return args.func(args)
+        with spinner(args):
+            return args.func(args)
     except InputError as exc:
         for problem in sorted(exc.problems, key=lambda p: (p.file, p.line or 0)):  # in the file's order
             eprint(f"error: {problem}")

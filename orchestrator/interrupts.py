@@ -14,6 +14,7 @@ from contextlib import contextmanager
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
 count = 0  # signals received since install()
 _raised = False
+_installed = False
 
 
 def _stop(signum, frame) -> None:
@@ -30,7 +31,11 @@ def _count(signum, frame) -> None:
 
 
 def install() -> None:
-    if threading.current_thread() is threading.main_thread():
+    """Once per process: a second import of the CLI (as `python -m orchestrator.cli` is both
+    __main__ and orchestrator.cli) must not turn an armed command back to counting."""
+    global _installed
+    if threading.current_thread() is threading.main_thread() and not _installed:
+        _installed = True
         for sig in SIGNALS:
             signal.signal(sig, _count)
 
@@ -57,3 +62,17 @@ def counting():
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
+
+
+def script(main) -> None:
+    """A script's entry point (bench/, examples/): main() with Ctrl-C and SIGTERM ending it as they
+    end a vdcsim command, one line ("interrupted") and exit 1; main's return value is the exit code."""
+    import sys
+
+    arm()
+    try:
+        code = main()
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        code = 1
+    sys.exit(code or 0)

@@ -18,21 +18,41 @@ from controllers.description.yamlio import InputError, Problem  # noqa: E402
 from .arm_view import draw, read_view, visuals  # noqa: E402
 from .network import DELIVERED, KINDS  # noqa: E402
 from .outputs import output  # noqa: E402
-from .runlog import messages, read_metadata, read_regular_mcap, read_topics  # noqa: E402
+from .runlog import messages, read_metadata, read_regular_mcap, read_topics, scenario_of  # noqa: E402
 
 FORMATS = ("png", "pdf", "svg")
 TRANSIENT = 0.02  # s at the start left out of the torque axes' range
+PRECISION = 1e-4  # rad: the paper's bound on the link error
+OUTSIDE = {"loc": "upper left", "bbox_to_anchor": (1.01, 1.0), "borderaxespad": 0.0, "fontsize": 8}  # legends
 
 
-def _per_joint(ax_list, t, series, ylabel, diverged=None):
+def angle_unit(largest: float) -> tuple[str, float]:
+    """The unit an angle of this magnitude (rad) reads best in, and the factor from rad to it."""
+    if largest < 1e-3:
+        return "µrad", 1e6
+    return ("mrad", 1e3) if largest < 1.0 else ("rad", 1.0)
+
+
+def ink(rgba) -> str:
+    """Text colour readable on a fill: black on bright colours (yellow), white on dark ones."""
+    red, green, blue = rgba[:3]
+    return "k" if 0.299 * red + 0.587 * green + 0.114 * blue > 0.5 else "w"  # ITU-R BT.601 luma
+
+
+def _per_joint(ax_list, t, series, ylabel, diverged=None, bound=None):
+    """One axis a joint; bound: ±bound drawn as the paper's precision (in the axis's unit)."""
     for k, ax in enumerate(ax_list):
         for y, label, style in series(k):
             ax.plot(t, y, label=label, **style)
         ax.set_ylabel(ylabel.format(k=k + 1))
         ax.grid(alpha=0.3)
+        if bound is not None:
+            for sign in (1, -1):
+                ax.axhline(sign * bound, color="k", lw=0.8, ls="--",
+                           label="±1e-4 rad, the paper's bound" if sign > 0 else None)
         if diverged is not None:
             ax.axvline(diverged, color="red", lw=1, ls="--", label=f"diverged, t = {diverged:.4g} s")
-        ax.legend(loc="best", fontsize=8)
+        ax.legend(**OUTSIDE)
     ax_list[-1].set_xlabel("time t (s)")
 
 
@@ -55,12 +75,16 @@ def _without_transient(ax, t, *series) -> bool:
     return any(np.nanmin(y) < lo - pad or np.nanmax(y) > hi + pad for y in series)
 
 
-def plot_run(path: str | Path, out_dir: str | Path | None = None, fmt: str = "png") -> list[Path]:
+def plot_run(path: str | Path, out_dir: str | Path | None = None, fmt: str = "png", progress=None) -> list[Path]:
+    """The run's figures as files of fmt in out_dir (default: beside the log); progress(what) is
+    told each step (reading the log, each figure written)."""
     path = Path(path)
+    progress = progress or (lambda what: None)
     out_dir = Path(out_dir) if out_dir else path.parent
     if fmt not in FORMATS:
         raise InputError([Problem("--format", None, "", f"'{fmt}': expected one of {', '.join(FORMATS)}")])
     read_regular_mcap(path)
+    progress("reading the log")
     d = read_topics(path)
     if "/joints" not in d or len(d["/joints"]["t"]) == 0 or "/torques" not in d:
         raise InputError([Problem(str(path), None, "", "the log has no period to plot (no /joints, /torques "
@@ -68,32 +92,44 @@ def plot_run(path: str | Path, out_dir: str | Path | None = None, fmt: str = "pn
     j, tq = d["/joints"], d["/torques"]
     t, n = j["t"], j["q"].shape[1]
     diverged = _diverged_at(path)
+    name = scenario_of(path).get("name", path.stem)
     files = []
 
-    def save(fig, name):
-        f = out_dir / f"{path.stem}_{name}.{fmt}"
-        fig.tight_layout()
+    def save(fig, figure, title, legend_below=False):
+        """title: with the scenario's name (rigid and compliant figures look alike); legend_below:
+        one legend for all axes under them (the first axis's entries)."""
+        f = out_dir / f"{path.stem}_{figure}.{fmt}"
+        if legend_below:
+            handles, labels = fig.axes[0].get_legend_handles_labels()
+            fig.legend(handles, labels, loc="lower center", ncol=max(len(labels), 1), fontsize=8)
+            fig.suptitle(f"{name}: {title}", fontsize=10)
+            fig.tight_layout(rect=(0, 0.08, 1, 1))
+        else:
+            fig.axes[0].set_title(f"{name}: {title}", fontsize=10)
+            fig.tight_layout()
         with output(f) as target:
             fig.savefig(target.partial, dpi=120, format=fmt)
             target.commit()
         plt.close(fig)
         files.append(f)
+        progress(f.name)
 
     desired = {"color": "k", "lw": 2.2, "alpha": 0.35}
-    fig, axes = plt.subplots(n, 1, figsize=(7, 2.2 * n), sharex=True, squeeze=False)
+    size = (9, 2.2 * n)  # the legends stand right of the axes
+    fig, axes = plt.subplots(n, 1, figsize=size, sharex=True, squeeze=False)
     _per_joint(axes[:, 0], t, lambda k: [(j["qd"][:, k], r"desired $q_{%dd}$" % (k + 1), desired),
                                          (j["q"][:, k], r"measured $q_{%d}$" % (k + 1), {"color": "C0", "lw": 1.0})],
                "joint {k} angle (rad)", diverged)
-    axes[0, 0].set_title("Position tracking")
-    save(fig, "positions")
+    save(fig, "positions", "position tracking")
 
-    fig, axes = plt.subplots(n, 1, figsize=(7, 2.2 * n), sharex=True, squeeze=False)
-    _per_joint(axes[:, 0], t, lambda k: [(j["error"][:, k] * 1e6, r"$q_{%dd} - q_{%d}$" % (k + 1, k + 1),
-                                          {"color": "C0", "lw": 1.0})], "joint {k} error (µrad)", diverged)
-    axes[0, 0].set_title("Position tracking errors")
-    save(fig, "errors")
+    fig, axes = plt.subplots(n, 1, figsize=size, sharex=True, squeeze=False)
+    unit, scale = angle_unit(float(np.nanmax(np.abs(j["error"]), initial=0.0)))
+    _per_joint(axes[:, 0], t, lambda k: [(j["error"][:, k] * scale, r"$q_{%dd} - q_{%d}$" % (k + 1, k + 1),
+                                          {"color": "C0", "lw": 1.0})], "joint {k} error (%s)" % unit, diverged,
+               bound=PRECISION * scale)
+    save(fig, "errors", "position tracking errors")
 
-    fig, axes = plt.subplots(n, 1, figsize=(7, 2.2 * n), sharex=True, squeeze=False)
+    fig, axes = plt.subplots(n, 1, figsize=size, sharex=True, squeeze=False)
     tt = tq["t"]
     limited = [k for k in range(n) if "tau_applied" in tq and np.any(tq["tau_applied"][:, k] != tq["tau"][:, k])]
     _per_joint(axes[:, 0], tt, lambda k: [
@@ -105,9 +141,8 @@ def plot_run(path: str | Path, out_dir: str | Path | None = None, fmt: str = "pn
     clipped = [_without_transient(ax, tt, *(tq[x][:, k] for x in ("tau", "tau_star", "tau_a")
                                             if np.isfinite(tq[x][:, k]).any()))
                for k, ax in enumerate(axes[:, 0])]
-    axes[0, 0].set_title("Joint control torques" + (f" (the first {TRANSIENT * 1e3:g} ms' transient is off the "
-                                                    "axes)" if any(clipped) else ""))
-    save(fig, "torques")
+    save(fig, "torques", "joint control torques" + (f" (the first {TRANSIENT * 1e3:g} ms' transient is off the "
+                                                     "axes)" if any(clipped) else ""))
 
     description, views = read_view(path)
     if description and views:  # the arm as a viewer shows it: the URDF posed by /tf, at its start and end
@@ -125,16 +160,15 @@ def plot_run(path: str | Path, out_dir: str | Path | None = None, fmt: str = "pn
         ax.set_ylabel("y (m)")
         ax.set_zlabel("z (m)")
         ax.view_init(elev=20, azim=-60)
-        ax.set_title(f"The arm from the log's URDF and /tf: t = {views[0][0]:g} s (faint) and "
-                     f"t = {views[-1][0]:.3g} s", fontsize=10)
-        save(fig, "arm")
+        save(fig, "arm", f"the arm from the log's URDF and /tf,\nt = {views[0][0]:g} s (faint) and "
+                         f"t = {views[-1][0]:.3g} s")
 
     if "/network" in d:
         net = messages(d)
         ok = net["fate"] == DELIVERED
         lat = (net["t_arrival"] - net["t_send"]) * 1e6
         if np.ptp(lat[ok]) > 0 if ok.any() else False:  # a histogram only where there is a distribution
-            fig, axes = plt.subplots(1, 4, figsize=(12, 3), squeeze=False)
+            fig, axes = plt.subplots(1, 4, figsize=(12, 3.6), squeeze=False)
             for i, kind in enumerate(KINDS):
                 ax = axes[0, i]
                 sel = ok & (net["kind"] == i)
@@ -146,6 +180,5 @@ def plot_run(path: str | Path, out_dir: str | Path | None = None, fmt: str = "pn
                 ax.set_title(f"{kind}: {lost} lost or late", fontsize=10)
                 ax.set_xlabel("latency (µs)")
                 ax.set_ylabel("messages")
-                ax.legend(fontsize=7)
-            save(fig, "latency")
+            save(fig, "latency", "latency of the delivered messages by kind", legend_below=True)  # no bar hidden
     return files

@@ -27,6 +27,7 @@ from .timeline import SAME_INSTANT
 # where each logged quantity sits in a module's diagnostics (ports.DIAGNOSTICS)
 _AT = {name: i for i, name in enumerate(ports.DIAGNOSTICS)}
 ESTIMATES = ports.DIAGNOSTICS[_AT["theta_hat_A[1]"]:_AT["d_hat"] + 1]  # θ̂_A, θ̂_C, Î_m, d̂
+_ORIGIN = Vector3(x=0.0, y=0.0, z=0.0)  # a joint frame turns about its origin
 
 
 class Schedule:
@@ -174,15 +175,17 @@ class Recorder:
             self._period = msg.period
         self._count += 1
 
-    def messages(self, period: int, block: np.ndarray) -> None:
-        """All of a period's messages at once (an ideal network's cycle)."""
-        self.log.call("rec", "network", period, block.tobytes())
+    def messages(self, period: int, block: np.ndarray, at: float | None = None) -> None:
+        """All of a period's messages at once, logged at `at` (default: the period's start, where an
+        ideal network's cycle has them all)."""
+        self.log.call("rec", "network", period, block.tobytes(), at)
 
     def flush(self, t: float) -> None:
-        """At a period's end: its messages as one /network record (stamped with its start), then
+        """At a period's end t: its messages as one /network record, logged at t, when they are all
+        known (its `t` field stays the period's start), so that records stay in log-time order; then
         the log's end of period (the periodic flush of the file, a supervised run's batch)."""
         if self._count:
-            self.messages(self._period, self._block)
+            self.messages(self._period, self._block, t)
             self._block.fill(np.nan)
             self._count, self._period = 0, None
         self.log.end_period(t)
@@ -300,6 +303,7 @@ class RecordWriter:
                               rotation=Quaternion(x=x, y=y, z=z, w=w)) for f, (x, y, z, w) in self._fixed]
         for k, qk in enumerate(q, start=1):
             tfs.append(FrameTransform(timestamp=stamp, parent_frame_id=f"C{k}", child_frame_id=f"A{k}",
+                                      translation=_ORIGIN,  # explicit: readers such as Rerun require it
                                       rotation=Quaternion(x=0.0, y=0.0, z=math.sin(qk / 2), w=math.cos(qk / 2))))
         log.write_proto("/tf", t, FrameTransforms(transforms=tfs))
 
@@ -308,7 +312,7 @@ class RecordWriter:
                                        q, qdot, qddot)
         log.write(self.power_topic, t, np.concatenate([[t], p_B, p_T]))
 
-    def network(self, log: RunLog, period: int, raw: bytes) -> None:
+    def network(self, log: RunLog, period: int, raw: bytes, at: float | None = None) -> None:
         t0 = period * self.T
         rec = np.frombuffer(raw).reshape(len(RECORD), -1)
-        log.write(self.network_topic, t0, np.concatenate([[t0, period], rec.ravel()]))
+        log.write(self.network_topic, t0 if at is None else at, np.concatenate([[t0, period], rec.ravel()]))

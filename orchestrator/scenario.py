@@ -8,6 +8,7 @@ import copy
 from pathlib import Path
 from typing import Annotated, Literal, Optional, Union
 
+import numpy as np
 from pydantic import Field, model_validator
 
 from controllers import trajectory as traj
@@ -379,9 +380,78 @@ def check_against_robot(sc: Scenario, robot: Robot, file: str, lines) -> None:
         else:
             fmu(("fmus", "modules", k), spec.path, "module", spec)
     if not problems:
-        problems += _integration_problems(sc, robot, file, lines)
+        problems += _unit_problems(sc, robot, file, lines) or _integration_problems(sc, robot, file, lines)
     if problems:
         raise InputError(problems)
+
+
+def _trajectory_extremes(sc: Scenario, n: int):
+    """(the key, per joint the lowest and highest q_d, the fastest |q̇_d|) of the trajectory's
+    start and each of its legs, in closed form (rest-to-rest quintics are monotone, their peak rate
+    15/8 of the mean)."""
+    tj = sc.trajectory
+    if isinstance(tj, Sinusoid):
+        off, amp, freq = (per_joint(getattr(tj, f), n) for f in ("offset", "amplitude", "frequency"))
+        yield ("trajectory", "amplitude"), off - np.abs(amp), off + np.abs(amp), 2 * np.pi * np.abs(freq * amp)
+        return
+    start = per_joint(tj.start, n)
+    yield ("trajectory", "start"), start, start, np.zeros(n)
+    legs = ([(("trajectory", "end"), per_joint(tj.end, n), tj.duration)] if isinstance(tj, Quintic) else
+            [(("trajectory", "segments", i, "to"), per_joint(seg.to, n), seg.duration)
+             for i, seg in enumerate(tj.segments)])
+    for loc, to, duration in legs:
+        yield loc, np.minimum(start, to), np.maximum(start, to), 15 / 8 * np.abs(to - start) / duration
+        start = to
+
+
+def _least_delay(d) -> float:
+    """The shortest time a delay model gives (a normal's mean: half its draws are longer)."""
+    return d.value if isinstance(d, Fixed) else d.low if isinstance(d, Uniform) else d.mean
+
+
+def _mean_delay(d) -> float:
+    return d.value if isinstance(d, Fixed) else (d.low + d.high) / 2 if isinstance(d, Uniform) else d.mean
+
+
+def _unit_problems(sc: Scenario, robot: Robot, file: str, lines) -> list:
+    """Values that are valid numbers but cannot be meant in the unit the key has: a motion beyond
+    the joints' limits (degrees for rad?), a latency at or beyond the period (µs for s?), a bus
+    slower than one frame a period (Mbit/s for bit/s?), a run shorter than one period."""
+    problems, T = [], sc.T
+    if sc.duration < T:
+        problems.append(problem_at(file, lines, ("duration",), f"{sc.duration:g} s is shorter than one period "
+                                   f"(T = 1/rates.master = {T:g} s): the run would have nothing to log"))
+    joints = [m.joint for m in robot.modules]
+    for loc, lo, hi, rate in _trajectory_extremes(sc, robot.n):
+        for k, j in enumerate(joints):
+            (low, high), reach = j.position_limits, hi[k] if hi[k] > j.position_limits[1] else lo[k]
+            if lo[k] < low or hi[k] > high:
+                problems.append(problem_at(file, lines, loc, (
+                    f"joint {k + 1}'s desired angle reaches {reach:g} rad, beyond its position limits "
+                    f"[{low:g}, {high:g}] rad (robot file): angles are in rad ({reach:g}° would be "
+                    f"{np.radians(reach):.4g} rad)")))
+            elif rate[k] > j.velocity_limit:
+                problems.append(problem_at(file, lines, loc, (
+                    f"joint {k + 1}'s desired rate reaches {rate[k]:.4g} rad/s, beyond its velocity limit "
+                    f"{j.velocity_limit:g} rad/s (robot file), where a run is stopped as diverged: angles in "
+                    "rad, durations in s")))
+    net = sc.network
+    for key, d in (("latency", net.latency), ("compute_master", net.compute_master),
+                   ("compute_slave", net.compute_slave)):
+        if isinstance(d, Bus):
+            frame = (d.header_bits + d.word_bits) / d.bit_rate  # the shortest frame on the wire
+            if frame >= T:
+                problems.append(problem_at(file, lines, ("network", key, "bit_rate"), (
+                    f"{d.bit_rate:g} bit/s takes {frame:g} s for the shortest frame, at or beyond the period "
+                    f"T = {T:g} s: every message would be late (bit rates are in bit/s: 100 Mbit/s is 1e8)")))
+            continue
+        least = _least_delay(d)
+        if least >= T:
+            field = {"fixed": "value", "uniform": "low", "normal": "mean"}[d.type]
+            problems.append(problem_at(file, lines, ("network", key, field), (
+                f"{least:g} s is at or beyond the period T = 1/rates.master = {T:g} s: every message would be "
+                f"late (times are in s: 100 µs is 1e-4)")))
+    return problems
 
 
 def _integration_problems(sc: Scenario, robot: Robot, file: str, lines) -> list:
@@ -474,14 +544,29 @@ START_AT_REST = 1e-6  # rad/s: a desired velocity at t = 0 above this starts the
 def warnings(sc: Scenario, robot: Robot) -> list[str]:
     """What is valid but probably not meant: a trajectory that does not start at rest (the run puts
     the arm in that motion at t = 0, which no real arm does; the controller answers with a torque
-    transient that the peak torque and the first periods' errors then hold)."""
+    transient that the peak torque and the first periods' errors then hold); a network on which a
+    cycle's mean time is past its deadline (most cycles late); records asked for faster than the
+    periods that make them."""
+    out = []
     _, qd_dot0, _ = desired(sc, robot.n)(0.0)
     moving = [f"joint {k + 1}: {v:.4g} rad/s" for k, v in enumerate(qd_dot0) if abs(v) > START_AT_REST]
-    if not moving:
-        return []
-    return [f"trajectory: the desired velocity at t = 0 is not zero ({', '.join(moving)}); the arm is started "
-            "moving at it, as no real arm starts, and the controller answers with a torque transient at t = 0. "
-            "A trajectory that starts at rest avoids it (a quintic or segments; a sinusoid with phase ±π/2)"]
+    if moving:
+        out.append(f"trajectory: the desired velocity at t = 0 is not zero ({', '.join(moving)}); the arm is "
+                   "started moving at it, as no real arm starts, and the controller answers with a torque transient "
+                   "at t = 0. A trajectory that starts at rest avoids it (a quintic or segments; a sinusoid with "
+                   "phase ±π/2)")
+    net, T = sc.network, sc.T
+    if not isinstance(net.latency, Bus):  # A, B, C, D one after another, the master computing twice
+        cycle = 4 * _mean_delay(net.latency) + 2 * _mean_delay(net.compute_master) + _mean_delay(net.compute_slave)
+        if cycle > net.deadline * T:
+            out.append(f"network: a cycle takes {cycle:g} s on average (4 latencies, 2 master and 1 slave "
+                       f"computations), past its deadline {net.deadline:g} × T = {net.deadline * T:g} s: most "
+                       "cycles will be late (times are in s)")
+    for key in ("display_rate", "plant_rate", "power_flow_rate"):
+        if (rate := getattr(sc.logging, key)) > sc.rates.master:
+            out.append(f"logging.{key}: {rate:g} Hz is above the master rate {sc.rates.master:g} Hz; these "
+                       "records are made at period starts, so at most once a period")
+    return out
 
 
 def resolved(sc: Scenario, robot: Robot) -> dict:

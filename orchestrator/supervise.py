@@ -283,8 +283,10 @@ class _LoopServer:
         with cls.lock:
             if cls.proc is None or cls.proc.poll() is not None:
                 ours, server = socket.socketpair()
+                # a process group of its own: a terminal's Ctrl-C is the supervisors' to act on, not
+                # the server's (it ends with this process all the same: its socket closes)
                 cls.proc = subprocess.Popen([sys.executable, "-m", "orchestrator.supervise", str(server.fileno())],
-                                            pass_fds=(server.fileno(),))
+                                            pass_fds=(server.fileno(),), process_group=0)
                 server.close()
                 cls.sock = ours
             socket.send_fds(cls.sock, [len(data).to_bytes(8, "little"), data], [uplink, shared, theirs.fileno()])

@@ -9,8 +9,11 @@ import csv
 import hashlib
 import itertools
 import json
+import logging
 import math
+import os
 import re
+import signal
 from pathlib import Path
 from typing import Annotated, Any, Literal, Optional
 
@@ -102,6 +105,13 @@ def plan(sw: Sweep) -> list[dict[str, Any]]:
     rng = np.random.default_rng(sw.seed)
     points = [[(axis.key, v) for v in axis.points(rng)] for axis in sw.axes]
     return [dict(sw.set, **dict(combo)) for combo in itertools.product(*points)]
+
+
+def dask_setup(worker) -> None:
+    """Run by Dask in each local worker as it starts (the cluster's preload): a terminal's Ctrl-C
+    reaches the whole process group, and the sweep's own process ends the cluster in order; a
+    worker that acted on it too would die mid-task with tracebacks."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def run_id(overrides: dict) -> str:
@@ -217,6 +227,11 @@ def execute_sweep(path: str | Path, workers: int | None = None, scheduler: str |
 
 def _run_points(sw: Sweep, base: str, table: Path, workers, scheduler, progress) -> list[dict]:
     """The runs not yet in the table, on Dask, each row written as it comes in; all the rows."""
+    # Dask's own warnings (tasks cancelled by a Ctrl-C, a worker killed at the cluster's end) are
+    # not the user's: a run that failed is a row with its reason. In this process and in the
+    # local workers it starts (they read Dask's configuration from the environment).
+    os.environ["DASK_LOGGING__DISTRIBUTED"] = "error"
+    logging.getLogger("distributed").setLevel(logging.ERROR)
     from dask.distributed import Client, LocalCluster, as_completed
 
     out_dir = table.parent
@@ -238,7 +253,8 @@ def _run_points(sw: Sweep, base: str, table: Path, workers, scheduler, progress)
                 raise InputError([Problem("--scheduler", None, "", f"cannot reach a Dask scheduler at '{scheduler}' "
                                                                   f"within {SCHEDULER_TIMEOUT} s: {exc}")]) from None
         else:
-            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0")
+            cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
+                                   preload=["orchestrator.sweep"])  # dask_setup: Ctrl-C is this process's
             client = Client(cluster)
         try:
             futures = {client.submit(run_one, base, o, str(logs / f"{run_id(o)}.mcap") if sw.save_logs else None,
@@ -260,14 +276,14 @@ def _run_points(sw: Sweep, base: str, table: Path, workers, scheduler, progress)
     return rows
 
 
-# metric → (its name on an axis, unit, factor from the table's SI value, log scale)
-METRIC_AXES = {"max_error": ("max |e| of the worst joint", "µrad", 1e6, True),
-               "rms_error": ("RMS e of the worst joint", "µrad", 1e6, True),
+# metric → (its name on an axis, unit, factor from the table's SI value, log scale); None: an
+# angle, in the unit its magnitude reads best in
+METRIC_AXES = {"max_error": ("max |e| of the worst joint", None, None, True),
+               "rms_error": ("RMS e of the worst joint", None, None, True),
                "peak_torque": ("peak |τ| of the strongest joint", "N m", 1.0, False),
                "messages_lost": ("messages lost", "count", 1.0, False),
                "stable": ("runs that did not diverge", "fraction", 1.0, False)}
 UNITS = ("N m s/rad", "N m/rad", "N m", "kg m²", "rad/s", "bit/s", "rad", "Hz", "kg", "m", "s")
-PRECISION = 1e-4  # rad: the paper's precision
 
 
 def unit_of(description: str) -> str | None:
@@ -295,12 +311,16 @@ def key_axis(key: str, values) -> tuple[str, float]:
     return f"{name}{f' ({unit})' if unit else ''}\n{key}", factor
 
 
-def plot_sweep(rows: list[dict], spec: PlotSpec, out: Path) -> Path:
+def plot_sweep(rows: list[dict], spec: PlotSpec, out: Path, name: str) -> Path:
+    """The metric over one axis (each run a dot, their mean a line) or two (a map of the cells'
+    means, each labelled in a colour readable on it); name: the sweep's, in the title."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from matplotlib.colors import LogNorm
+
+    from orchestrator.plots import OUTSIDE, PRECISION, angle_unit, ink
 
     def num(v):
         try:
@@ -309,11 +329,14 @@ def plot_sweep(rows: list[dict], spec: PlotSpec, out: Path) -> Path:
             return np.nan
 
     what, unit, scale, log = METRIC_AXES[spec.metric]
+    m = np.array([num(r.get(spec.metric)) for r in rows])
+    if unit is None:
+        unit, scale = angle_unit(float(np.nanmax(np.abs(m), initial=0.0)))
     metric_label = f"{what} ({unit})"
+    m = m * scale
     x = np.array([num(r.get(spec.x)) for r in rows])
-    m = np.array([num(r.get(spec.metric)) for r in rows]) * scale
     x_label, fx = key_axis(spec.x, x)
-    fig, ax = plt.subplots(figsize=(6.5, 4.4))
+    fig, ax = plt.subplots(figsize=(8.5, 4.4))
     if spec.y is None:
         xs = np.unique(x[~np.isnan(x)])
         for xv in xs:
@@ -325,7 +348,8 @@ def plot_sweep(rows: list[dict], spec: PlotSpec, out: Path) -> Path:
         if log:
             ax.set_yscale("log")
             ax.axhline(PRECISION * scale, ls="--", color="k", lw=0.8, label=f"the paper's precision, {PRECISION:g} rad")
-        ax.legend()
+        ax.legend(**OUTSIDE)
+        ax.set_title(f"{name}: {spec.metric.replace('_', ' ')} per run and its mean", fontsize=10)
     else:
         y = np.array([num(r.get(spec.y)) for r in rows])
         y_label, fy = key_axis(spec.y, y)
@@ -343,14 +367,15 @@ def plot_sweep(rows: list[dict], spec: PlotSpec, out: Path) -> Path:
         ax.set_yticks(range(len(ys)), [f"{v * fy:.3g}" for v in ys])
         for i, yv in enumerate(ys):  # each cell's value; × where a run diverged
             for j, xv in enumerate(xs):
+                color = ink(im.cmap(im.norm(grid[i, j]))) if np.isfinite(grid[i, j]) else "k"  # the blank cell
                 if any(r.get("status") == "diverged" for r, a, b in zip(rows, x, y) if a == xv and b == yv):
-                    ax.text(j, i, "×", ha="center", va="center", color="w", fontsize=14)
+                    ax.text(j, i, "×", ha="center", va="center", color=color, fontsize=14)
                 elif np.isfinite(grid[i, j]):
-                    ax.text(j, i, f"{grid[i, j]:.3g}", ha="center", va="center", color="w", fontsize=8)
+                    ax.text(j, i, f"{grid[i, j]:.3g}", ha="center", va="center", color=color, fontsize=8)
         fig.colorbar(im, ax=ax, label=metric_label + (", log scale" if norm is not None else ""))
         ax.set_xlabel(x_label)
         ax.set_ylabel(y_label)
-        ax.set_title("mean over the runs of each cell; ×: a run diverged", fontsize=10)
+        ax.set_title(f"{name}: mean over the runs of each cell; ×: a run diverged", fontsize=10)
     fig.tight_layout()
     fig.savefig(out, dpi=120)
     plt.close(fig)

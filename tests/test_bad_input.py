@@ -19,15 +19,16 @@ from hypothesis import strategies as st
 from orchestrator import cli
 from orchestrator.runlog import read_metadata, read_topics, summary_of
 from tests.support.checks import ROOT
+from tests.support.pace import bound
 from tests.support.foreign import pd_builder
 from tests.support.scenarios import scenario, write
 
 PAPER = ROOT / "scenarios" / "paper_3module.yaml"
 
 
-def vdcsim(*args, timeout=120, **kw):
+def vdcsim(*args, timeout=None, **kw):
     run = subprocess.run([sys.executable, "-m", "orchestrator.cli", *map(str, args)], capture_output=True, text=True,
-                         timeout=timeout, **kw)
+                         timeout=bound(120) if timeout is None else timeout, **kw)  # a hang guard
     assert "Traceback" not in run.stderr, run.stderr
     return run
 
@@ -71,13 +72,16 @@ def test_inputs_that_are_not_regular_files_or_too_large_are_refused_at_once(tmp_
         path.mkdir()
     else:
         path.write_text("name: big\n" + "description: " + "x" * (2 << 20) + "\n")  # 2 MiB
+    # reading one would block or never end: each refusal must come in what a command's start takes
+    # (a few seconds on a quiet machine), far below the bound, stretched on a busy machine
+    limit = bound(30)
     start = time.monotonic()
-    refused(vdcsim("validate", path, timeout=30), f"error: {path}: ")
+    refused(vdcsim("validate", path, timeout=limit), f"error: {path}: ")
     base = write(tmp_path, {**scenario(), "extends": str(path)}, "extends.yaml")
-    refused(vdcsim("validate", base, timeout=30), str(path))
+    refused(vdcsim("validate", base, timeout=limit), str(path))
     fmu = write(tmp_path, {**scenario(), "fmus": {"module": str(path)}}, "fmu.yaml")
-    refused(vdcsim("validate", fmu, timeout=30), "fmus.module: ")
-    assert time.monotonic() - start < 30
+    refused(vdcsim("validate", fmu, timeout=limit), "fmus.module: ")
+    assert time.monotonic() - start < limit
 
 
 @pytest.mark.parametrize("content, message", [
@@ -201,7 +205,7 @@ def test_logs_that_cannot_be_read_are_refused_with_what_they_are(tmp_path):
 
 @pytest.mark.parametrize("duration", ["1e9", "nan", "-1", "0"])
 def test_robot_command_refuses_durations_it_cannot_evaluate(duration):
-    refused(vdcsim("robot", ROOT / "scenarios" / "robots" / "paper_3module.yaml", "--duration", duration, timeout=30),
+    refused(vdcsim("robot", ROOT / "scenarios" / "robots" / "paper_3module.yaml", "--duration", duration, timeout=bound(30)),
             "--duration: ")
 
 
@@ -212,15 +216,15 @@ def test_sweeps_too_large_or_misconfigured_are_refused_before_anything_runs(tmp_
                       {"key": "network.loss", "values": [0.0, 0.1]}]}
     path = tmp_path / "sweep.yaml"
     path.write_text(yaml.safe_dump(sweep))
-    refused(vdcsim("sweep", path, timeout=60), "axes: the axes make 20000 runs (10000 × 2); a sweep has at most 10000")
+    refused(vdcsim("sweep", path, timeout=bound(60)), "axes: the axes make 20000 runs (10000 × 2); a sweep has at most 10000")
     sweep["axes"] = [{"key": "seed", "range": {"start": 0, "stop": 1, "num": 100_000_000}}]
     path.write_text(yaml.safe_dump(sweep))
-    refused(vdcsim("sweep", path, timeout=60), "axes[0].range.num: Input should be less than or equal to 10000")
+    refused(vdcsim("sweep", path, timeout=bound(60)), "axes[0].range.num: Input should be less than or equal to 10000")
     sweep["axes"] = [{"key": "seed", "values": [1]}]
     path.write_text(yaml.safe_dump(sweep))
     for workers in ("0", "-1", "x"):
-        refused(vdcsim("sweep", path, "--workers", workers, timeout=60), "--workers")
-    refused(vdcsim("sweep", path, "--scheduler", "not an address", timeout=60), "--scheduler: cannot reach")
+        refused(vdcsim("sweep", path, "--workers", workers, timeout=bound(60)), "--workers")
+    refused(vdcsim("sweep", path, "--scheduler", "not an address", timeout=bound(60)), "--scheduler: cannot reach")
     assert not (tmp_path / "out" / "results.csv").exists()
 
 
@@ -241,12 +245,12 @@ def test_a_burst_of_signals_leaves_a_finished_log_and_one_line(tmp_path):
     out = tmp_path / "burst.mcap"
     proc = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "run", str(PAPER), "-o", str(out), "-q",
                              "--set", "duration=30"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    partial, deadline = out.with_name(out.name + ".partial"), time.monotonic() + 60
+    partial, deadline = out.with_name(out.name + ".partial"), time.monotonic() + bound(60)
     while time.monotonic() < deadline and (not partial.exists() or partial.stat().st_size < 100_000):
         time.sleep(0.05)
     for _ in range(20):
         proc.send_signal(signal.SIGTERM)
-    _, err = proc.communicate(timeout=30)
+    _, err = proc.communicate(timeout=bound(30))
     assert proc.returncode == 1 and "Traceback" not in err and err.count("\n") <= 3, err
     assert summary_of(out)["stopped"].startswith("interrupted") and "scenario" in read_metadata(out)
     assert len(read_topics(out)["/joints"]["t"]) > 0
@@ -258,7 +262,7 @@ def test_a_signal_before_the_run_starts_is_an_orderly_interrupt(tmp_path):
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     time.sleep(0.3)  # the CLI is importing its modules (its handlers are installed before them)
     proc.send_signal(signal.SIGTERM)
-    _, err = proc.communicate(timeout=60)
+    _, err = proc.communicate(timeout=bound(60))
     assert proc.returncode == 1 and "interrupted" in err and "Traceback" not in err, err
     assert not out.exists() or summary_of(out)["stopped"] == "interrupted"
 
@@ -269,12 +273,12 @@ def test_a_long_flush_interval_still_writes_to_the_disk_as_the_run_goes(tmp_path
     proc = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "run", str(PAPER), "-o", str(out), "-q",
                              "--set", "duration=20", "--set", "logging.flush_interval=1000"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    partial, deadline = out.with_name(out.name + ".partial"), time.monotonic() + 60
+    partial, deadline = out.with_name(out.name + ".partial"), time.monotonic() + bound(60)
     while time.monotonic() < deadline and (not partial.exists() or partial.stat().st_size < 2_000_000):
         time.sleep(0.05)
     written = partial.stat().st_size
     proc.send_signal(signal.SIGINT)
-    proc.communicate(timeout=30)
+    proc.communicate(timeout=bound(30))
     assert written >= 2_000_000 and proc.returncode == 1
 
 
@@ -323,11 +327,11 @@ def test_unexpected_errors_are_one_line_and_the_traceback_on_request(tmp_path):
     (tmp_path / "sitecustomize.py").write_text(
         "import orchestrator.plots as p\ndef boom(*a, **k):\n    raise TypeError('injected')\np.plot_run = boom\n")
     run = subprocess.run([sys.executable, "-m", "orchestrator.cli", "plot", str(PAPER)], capture_output=True, text=True,
-                         env=env, timeout=60)
+                         env=env, timeout=bound(60))
     assert run.returncode == 1 and run.stderr.strip() == ("error: internal error: TypeError: injected (a bug in vdcsim; "
                                                           "VDCSIM_TRACEBACK=1 shows where, for a report)"), run.stderr
     run = subprocess.run([sys.executable, "-m", "orchestrator.cli", "plot", str(PAPER)], capture_output=True, text=True,
-                         env={**env, "VDCSIM_TRACEBACK": "1"}, timeout=60)
+                         env={**env, "VDCSIM_TRACEBACK": "1"}, timeout=bound(60))
     assert run.returncode == 1 and "Traceback" in run.stderr and "injected" in run.stderr
 
 

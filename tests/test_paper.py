@@ -45,7 +45,7 @@ def test_rigid_ideal_network_tracks_within_the_papers_1e_4_rad(run):
     assert d["/joints"]["t"][-1] == pytest.approx(2.0 - 1e-3)
 
 
-# The README's result table (µrad, N m): what the paper's scenarios give, pinned to 1 %.
+# The results table (README, docs/results.md; µrad, N m): what the shipped scenarios give, pinned to 1 %.
 PUBLISHED = {
     "paper_3module": {"max_error": [1.746, 38.28, 18.50], "rms_error": [0.6127, 4.391, 2.325],
                       "peak_torque": [1.318, 8.398, 1.338]},
@@ -58,7 +58,16 @@ PUBLISHED = {
                                      "peak_torque": [1.350, 8.204, 1.339]},
     "paper_3module_compliant_real_drives": {"max_error": [198.96, 233.33, 310.64],
                                             "rms_error": [64.62, 78.42, 101.54], "peak_torque": [1.287, 8.284, 1.360]},
+    "arm_5module": {"max_error": [2.285, 77.06, 63.79, 55.61, 2.330], "rms_error": [0.8747, 12.14, 8.570, 7.043, 0.4094],
+                    "peak_torque": [2.589, 36.32, 13.31, 3.489, 0.9079]},
 }
+
+
+def test_an_arm_of_five_modules_the_gains_were_not_chosen_for_tracks_within_1e_4_rad(run):
+    summary, d, sc, robot = run("arm_5module")
+    assert robot.n == 5 and d["/joints"]["q"].shape[1] == 5
+    assert np.all(summary.max_error <= 1e-4)
+    assert np.allclose(d["/joints"]["qd"][-1], 0.0785 * np.arange(1, 6), atol=1e-12)  # k · 0.0785 rad at rest
 
 
 @pytest.mark.parametrize("name", PUBLISHED)
@@ -179,7 +188,7 @@ QUANTISED = ("plant.encoder.counts_per_rev=131072", "plant.encoder.velocity=diff
 
 
 def test_the_link_angle_estimate_brings_the_link_within_70_and_60_urad(run):
-    """The issue's figures, 2 s with every estimate 30 % off on an ideal network: ≤ 70 µrad with
+    """The bounds the compliance-aware modes are held to, 2 s with every estimate 30 % off on an ideal network: ≤ 70 µrad with
     deflection, ≤ 60 with dual (motor-side sensing alone leaves 475 µrad at joint 2)."""
     deflection, _, _, _ = run("paper_3module_compliant_deflection")
     dual, _, _, _ = run("paper_3module_compliant_dual")

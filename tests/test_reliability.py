@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
+from tests.support.pace import bound
 from tests.support.checks import assert_same_logs
 from tests.support.scenarios import scenario, write
 
@@ -100,7 +101,7 @@ def _start(tmp_path, duration, **changes):
     out = tmp_path / "sig.mcap"
     proc = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "run", str(path), "-o", str(out), "-q"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
-    partial, deadline = out.with_name(out.name + ".partial"), time.time() + 120
+    partial, deadline = out.with_name(out.name + ".partial"), time.time() + bound(120)
     while time.time() < deadline and proc.poll() is None and (not partial.exists() or partial.stat().st_size < 200_000):
         time.sleep(0.1)  # until the run has flushed a few chunks (or has died: then say why at once); the
         # log is written to its .partial until it is finished
@@ -114,7 +115,7 @@ def test_sigterm_and_ctrl_c_finish_the_log_and_exit_1(tmp_path, sig):
     proc, out = _start(tmp_path, duration=20.0, network={"latency": {"type": "fixed", "value": 1e-6}},
                        logging={"flush_interval": 0.05, "sensors": True})
     proc.send_signal(sig)
-    _, err = proc.communicate(timeout=60)
+    _, err = proc.communicate(timeout=bound(60))
     assert proc.returncode == 1 and "interrupted" in err and "Traceback" not in err
     summary = summary_of(out)
     assert summary["stopped"] == "interrupted" and 0 < summary["duration"] < 20
@@ -130,7 +131,7 @@ def test_sigterm_and_ctrl_c_finish_the_log_and_exit_1(tmp_path, sig):
 
 def loop_of(proc) -> int:
     """The pid of a `vdcsim run`'s loop: its one child process."""
-    deadline = time.time() + 30
+    deadline = time.time() + bound(30)
     while time.time() < deadline:
         children = Path(f"/proc/{proc.pid}/task/{proc.pid}/children").read_text().split()
         if children:
@@ -145,7 +146,7 @@ def test_a_loop_killed_with_sigkill_is_reported_and_its_log_finished_up_to_its_l
     loop = loop_of(proc)
     assert Path(f"/proc/{loop}/oom_score_adj").read_text().strip() == "1000"  # the OOM killer's first choice
     os.kill(loop, signal.SIGKILL)  # as the out-of-memory killer would
-    _, err = proc.communicate(timeout=60)
+    _, err = proc.communicate(timeout=bound(60))
     assert proc.returncode == 1 and "Traceback" not in err, err
     assert "the run's loop was killed by SIGKILL" in err and "at t = " in err, err
     summary = summary_of(out)  # indexed and complete: no recover needed
@@ -160,11 +161,11 @@ def test_a_loop_killed_with_sigkill_is_reported_and_its_log_finished_up_to_its_l
 def test_after_sigkill_of_the_whole_run_the_log_is_readable_up_to_the_last_flush_and_recover_indexes_it(tmp_path):
     proc, out = _start(tmp_path, duration=20.0)
     os.killpg(proc.pid, signal.SIGKILL)  # the run's process group: supervisor (the writer) and loop
-    proc.communicate(timeout=60)
+    proc.communicate(timeout=bound(60))
     assert not out.exists()  # what the killed run wrote stays at its .partial, and blocks the name
     out = out.with_name(out.name + ".partial")
     run = subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(write(tmp_path, scenario())), "-o",
-                          str(tmp_path / "sig.mcap"), "-q"], capture_output=True, text=True, timeout=120)
+                          str(tmp_path / "sig.mcap"), "-q"], capture_output=True, text=True, timeout=bound(120))
     assert run.returncode == 2 and f"{out} is left by a writer that was killed" in run.stderr, run.stderr
     with pytest.raises(McapError):
         with open(out, "rb") as f:
@@ -211,7 +212,7 @@ def test_a_log_that_cannot_be_written_stops_the_run_with_a_message_naming_the_fi
 
     path, out = write(tmp_path, scenario(duration=2.0)), tmp_path / "full.mcap"
     run = subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(path), "-o", str(out), "-q"],
-                         capture_output=True, text=True, timeout=120, preexec_fn=small_files)
+                         capture_output=True, text=True, timeout=bound(120), preexec_fn=small_files)
     assert run.returncode == 1 and "Traceback" not in run.stderr, run.stderr
     assert f"error: {out}: writing the log failed: cannot write {out}.partial: File too large" in run.stderr
     assert not out.exists() and read_topics(f"{out}.partial", recover=True)["/joints"]["t"].size > 0
@@ -222,7 +223,7 @@ def test_a_device_or_a_fifo_as_output_is_refused_not_replaced(tmp_path):
     os.mkfifo(fifo)
     for target in ("/dev/null", str(fifo)):
         run = subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(write(tmp_path, scenario())),
-                              "-o", target, "-q"], capture_output=True, text=True, timeout=120)
+                              "-o", target, "-q"], capture_output=True, text=True, timeout=bound(120))
         assert run.returncode == 2 and f"error: {target}: is not a regular file" in run.stderr, run.stderr
     assert Path("/dev/null").is_char_device() and fifo.is_fifo()
 
@@ -266,12 +267,13 @@ def test_a_module_that_crashes_or_hangs_inside_a_block_of_periods_in_c_costs_the
     injected = {"segv": "if (m->time >= AT) { volatile int *p = 0; *p = 1; }",
                 "hang": "if (m->time >= AT) { volatile int spin = 1; while (spin) { } }"}[fault].replace("AT", str(at))
     fmu = faulty_module(tmp_path, fault, "int model_step(ModelData *m, double h, char *msg, size_t len) {", injected)
+    timeout = round(bound(1.0), 1)  # a live loop's set-up on a busy machine must not look stuck
     sc, robot = load_scenario(write(tmp_path, scenario(duration=0.2, fmus={"module": str(fmu)},
-                                                       watchdog={"timeout": 1.0})))
+                                                       watchdog={"timeout": timeout})))
     out = tmp_path / "run.mcap"
     with pytest.raises(RunFailed) as info:
         execute(sc, robot, out)
-    assert ("SIGSEGV" if fault == "segv" else "no progress for 1 s") in str(info.value)
+    assert ("SIGSEGV" if fault == "segv" else f"no progress for {timeout:g} s") in str(info.value)
     d, summary = read_topics(out), summary_of(out)
     assert np.array_equal(d["/joints"]["t"], np.arange(periods) * 1e-3)
     assert np.array_equal(d["/network"]["period"], np.arange(periods))

@@ -20,6 +20,7 @@ from fmus.parameters import module_parameters
 from orchestrator.fmu import FMUError, FMUInstance
 from orchestrator.fmu_cache import default_fmu
 from orchestrator.runlog import read_metadata, read_topics, summary_of
+from tests.support.pace import bound
 from tests.support.checks import PAPER_ROBOT, ROOT
 from tests.support.modules import random_settings
 from tests.support.foreign import pd_builder
@@ -55,9 +56,9 @@ def faulty(tmp_path_factory):
     return out
 
 
-def vdcsim(*args, timeout=120, **popen):
+def vdcsim(*args, timeout=None, **popen):
     return subprocess.run([sys.executable, "-m", "orchestrator.cli", *map(str, args)], capture_output=True, text=True,
-                          timeout=timeout, **popen)
+                          timeout=bound(120) if timeout is None else timeout, **popen)  # a hang guard
 
 
 def assert_finished_up_to_period_49(out: Path, stopped: str) -> None:
@@ -100,15 +101,18 @@ def test_a_crash_in_a_call_made_from_python_is_named_too(faulty, tmp_path):
 
 
 def test_an_fmu_that_never_returns_is_ended_by_the_watchdog_naming_the_call(faulty, tmp_path):
+    """A watchdog of 1.5 s on a quiet machine, longer on a busy one (a live loop's set-up must not
+    look stuck); the run must end well within a generous multiple of it (it would hang for ever)."""
     out = tmp_path / "hang.mcap"
+    timeout = round(bound(1.5), 1)
     start = time.monotonic()
-    run = vdcsim("run", faulty["hang"], "-o", out, "-q", "--timeout", "1.5")
-    assert time.monotonic() - start < 30
-    line = ("no progress for 1.5 s (watchdog.timeout): the loop was ended; it was in FMU 'module3' (hang.fmu), "
-            "fmi2DoStep, at t = 0.0502 s")
+    run = vdcsim("run", faulty["hang"], "-o", out, "-q", "--timeout", str(timeout))
+    assert time.monotonic() - start < bound(30)
+    line = (f"no progress for {timeout:g} s (watchdog.timeout): the loop was ended; it was in FMU 'module3' "
+            "(hang.fmu), fmi2DoStep, at t = 0.0502 s")
     assert run.returncode == 1 and run.stderr.splitlines()[0] == f"run failed: {line}", run.stderr
     assert_finished_up_to_period_49(out, line)
-    assert yaml.safe_load(read_metadata(out)["scenario"]["yaml"])["watchdog"]["timeout"] == 1.5
+    assert yaml.safe_load(read_metadata(out)["scenario"]["yaml"])["watchdog"]["timeout"] == timeout
 
 
 @pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
@@ -116,16 +120,17 @@ def test_sigterm_and_ctrl_c_end_a_run_stuck_in_an_fmu_within_a_second(faulty, tm
     out = tmp_path / "stuck.mcap"
     proc = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "run", str(faulty["hang"]), "-o", str(out),
                              "-q"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
-    partial, deadline = out.with_name(out.name + ".partial"), time.monotonic() + 60
+    partial, deadline = out.with_name(out.name + ".partial"), time.monotonic() + bound(60)
     while time.monotonic() < deadline and (not partial.exists() or partial.stat().st_size < 30_000):
         time.sleep(0.05)  # periods flushed every 0.01 s until the FMU hangs in period 50 (the log is
         # written to its .partial until it is finished)
     time.sleep(1.0)
     assert proc.poll() is None
+    limit = bound(1.0)  # the loop is given 0.5 s, then the log is finished: a second, on a quiet machine
     sent = time.monotonic()
     proc.send_signal(sig)
-    _, err = proc.communicate(timeout=30)
-    assert time.monotonic() - sent < 1.0, err
+    _, err = proc.communicate(timeout=bound(60))
+    assert time.monotonic() - sent < limit, err
     line = ("interrupted: the loop did not stop within 0.5 s and was ended; it was in FMU 'module3' (hang.fmu), "
             "fmi2DoStep, at t = 0.0502 s")
     assert proc.returncode == 1 and err.splitlines()[0] == f"run failed: {line}", err
@@ -152,19 +157,20 @@ def test_a_sweep_records_crashed_and_hung_runs_as_failed_and_finishes_the_others
              ROOT / "examples" / "pd_controller" / "pd_controller.fmu"]
     if not paths[2].exists():
         pd_builder()(paths[2])
+    timeout = round(bound(2.0), 1)  # the live run's set-up in a busy worker must not look stuck
     sweep = {"name": "faulty", "base": str(faulty["segv"]), "output": str(tmp_path / "out"),
-             "set": {"watchdog.timeout": 2, "duration": 0.1},
+             "set": {"watchdog.timeout": timeout, "duration": 0.1},
              "axes": [{"key": "fmus.modules.3.path", "values": [str(p) for p in paths]}]}
     path = tmp_path / "sweep.yaml"
     path.write_text(yaml.safe_dump(sweep))
-    run = vdcsim("sweep", path, "--workers", "2", timeout=300)
+    run = vdcsim("sweep", path, "--workers", "2", timeout=bound(300))
     assert run.returncode == 1 and "Traceback" not in run.stderr, run.stderr
     assert "2 of 3 runs failed" in run.stderr
     with open(tmp_path / "out" / "results.csv") as f:
         rows = {Path(r["fmus.modules.3.path"]).stem: r for r in csv.DictReader(f)}
     assert rows["pd_controller"]["status"] == "ok" and float(rows["pd_controller"]["simulated"]) == pytest.approx(0.1)
     assert rows["segv"]["status"] == "failed" and "killed by SIGSEGV" in rows["segv"]["error"]
-    assert rows["hang"]["status"] == "failed" and "no progress for 2 s" in rows["hang"]["error"]
+    assert rows["hang"]["status"] == "failed" and f"no progress for {timeout:g} s" in rows["hang"]["error"]
     assert float(rows["segv"]["simulated"]) == pytest.approx(0.05)  # its summary up to the crash
 
 

@@ -14,6 +14,7 @@ import yaml
 from orchestrator.run import execute
 from orchestrator.scenario import load_scenario
 from orchestrator.sweep import plan, load_sweep, run_id
+from tests.support.pace import bound
 from tests.support.scenarios import scenario, write
 
 pytestmark = pytest.mark.slow  # closed-loop runs and subprocesses: pytest -m 'not slow' skips them
@@ -30,7 +31,7 @@ print(json.dumps({"table": str(table), "rows": rows, "done_before": seen[0][0], 
 def execute_sweep(path, workers=2):
     """The sweep in a child process: (results table, rows, runs already done before it started)."""
     assert workers == 2
-    res = subprocess.run([sys.executable, "-c", CHILD, str(path)], capture_output=True, text=True, timeout=240)
+    res = subprocess.run([sys.executable, "-c", CHILD, str(path)], capture_output=True, text=True, timeout=bound(240))
     assert res.returncode == 0, res.stderr
     out = json.loads(res.stdout.strip().splitlines()[-1])
     return Path(out["table"]), out["rows"], out["done_before"]
@@ -84,7 +85,7 @@ def test_an_invalid_point_refuses_the_whole_sweep_before_any_run_naming_its_axis
     data["axes"][1]["values"] = [300.0, -1.0]  # k_ratio = -1 is refused by the scenario's validation
     sweep_file.write_text(yaml.safe_dump(data))
     res = subprocess.run([sys.executable, "-m", "orchestrator.cli", "sweep", str(sweep_file)], capture_output=True,
-                         text=True, timeout=240)
+                         text=True, timeout=bound(240))
     line = next(i for i, text in enumerate(sweep_file.read_text().splitlines(), 1) if "controller.k_ratio" in text)
     assert res.returncode == 2 and "Traceback" not in res.stderr, res.stderr
     assert res.stderr.splitlines() == [f"error: {sweep_file}:{line}: axes[1] gives controller.k_ratio = -1.0: "
@@ -104,8 +105,42 @@ def test_the_sweep_figure_names_each_axis_by_its_quantity_unit_and_key(tmp_path)
     assert key_axis("seed", [1, 2]) == ("seed\nseed", 1.0)
     rows = [{"network.latency.mean": m, "seed": s, "max_error": 1e-5 * (1 + m * 1e4) * s, "status": "ok"}
             for m in (0.0, 1e-4) for s in (1, 2)]
-    out = plot_sweep(rows, PlotSpec(x="network.latency.mean", y="seed"), tmp_path / "map.svg")
+    out = plot_sweep(rows, PlotSpec(x="network.latency.mean", y="seed"), tmp_path / "map.svg", "map")
     svg = out.read_text()
     for text in ("latency mean (µs)", "network.latency.mean", "max |e| of the worst joint (µrad), log scale",
                  "<!-- 100 -->", "<!-- 10 -->", "<!-- 20 -->", "<!-- 40 -->"):  # tick at 100 µs; cells in µrad
         assert text in svg, text  # matplotlib's SVG keeps each text as a comment beside its glyphs
+
+
+def test_ctrl_c_ends_a_sweep_with_one_line_keeping_its_finished_runs_and_no_process(tmp_path):
+    """A terminal's Ctrl-C reaches the whole process group (the sweep, its Dask workers, their loop
+    servers and loops): the sweep's own process ends the cluster in order, and only it speaks."""
+    import os
+    import signal
+    import time
+
+    base = write(tmp_path, scenario(duration=0.3), "base.yaml")
+    sw = {"name": "long", "base": base.name, "output": "out", "axes": [{"key": "seed", "values": list(range(40))}]}
+    path = tmp_path / "sweep.yaml"
+    path.write_text(yaml.safe_dump(sw))
+    proc = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "sweep", str(path), "--workers", "2"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    table, deadline = tmp_path / "out" / "results.csv", time.monotonic() + bound(240)
+    while time.monotonic() < deadline and proc.poll() is None and (
+            not table.exists() or len(table.read_text().splitlines()) < 3):
+        time.sleep(0.1)  # two runs finished
+    assert proc.poll() is None, proc.communicate()
+    os.killpg(proc.pid, signal.SIGINT)
+    out, err = proc.communicate(timeout=bound(60))
+    assert proc.returncode == 1 and err == "interrupted\n", err
+    rows = table.read_text().splitlines()
+    assert 3 <= len(rows) < 41 and all(",ok," in r for r in rows[1:])
+    deadline = time.monotonic() + bound(10)
+    while time.monotonic() < deadline:  # the workers and what they started end with the cluster
+        try:
+            os.killpg(proc.pid, 0)
+        except ProcessLookupError:
+            break
+        time.sleep(0.1)
+    else:
+        raise AssertionError("processes of the sweep's group outlived it")

@@ -1,6 +1,8 @@
 """The robot as URDF, checked by Pinocchio reading it: its dynamics are ours (RNEA), its frames are
 our kinematics, its joints carry our limits and friction; the log carries it, and the log's /tf
 poses its links where the URDF's own kinematics put them."""
+import sys
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -58,7 +60,9 @@ def test_pinocchio_reading_the_urdf_has_our_dynamics_kinematics_and_joint_data(n
     assert np.array_equal(model.lowerPositionLimit, [j.position_limits[0] for j in joints])
     assert np.array_equal(model.upperPositionLimit, [j.position_limits[1] for j in joints])
     assert np.array_equal(model.velocityLimit, [j.velocity_limit for j in joints])
-    assert np.array_equal(model.effortLimit, [j.torque_limit or 0.0 for j in joints])
+    # no torque limit: no limit for a consumer that enforces one (never 0, which would hold the joint)
+    assert np.array_equal(model.effortLimit, [sys.float_info.max if j.torque_limit is None else j.torque_limit
+                                              for j in joints])
     assert np.array_equal(model.damping, [j.viscous for j in joints])
     assert np.array_equal(model.friction, [j.coulomb for j in joints])
 

@@ -11,6 +11,7 @@ and the flexspline, which stay in the robot YAML (an XML comment on each joint g
 """
 from __future__ import annotations
 
+import sys
 from typing import NamedTuple
 from xml.sax.saxutils import quoteattr
 
@@ -103,6 +104,9 @@ def _fixed(f: Fixed) -> list[str]:
             f"    <child link=\"{f.child}\"/>", f"    {_origin(f.R, f.p)}", "  </joint>"]
 
 
+UNLIMITED_EFFORT = sys.float_info.max  # N m: a joint without a torque limit
+
+
 def urdf(robot: Robot) -> str:
     """The arm as a URDF document (numbers written so that they read back exactly)."""
     drawn, fixed = shapes(robot), fixed_joints(robot)
@@ -114,7 +118,9 @@ def urdf(robot: Robot) -> str:
         lines += _link(f"C{k}", mod.link_b, [s for s in drawn if s.link == f"C{k}"])
         lines += _link(f"A{k}", mod.link_a, [s for s in drawn if s.link == f"A{k}"])
         lines += _fixed(fixed[k - 1])
-        effort = j.torque_limit if j.torque_limit is not None else 0.0  # 0: no limit declared
+        # URDF requires an effort on a revolute joint; without a torque limit the arm has none, and
+        # the largest finite number says so to a consumer that enforces it (0 would lock the joint)
+        effort = j.torque_limit if j.torque_limit is not None else UNLIMITED_EFFORT
         lines += [f"  <joint name=\"joint{k}\" type=\"revolute\">",
                   f"    <!-- rotor inertia reflected to the joint N^2 J_m = {_num(j.I_m)} kg m^2 (not a URDF quantity) -->",
                   f"    <parent link=\"C{k}\"/>", f"    <child link=\"A{k}\"/>", '    <origin xyz="0 0 0" rpy="0 0 0"/>',

@@ -12,6 +12,8 @@ from pathlib import Path
 
 import fmpy
 
+from orchestrator import interrupts
+
 HERE = Path(__file__).resolve().parent
 
 
@@ -29,5 +31,14 @@ def build(out: Path = HERE / "pd_controller.fmu", source: Path = HERE / "pd_cont
     return out
 
 
+def main() -> int:
+    try:
+        print(build(Path(sys.argv[1]) if len(sys.argv) > 1 else HERE / "pd_controller.fmu"))
+    except subprocess.CalledProcessError as exc:  # the compiler said why on stderr
+        print(f"error: compiling {exc.cmd[-1]} failed (exit {exc.returncode})", file=sys.stderr)
+        return 1
+    return 0
+
+
 if __name__ == "__main__":
-    print(build(Path(sys.argv[1]) if len(sys.argv) > 1 else HERE / "pd_controller.fmu"))
+    interrupts.script(main)

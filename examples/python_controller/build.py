@@ -9,6 +9,8 @@ import sys
 import tempfile
 from pathlib import Path
 
+from orchestrator import interrupts
+
 HERE = Path(__file__).resolve().parent
 
 
@@ -20,5 +22,20 @@ def build(out: Path = HERE / "PythonPD.fmu", source: Path = HERE / "python_pd.py
     return out
 
 
+def main() -> int:
+    try:
+        import pythonfmu  # noqa: F401 - it builds the FMU, in a process of its own
+    except ImportError:
+        print("error: pythonfmu is not installed: make test installs it (or: .venv/bin/pip install "
+              "-c constraints.txt pythonfmu)", file=sys.stderr)
+        return 2
+    try:
+        print(build())
+    except subprocess.CalledProcessError as exc:  # pythonfmu's own message, without our traceback
+        print(f"error: pythonfmu could not build the FMU:\n{exc.stderr.strip()}", file=sys.stderr)
+        return 1
+    return 0
+
+
 if __name__ == "__main__":
-    print(build())
+    interrupts.script(main)

@@ -55,9 +55,11 @@ class Replayed:
 
 
 def replay_run(sc, robot, image: Image, log: Path | None = None, periods: int | None = None,
-               count: bool = False) -> list[Replayed]:
+               count: bool = False, progress=None) -> list[Replayed]:
     """Run sc (unless log is a run of it), then replay every module on the host FMU and on image's
-    emulated part: the whole run, or its first periods; count: the instructions of every call."""
+    emulated part: the whole run, or its first periods; count: the instructions of every call;
+    progress(what): told as the run goes and as each module is replayed."""
+    progress = progress or (lambda what: None)
     from orchestrator.fmu_cache import default_fmu
     from orchestrator.run import execute
 
@@ -68,7 +70,7 @@ def replay_run(sc, robot, image: Image, log: Path | None = None, periods: int | 
         if log is None:  # run with the image's arithmetic: the host FMU replayed is then the run's
             log = Path(tmp) / f"{sc.name}.mcap"
             execute(sc.model_copy(update={"fmus": sc.fmus.model_copy(update={"precision": image.precision})}), robot,
-                    log)
+                    log, lambda t, wall: progress(f"the run: t = {t:.3f} s"))
         fmu = default_fmu("module", robot.n, 2, precision=image.precision)
         out = []
         for k, (rec, parameters) in enumerate(zip(recorded(log), run_parameters(sc, robot))):
@@ -80,13 +82,16 @@ def replay_run(sc, robot, image: Image, log: Path | None = None, periods: int | 
             emulated.core.count(count)
             y_emu = replay(emulated, parameters, rec)
             tau = OUTPUTS.index("tau")
+            progress(f"module {k + 1} replayed")
             out.append(Replayed(k + 1, float(np.max(np.abs(y_emu - y_host))), float(np.max(np.abs(y_host[:, tau] - rec.tau))),
                                 emulated.core.stack_peak(), emulated.counts))
     return out
 
 
 def cmd_build(args) -> int:
+    """Every build asked for; exit 1 (NoTarget) where none could be made, each one's reason said."""
     print(f"{'target':<12} {'build':<7} {'flash B':>8} {'RAM B':>7}   (RAM: .data + .bss; the stack's peak: 'embedded run')")
+    built = 0
     for t in _targets(args.target):
         for precision in [args.precision] if args.precision else t.precisions:
             if precision not in t.precisions:
@@ -96,7 +101,11 @@ def cmd_build(args) -> int:
             except ToolchainMissing as exc:
                 print(f"{t.name:<12} {precision:<7} not built: {exc}")
                 continue
+            built += 1
             print(f"{t.name:<12} {precision:<7} {im.flash:>8} {im.ram:>7}   {im.elf}")
+    if not built:
+        raise NoTarget("nothing built: none of the targets asked for has its toolchain and that precision "
+                       "(make embedded-toolchains installs them)")
     return 0
 
 
@@ -111,7 +120,7 @@ def _images(args) -> list[Image]:
     for t in _targets(args.target):
         p = getattr(args, "precision", None) or t.precisions[0]
         if not available(t):
-            print(f"{t.name}: not built ({t.cc} not found; make embedded-toolchains)", file=sys.stderr)
+            print(f"{t.name}: not built ({t.cc} not found: make embedded-toolchains installs it)", file=sys.stderr)
         elif p in t.precisions:
             out.append(build(t, p))
     if not out:
@@ -124,13 +133,17 @@ def cmd_run(args) -> int:
     log = Path(args.log) if args.log else None
     if log is not None:
         _check_log(log)
+    from orchestrator.cli import steps
+
     ok, images = True, _images(args)
     print(f"{sc.name}: {sc.duration:g} s, slave {sc.rates.slave:g} Hz; every output at every tick, emulated − host FMU")
     for im in images:
         tolerance = TOLERANCE[im.precision]
         # a given log was run in the scenario's precision: only a build of that precision is its run
         same = log is None or im.precision == sc.fmus.precision
-        for r in replay_run(sc, robot, im, log):
+        with steps(f"{im.target.name} ({im.precision})", None) as show:
+            replayed = replay_run(sc, robot, im, log, progress=lambda what: show(status=what))
+        for r in replayed:
             ok &= r.deviation <= tolerance and (r.host_vs_log == 0.0 or not same)
             print(f"{im.target.name:<12} {im.precision:<7} module {r.module}: max |emulated − host| {r.deviation:.3g} "
                   f"(≤ {tolerance:g}), host replay − run τ {r.host_vs_log:.3g}, stack peak {r.stack} B")
@@ -155,9 +168,10 @@ def _check_log(log: Path) -> None:
                                                       "--set logging.sensors=true")])
 
 
-def budget_rows(sc, robot, image: Image, periods: int, rates=RATES) -> list[dict]:
+def budget_rows(sc, robot, image: Image, periods: int, rates=RATES, done=lambda rate: None) -> list[dict]:
     """Per slave rate: mean and max instructions of a tick (step + evaluation of its readings), of
-    a period's step 4 (the evaluation after B) and D, and the load of a CLOCK core at CPI 1 and 2."""
+    a period's step 4 (the evaluation after B) and D, and the load of a CLOCK core at CPI 1 and 2;
+    done(rate) is told as each rate is counted."""
     rows = []
     for rate in rates:
         s = sc.model_copy(update={"rates": sc.rates.model_copy(update={"slave": rate}),
@@ -173,6 +187,7 @@ def budget_rows(sc, robot, image: Image, periods: int, rates=RATES) -> list[dict
                      "tick_mean": float(tick.mean()), "tick_max": float(np.max(counts["step"]) + np.max(counts["tick"])),
                      "step4": float(np.mean(counts["B"])), "D": float(np.mean(counts["D"])),
                      "per_period": float(per_period), "load1": per_second / CLOCK, "load2": 2 * per_second / CLOCK})
+        done(rate)
     return rows
 
 
@@ -183,9 +198,13 @@ def max_rate(row: dict, T: float, cpi: float) -> float:
 
 
 def cmd_budget(args) -> int:
+    from orchestrator.cli import steps
+
     sc, robot = _scenario(args.scenario, args.set)
     for im in _images(args):
-        rows = budget_rows(sc, robot, im, args.periods)
+        with steps(f"{im.target.name} ({im.precision})", len(RATES)) as show:
+            rows = budget_rows(sc, robot, im, args.periods,
+                               done=lambda rate: show(advance=1, status=f"{rate / 1e3:g} kHz counted"))
         print(f"{im.target.name} ({im.precision}), {sc.name}, {args.periods} periods per rate, instructions "
               f"(issued, counted on the emulator); load of a {CLOCK / 1e6:g} MHz core")
         print(f"{'slave Hz':>9} {'sub-steps':>9} {'tick mean':>10} {'tick max':>9} {'step 4':>7} {'D':>5} "
