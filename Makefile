@@ -43,12 +43,12 @@ $(VENV)/bin/python:
 	$(PYTHON) -m venv $(VENV)
 
 $(RUN_STAMP): pyproject.toml constraints.txt | $(VENV)/bin/python
-	@echo "installing what running needs into $(VENV) (about 5 minutes and 0.8 GB where nothing is cached)"
+	@echo "installing what running needs into $(VENV) (0.8 GB: a minute or more where nothing is cached)"
 	$(BIN)/python -m pip install --progress-bar off -c constraints.txt -e .
 	rm -f $(VENV)/.installed-run-* && touch $@
 
 $(TEST_STAMP): pyproject.toml constraints.txt | $(VENV)/bin/python
-	@echo "installing what running and testing need into $(VENV) (about 6 minutes and 1.2 GB where nothing is cached)"
+	@echo "installing what running and testing need into $(VENV) (1.3 GB: minutes where nothing is cached)"
 	$(BIN)/python -m pip install --progress-bar off -c constraints.txt -e '.[test]'
 	rm -f $(VENV)/.installed-run-* $(VENV)/.installed-test-* && touch $(RUN_STAMP) $@
 

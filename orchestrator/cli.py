@@ -30,10 +30,29 @@ EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 MAX_ROBOT_DURATION = 600.0  # s of the paper's trajectory `vdcsim robot` evaluates (1 kHz samples)
 
 
+class _Console(Console):
+    def on_broken_pipe(self) -> None:
+        """The output went into `head` or a closed pager: what was to be printed is not wanted, the
+        command's outcome stands (main answers BrokenPipeError with the exit code it had)."""
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit
+        raise BrokenPipeError
+
+
 def console() -> Console:
     """Rich output on a terminal; elsewhere (a file, a pipe) plain text, never wrapped or cut."""
-    return Console() if sys.stdout.isatty() else Console(width=10_000, no_color=True, soft_wrap=True,
-                                                         force_terminal=False)
+    return _Console() if sys.stdout.isatty() else _Console(width=10_000, no_color=True, soft_wrap=True,
+                                                           force_terminal=False)
+
+
+def _standard_streams() -> None:
+    """A command started with stdin, stdout or stderr closed (`>&-`) gets /dev/null there: else the
+    next file opened (a log) would take the descriptor, and a print would write into it."""
+    for fd, name, mode in ((0, "stdin", "r"), (1, "stdout", "w"), (2, "stderr", "w")):
+        try:
+            os.fstat(fd)
+        except OSError:
+            os.dup2(os.open(os.devnull, os.O_RDWR), fd)
+            setattr(sys, name, open(fd, mode, closefd=False))
 
 
 @contextmanager
@@ -87,9 +106,9 @@ def cmd_robot(args) -> int:
     out = console()
     if args.urdf:
         from controllers.description.urdf import urdf
-        from orchestrator.outputs import output
+        from orchestrator.outputs import XML, output
 
-        with output(Path(args.urdf)) as target:
+        with output(Path(args.urdf), XML) as target:
             target.partial.write_text(urdf(robot))
             target.commit()
         out.print(f"URDF: {args.urdf}")
@@ -186,9 +205,12 @@ def cmd_run(args) -> int:
             summary = execute(sc, robot, out, None if args.quiet else progress)
         except RunFailed as exc:
             eprint(f"run failed: {exc}")
-            if getattr(exc, "summary", None) is not None and not args.quiet:
-                for part in summary_parts(exc.summary, robot.n):
-                    con.print(part)
+            try:  # the summary so far, unless its reader has gone (`| head`): the run failed either way
+                if getattr(exc, "summary", None) is not None and not args.quiet:
+                    for part in summary_parts(exc.summary, robot.n):
+                        con.print(part)
+            except BrokenPipeError:
+                pass
             eprint(f"the log up to the failure: {out}")
             return EXIT_FAILED
         except KeyboardInterrupt:
@@ -204,26 +226,45 @@ def cmd_run(args) -> int:
     return EXIT_OK
 
 
-def cmd_inspect(args) -> int:
+def _contents(path: Path):
+    """(channels, schemas, messages per channel, (first, last) log time) of an MCAP file: from its
+    summary's statistics, or, where another tool wrote none, by reading its messages."""
     from mcap.reader import make_reader
 
+    with open(path, "rb") as f:
+        reader = make_reader(f)
+        summary = reader.get_summary()
+        if summary is not None and summary.statistics is not None:
+            st = summary.statistics
+            return (summary.channels, summary.schemas, dict(st.channel_message_counts),
+                    (st.message_start_time, st.message_end_time))
+        channels, schemas, counts, times = {}, {}, {}, [None, None]
+        for schema, channel, message in reader.iter_messages(log_time_order=False):
+            channels[channel.id] = channel
+            if schema is not None:
+                schemas[schema.id] = schema
+            counts[channel.id] = counts.get(channel.id, 0) + 1
+            times = [min(times[0] or message.log_time, message.log_time), max(times[1] or 0, message.log_time)]
+        return channels, schemas, counts, tuple(times)
+
+
+def cmd_inspect(args) -> int:
     from orchestrator.runlog import read_metadata, read_regular_mcap
 
     path = Path(args.run)
     read_regular_mcap(path)
-    with open(path, "rb") as f:
-        summary = make_reader(f).get_summary()
-    stats, meta = summary.statistics, read_metadata(path)
-    topics = [{"topic": ch.topic, "schema": summary.schemas[ch.schema_id].name, "encoding": ch.message_encoding,
-               "messages": stats.channel_message_counts.get(cid, 0)} for cid, ch in sorted(summary.channels.items())]
-    span = (stats.message_end_time - stats.message_start_time) / 1e9 if stats.message_count else 0.0
+    channels, schemas, counts, times = _contents(path)
+    meta = read_metadata(path)
+    topics = [{"topic": ch.topic, "schema": schemas[ch.schema_id].name if ch.schema_id in schemas else "",
+               "encoding": ch.message_encoding, "messages": counts.get(cid, 0)} for cid, ch in sorted(channels.items())]
+    span = (times[1] - times[0]) / 1e9 if sum(counts.values()) else 0.0
     run = json.loads(meta["summary"]["json"]) if "summary" in meta else None
     if args.json:
-        print(json.dumps({"file": str(path), "messages": stats.message_count, "span_s": span, "topics": topics,
+        print(json.dumps({"file": str(path), "messages": sum(counts.values()), "span_s": span, "topics": topics,
                           "versions": meta.get("versions", {}), "summary": run}, indent=2, ensure_ascii=False))
         return EXIT_OK
     con = console()
-    con.print(f"{path}: {stats.message_count} messages on {len(topics)} topics over {span:.3f} s")
+    con.print(f"{path}: {sum(counts.values())} messages on {len(topics)} topics over {span:.3f} s")
     table = Table("topic", "schema", "encoding", "messages")
     for t in topics:
         table.add_row(t["topic"], t["schema"], t["encoding"], str(t["messages"]))
@@ -232,7 +273,7 @@ def cmd_inspect(args) -> int:
     for name, value in meta.get("versions", {}).items():
         con.print(f"  {name}: {value}", highlight=False)
     if run is None:
-        con.print("summary: none (the run did not end normally)")
+        con.print("summary: none (not a vdcsim run, or a run that did not end normally)")
         return EXIT_OK
     con.print(f"summary: {run['duration']:g} s simulated in {run['wall_time']:.2f} s "
               f"(×{run['real_time_factor']:.2f} real time); stopped: {run['stopped'] or 'no, it ran to its end'}",
@@ -291,12 +332,17 @@ def cmd_export_ssp(args) -> int:
 
 
 def cmd_recover(args) -> int:
-    from orchestrator.runlog import recover
+    """A killed run's RUN.mcap.partial becomes RUN.mcap (runlog.complete); any other file, or one
+    given -o, is rebuilt into a file of its own and left as it is."""
+    from orchestrator.runlog import complete, recover
 
     src = Path(args.run)
-    stem = src.name.removesuffix(".partial").removesuffix(".mcap")
-    out = Path(args.output) if args.output else src.with_name(f"{stem}.recovered.mcap")
-    count = recover(src, out)
+    if args.output is None and src.name.endswith(".partial") and not src.is_symlink():
+        out, count = complete(src)
+    else:
+        stem = src.name.removesuffix(".partial").removesuffix(".mcap")
+        out = Path(args.output) if args.output else src.with_name(f"{stem}.recovered.mcap")
+        count = recover(src, out)
     console().print(f"{count} messages recovered from {args.run} into {out}")
     return EXIT_OK if count else EXIT_FAILED
 
@@ -314,9 +360,9 @@ def cmd_layout(args) -> int:
     if args.output is None:
         sys.stdout.write(text)
         return EXIT_OK
-    from orchestrator.outputs import output
+    from orchestrator.outputs import JSON, output
 
-    with output(Path(args.output)) as target:
+    with output(Path(args.output), JSON) as target:
         target.partial.write_text(text)
         target.commit()
     console().print(f"Foxglove layout for {args.modules}-module logs: {args.output}")
@@ -418,6 +464,7 @@ def main(argv=None) -> int:
     from mcap.exceptions import McapError
 
     args = None
+    _standard_streams()
     try:
         if not interrupts.arm():
             raise KeyboardInterrupt  # a signal came while the CLI was starting

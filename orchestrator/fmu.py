@@ -6,8 +6,10 @@ FMU logged, so a run can stop with a message instead of running on garbage.
 from __future__ import annotations
 
 import ctypes
+import re
 import shutil
 import tempfile
+from collections import deque
 from pathlib import Path
 
 import numpy as np
@@ -21,17 +23,25 @@ from . import activity as act
 from .portmap import archive_problem, read_description
 
 
+MESSAGES = 16  # an FMU's log messages kept (the last one names a failure): not all of a chatty FMU's
+MESSAGE_CHARS = 2000
+_CONTROL = re.compile(r"[\x00-\x08\x0b-\x1f\x7f-\x9f]")  # C0 and C1 controls but tab and newline
+
+
 def _text(message) -> str:
-    return message.decode(errors="replace") if isinstance(message, bytes) else str(message)
+    """An FMU's message as text that is safe on a terminal: its escape sequences (retitle, clear,
+    conceal) shown as escapes, not obeyed; at most MESSAGE_CHARS."""
+    text = message.decode(errors="replace") if isinstance(message, bytes) else str(message)
+    return _CONTROL.sub(lambda m: f"\\x{ord(m.group()):02x}", text[:MESSAGE_CHARS])
 
 
 # FMI 2 loggers are variadic, which ctypes cannot receive: fmpy's native proxy formats the message and
 # calls one Python function, process-wide. Ours lives forever and routes by componentEnvironment.
-_MESSAGES2: dict[int, list[str]] = {}
+_MESSAGES2: dict[int, deque] = {}
 
 
 def _route2(env, instance_name, status, category, message):
-    _MESSAGES2.setdefault(env or 0, []).append(_text(message))
+    _MESSAGES2.setdefault(env or 0, deque(maxlen=MESSAGES)).append(_text(message))
 
 
 _LOGGER2 = fmi2CallbackLoggerTYPE(_route2)
@@ -93,7 +103,7 @@ class FMUInstance:
         self.name = instance_name
         self.activity = activity if activity is not None else act.Activity()
         self._codes = [act.call_code(index, f) for f in range(len(act.FUNCTIONS))]
-        self.messages: list[str] = []
+        self.messages: deque[str] = deque(maxlen=MESSAGES)
         self.clock = None  # (array, index) holding its time where a batch call advances it
         self.time = 0.0
         why = archive_problem(self.path)  # not a file, not a zip, too large to unpack: before a byte is written
@@ -221,6 +231,11 @@ class FMUInstance:
             raise FMUError(f"FMU '{self.name}' ({self.path.name}): variable '{odd[0][0]}' is of type {odd[0][1]}; "
                            "vdcsim's ports carry Real/Float64 and Integer/Int64 variables")
         return Port(vrs, [k in INTEGER_TYPES for k in kinds], ctypes.c_int64 if self.fmi3 else ctypes.c_int32)
+
+    def non_finite(self, output: str, value: float):
+        """A controller's output that cannot act on a plant: named here, not blamed on the arm."""
+        raise FMUError(f"FMU '{self.name}' ({self.path.name}): its {output} is {value} at t = {self.time:.9g} s; "
+                       "the plant is not given it")
 
     def _failed(self, what: str):
         detail = self.messages[-1] if self.messages else "the FMU returned an error"

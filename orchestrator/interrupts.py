@@ -1,4 +1,4 @@
-"""Ctrl-C and SIGTERM from the moment the CLI starts: counted from before its heavy imports
+"""Ctrl-C, SIGTERM, SIGHUP and SIGQUIT from the moment the CLI starts: counted from before its heavy imports
 (install()), then, once a command runs (arm()), the first one stops it where it is
 (KeyboardInterrupt: the CLI says "interrupted" and exits 1) and later ones are only counted, so
 that a burst of them cannot break its clean-up into tracebacks. A run counts them instead
@@ -11,7 +11,9 @@ import signal
 import threading
 from contextlib import contextmanager
 
-SIGNALS = (signal.SIGINT, signal.SIGTERM)
+# Ctrl-C, kill, a closed terminal or dropped ssh (SIGHUP), Ctrl-\ (SIGQUIT): each ends a command in
+# order, its log finished
+SIGNALS = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT)
 count = 0  # signals received since install()
 _raised = False
 _installed = False

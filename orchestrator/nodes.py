@@ -8,6 +8,7 @@ where a C compiler is at hand a tick, and an ideal network's A–D exchange, are
 """
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -157,6 +158,8 @@ class ControllerNetwork:
             self.advance(k, t)
             node.put(node.sensors, self.sensors[k])
             self.tau[k] = node.torque()
+            if not math.isfinite(self.tau[k]):  # as tick.c does
+                self.modules[k].non_finite("torque", self.tau[k])
 
     def advance(self, k: int, t: float) -> None:
         h = t - self.times[k]

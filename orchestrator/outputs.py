@@ -27,8 +27,16 @@ class Output:
         self.committed = False
 
     def commit(self) -> None:
-        os.replace(self.partial, self.target)
+        try:
+            os.replace(self.partial, self.target)
+        except FileNotFoundError:  # the folder went away under the writer (its file with it)
+            raise OutputLost(f"{self.target}: its folder was removed while the file was written; what was written "
+                             "is lost") from None
         self.committed = True
+
+
+class OutputLost(OSError):
+    """An output whose folder was removed while it was written (exit 1: nothing of the input's fault)."""
 
 
 def _refuse(target: Path, reason: str) -> InputError:
@@ -68,18 +76,38 @@ def locked(target: Path) -> Iterator[None]:
     try:
         yield
     finally:
-        os.unlink(lock)  # while held: whoever opens the name next makes a new one
+        try:
+            os.unlink(lock)  # while held: whoever opens the name next makes a new one
+        except FileNotFoundError:
+            pass  # its folder was removed meanwhile
         os.close(fd)
 
 
+# what each kind of output starts with: an existing file at the target is replaced only by one of
+# its own kind, so that no command overwrites one of its inputs (a scenario, a robot file, an FMU)
+MCAP, PNG, PDF, XML, ZIP, JSON = b"\x89MCAP0\r\n", b"\x89PNG", b"%PDF", b"<?xml", b"PK\x03\x04", b"{"
+
+
+def of_kind(target: Path, magic: bytes) -> bool:
+    """Whether target may be replaced by a file that starts with magic: absent, empty, or of that kind."""
+    if not target.is_file() or target.stat().st_size == 0:
+        return True
+    with open(target, "rb") as f:
+        return f.read(len(magic)) == magic
+
+
 @contextmanager
-def output(target: Path, keep: bool = False) -> Iterator[Output]:
-    """The file to write (out.partial) under target's lock; out.commit() puts it in place. keep: a
+def output(target: Path, magic: bytes, keep: bool = False) -> Iterator[Output]:
+    """The file to write (out.partial) under target's lock; out.commit() puts it in place. magic:
+    how a file of the kind written starts (another file there is refused, not replaced). keep: a
     partial file not committed stays (a log that could not be finished: recover reads it)."""
     target = Path(target)
     with locked(target):
         out = Output(target)
-        if out.partial.exists():
+        if not of_kind(target, magic):
+            raise _refuse(target, "exists and is not a file of the kind written here (an input of this command?): it "
+                                  "is not replaced; remove it or write elsewhere")
+        if os.path.lexists(out.partial):  # a dangling link too: it is never followed
             raise _refuse(target, f"{out.partial} is left by a writer that was killed: rebuild it with 'vdcsim "
                                   f"recover {out.partial}' or delete it")
         try:

@@ -17,7 +17,7 @@ from controllers.description.yamlio import InputError, Problem  # noqa: E402
 
 from .arm_view import draw, read_view, visuals  # noqa: E402
 from .network import DELIVERED, KINDS  # noqa: E402
-from .outputs import output  # noqa: E402
+from .outputs import PDF, PNG, XML, output  # noqa: E402
 from .runlog import messages, read_metadata, read_regular_mcap, read_topics, scenario_of  # noqa: E402
 
 FORMATS = ("png", "pdf", "svg")
@@ -107,7 +107,7 @@ def plot_run(path: str | Path, out_dir: str | Path | None = None, fmt: str = "pn
         else:
             fig.axes[0].set_title(f"{name}: {title}", fontsize=10)
             fig.tight_layout()
-        with output(f) as target:
+        with output(f, {"png": PNG, "pdf": PDF, "svg": XML}[fmt]) as target:
             fig.savefig(target.partial, dpi=120, format=fmt)
             target.commit()
         plt.close(fig)

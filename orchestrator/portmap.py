@@ -3,6 +3,7 @@ the right causality, and a unit compatible with ours where the FMU declares one.
 from __future__ import annotations
 
 import os
+import re
 import zipfile
 from functools import lru_cache
 from pathlib import Path
@@ -18,6 +19,8 @@ from . import ports as P
 MAX_FMU_BYTES = 1 << 30  # of an FMU file
 MAX_UNPACKED_BYTES = 1 << 30  # what an FMU may unpack to (every run unpacks each of its FMUs)
 MAX_MEMBERS = 100_000  # files in an FMU
+MAX_DESCRIPTION_BYTES = 64 << 20  # of a modelDescription.xml: tens of thousands of variables
+MAX_VARIABLES = 200_000  # of one FMU (vdcsim's module FMU has ~150); a parse costs ~0.3 ms each
 
 
 def archive_problem(path) -> str | None:
@@ -34,9 +37,51 @@ def archive_problem(path) -> str | None:
     if len(members) > MAX_MEMBERS or unpacked > MAX_UNPACKED_BYTES:
         return (f"unpacks to {len(members)} files, {unpacked} bytes; an FMU may unpack to at most {MAX_MEMBERS} "
                 f"files, {MAX_UNPACKED_BYTES} bytes")
-    if "modelDescription.xml" not in {m.filename for m in members}:
+    description = next((m for m in members if m.filename == "modelDescription.xml"), None)
+    if description is None:
         return "is not an FMU: it has no modelDescription.xml"
+    if description.file_size > MAX_DESCRIPTION_BYTES:
+        return (f"its modelDescription.xml has {description.file_size} bytes; at most {MAX_DESCRIPTION_BYTES} are "
+                "read")
+    if (count := _variables_in(path)) > MAX_VARIABLES:
+        return f"declares {count} variables; at most {MAX_VARIABLES} are read"
+    if (identifier := model_identifier(path)) is not None and not PLAIN_NAME.fullmatch(identifier):
+        return (f"its modelIdentifier '{identifier}' is not a plain file name: the library it names must lie "
+                "inside the FMU's binaries folder")
     return None
+
+
+PLAIN_NAME = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_.+-]*")  # no folder, no "..": a file in binaries/<platform>/
+
+
+def _head(path, size: int = 1 << 16) -> str:
+    """The start of an FMU's modelDescription.xml (its root element and co-simulation entry)."""
+    with zipfile.ZipFile(path) as z, z.open("modelDescription.xml") as f:
+        return f.read(size).decode("utf-8", errors="replace")
+
+
+def _variables_in(path) -> int:
+    """The variables an FMU declares, counted in its description's bytes (a valueReference each),
+    read in pieces before any parse: bounded in memory whatever the file says."""
+    key, count, carry = b"valueReference=", 0, b""
+    with zipfile.ZipFile(path) as z, z.open("modelDescription.xml") as f:
+        while piece := f.read(1 << 20):
+            text = carry + piece  # one that spans two pieces is whole here, and was not before
+            count += text.count(key)
+            carry = text[1 - len(key):]
+    return count
+
+
+def fmi_version(path) -> str:
+    """An FMU's fmiVersion, from the root element alone (no parse of its variables)."""
+    m = re.search(r'fmiVersion\s*=\s*"([^"]*)"', _head(path, 4096))
+    return m.group(1) if m else ""
+
+
+def model_identifier(path) -> str | None:
+    """The co-simulation modelIdentifier: the name of the FMU's library."""
+    m = re.search(r'<CoSimulation[^>]*?modelIdentifier\s*=\s*"([^"]*)"', _head(path))
+    return m.group(1) if m else None
 
 
 @lru_cache(maxsize=64)

@@ -13,7 +13,7 @@ from . import interrupts
 from .fmu_cache import fmu_paths
 from .monitor import RunFailed, Summary  # noqa: F401 - RunFailed: what execute raises
 from .nodes import instances
-from .outputs import output
+from .outputs import MCAP, output
 from .runlog import RunLog
 from .scenario import Scenario, resolved
 from .supervise import Supervisor
@@ -41,7 +41,7 @@ def execute(sc: Scenario, robot: Robot, out: str | Path | None, progress=None, f
         with interrupts.counting():
             fmus = instances(sc, robot.n, fmu_paths(sc, robot.n, fmu_dir))
             return Supervisor(sc, robot, None, fmus, fmu_dir, progress).run()
-    with interrupts.counting(), output(Path(out), keep=True) as target:  # locked; a finished log replaces
+    with interrupts.counting(), output(Path(out), MCAP, keep=True) as target:  # locked; a finished log replaces
         # what was there, and no signal cuts its finishing short (the supervisor acts on them)
         log = RunLog(target.partial, sc.logging.flush_interval)  # written here, by the supervisor
         try:

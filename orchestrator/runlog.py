@@ -9,6 +9,7 @@ robot moves in Foxglove's 3D panel with no other file. The writer flushes a chun
 """
 from __future__ import annotations
 
+import io
 import json
 import os
 import pickle
@@ -245,24 +246,74 @@ class RunLog:
 
 
 # -- reading ------------------------------------------------------------------------------------
+MAGIC = b"\x89MCAP0\r\n"
+OPCODES = range(0x01, 0x10)  # the MCAP records of the specification (0x00 is invalid; 0x80 and above private)
+
+
+def _whole_records(f, end: int):
+    """The top-level records of an MCAP file from after its magic up to the first damage or `end`
+    (bytes), each as the records it parses into with mcap's own reader (a chunk: the records in
+    it), or None where that record is damaged. A record is read only once its framing says that it
+    lies inside the file's data, so no length in a cut or crafted file makes a read past its end."""
+    from mcap.exceptions import EndOfFile
+    from mcap.stream_reader import StreamReader
+
+    pos = f.tell()
+    while pos + 9 <= end:
+        head = f.read(9)
+        opcode, length = head[0], int.from_bytes(head[1:], "little")
+        if (opcode not in OPCODES and opcode < 0x80) or length > end - pos - 9:
+            return  # an invalid opcode (a zeroed or cut tail) or a record longer than what is left
+        body = f.read(length)
+        pos += 9 + length
+        stream = io.BytesIO(head + body)
+        records = []
+        try:
+            for rec in StreamReader(stream, skip_magic=True, validate_crcs=True).records:
+                records.append(rec)
+        except EndOfFile:
+            pass
+        except Exception:  # noqa: BLE001 - damage of any kind inside the record (mcap, zstd, lz4,
+            yield None       # a bad string or length, an allocation a crafted size asks for)
+            return
+        if stream.tell() != len(head) + len(body):
+            yield None  # the record's contents claim more than it holds
+            return
+        yield records
+
+
 def salvage(path: str | Path):
     """The records of an MCAP file in order, up to the first damage: what a killed writer left up
-    to its last complete chunk. Yields (schemas, channels, record) with the maps built so far."""
-    from mcap.exceptions import McapError
-    from mcap.records import Channel, Schema
-    from mcap.stream_reader import StreamReader
+    to its last complete chunk, or what is whole before a cut or corrupted byte. Yields (schemas,
+    channels, record) with the maps built so far. Its cost is the file's data: a sparse tail (a
+    disk that filled, a cut) is not read."""
+    from mcap.records import Channel, Footer, Message, Schema
 
     schemas, channels = {}, {}
     with open(path, "rb") as f:
+        fd = f.fileno()
         try:
-            for rec in StreamReader(f).records:
+            end = os.lseek(fd, 0, os.SEEK_HOLE)  # where the data ends (the size, where there is no hole)
+        except OSError:
+            end = os.fstat(fd).st_size
+        f.seek(0)
+        if f.read(len(MAGIC)) != MAGIC:
+            return
+        for records in _whole_records(f, end):
+            if records is None:
+                return
+            for rec in records:
+                if isinstance(rec, Footer):
+                    return
                 if isinstance(rec, Schema):
                     schemas[rec.id] = rec
                 elif isinstance(rec, Channel):
+                    if rec.schema_id and rec.schema_id not in schemas:
+                        return  # a channel of a schema never written: damage
                     channels[rec.id] = rec
+                elif isinstance(rec, Message) and rec.channel_id not in channels:
+                    return
                 yield schemas, channels, rec
-        except (McapError, EOFError, ValueError):
-            return  # the end of what was flushed
 
 
 def read_topics(path: str | Path, recover: bool = False) -> dict[str, dict[str, np.ndarray]]:
@@ -280,7 +331,7 @@ def read_topics(path: str | Path, recover: bool = False) -> dict[str, dict[str, 
         from mcap.records import Message
 
         for schemas, channels, rec in salvage(path):
-            if isinstance(rec, Message):
+            if isinstance(rec, Message) and channels[rec.channel_id].schema_id in schemas:
                 ch = channels[rec.channel_id]
                 add(schemas[ch.schema_id], ch, rec.data)
     else:
@@ -314,16 +365,37 @@ def recover(src: str | Path, dst: str | Path) -> int:
     dst is written under its lock and put in place when complete; src is never dst."""
     from controllers.description.yamlio import InputError, Problem
 
-    from .outputs import output
+    from .outputs import MCAP, output
 
     src, dst = Path(src), Path(dst)
     read_regular_mcap(src)
     if dst.exists() and os.path.samefile(src, dst):
         raise InputError([Problem(str(dst), None, "", f"is the file being recovered ({src}); write elsewhere")])
-    with output(dst) as target:
+    with output(dst, MCAP) as target:
         count = _rewrite(src, target.partial)
         target.commit()
     return count
+
+
+def complete(partial: str | Path) -> tuple[Path, int]:
+    """What a killed run left (RUN.mcap.partial) made into the log it was to become, RUN.mcap, as
+    the run would have left it; the .partial is removed once the log is complete (its records are
+    all in it), so that the next run to that name can start. Returns the log and its messages."""
+    from controllers.description.yamlio import InputError, Problem
+
+    from .outputs import MCAP, locked, of_kind
+
+    partial = Path(partial)
+    target = partial.with_name(partial.name.removesuffix(".partial"))
+    staged = target.with_name(target.name + ".recovered")
+    with locked(target):  # no run writes to it meanwhile
+        if not of_kind(target, MCAP):
+            raise InputError([Problem(str(target), None, "", "exists and is not an MCAP log: it is not replaced")])
+        count = recover(partial, staged)
+        if count:
+            os.replace(staged, target)
+            partial.unlink()
+    return target, count
 
 
 def _rewrite(src: Path, dst: Path) -> int:
@@ -336,9 +408,9 @@ def _rewrite(src: Path, dst: Path) -> int:
         for schemas, channels, rec in salvage(src):
             if isinstance(rec, Message):
                 ch = channels[rec.channel_id]
-                if ch.schema_id not in schema_ids:
-                    sc = schemas[ch.schema_id]
-                    schema_ids[ch.schema_id] = w.register_schema(sc.name, sc.encoding, sc.data)
+                if ch.schema_id not in schema_ids:  # 0: a channel without a schema
+                    sc = schemas.get(ch.schema_id)
+                    schema_ids[ch.schema_id] = w.register_schema(sc.name, sc.encoding, sc.data) if sc else 0
                 if ch.id not in channel_ids:
                     channel_ids[ch.id] = w.register_channel(ch.topic, ch.message_encoding, schema_ids[ch.schema_id],
                                                             dict(ch.metadata))

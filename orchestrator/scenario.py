@@ -25,6 +25,7 @@ MAX_DURATION = 1e7  # simulated s
 MAX_PERIODS = 1e9  # duration × master rate
 MAX_SEGMENTS = 10_000  # waypoints of a `segments` trajectory
 MAX_EXTENDS = 16  # scenarios in an `extends:` chain
+GAIN_RATES = 10.0  # × the slave rate: the largest λ, k/I_m a scenario may ask for (stable ones are below 2×)
 MAX_STEPS_PER_SECOND = 1e7  # of the plant, and of each module's adaptation: ~20 s of wall time per simulated s
 
 
@@ -199,8 +200,9 @@ class Divergence(Strict):
 
 
 class Watchdog(Strict):
-    """A run whose loop makes no progress (completes no period, or does not get through its set-up)
-    for this long is ended as stuck, naming the FMU call it was in: a period takes milliseconds."""
+    """A run whose loop makes no progress for this long — hands over no period, starts no slave
+    tick and no FMU call — is ended as stuck, naming the FMU call it was in: a tick takes
+    microseconds, so only a call that never returns (or a loop outside any) is ended."""
 
     timeout: Positive = Field(30.0, description="wall-clock s without progress")
 
@@ -435,6 +437,18 @@ def _unit_problems(sc: Scenario, robot: Robot, file: str, lines) -> list:
                     f"joint {k + 1}'s desired rate reaches {rate[k]:.4g} rad/s, beyond its velocity limit "
                     f"{j.velocity_limit:g} rad/s (robot file), where a run is stopped as diverged: angles in "
                     "rad, durations in s")))
+    c, fastest = sc.controller, GAIN_RATES * sc.rates.slave  # 1/s: a loop of that rate cannot follow faster
+    I_m = np.array([j.I_m for j in joints])
+    k = per_joint(c.k, robot.n) if c.k is not None else c.k_ratio * I_m
+    for loc, rate, what in ((("controller", "lambda"), np.array([c.lambda_]), "λ"),
+                            (("controller", "k" if c.k is not None else "k_ratio"), k / I_m, "k / I_m")):
+        if (bad := np.flatnonzero(~(rate <= fastest))).size:
+            problems.append(problem_at(file, lines, loc, (
+                f"{what} = {rate[bad[0]]:.4g} 1/s is above {GAIN_RATES:g} × the slave rate ({fastest:g} 1/s): no "
+                "loop of that rate follows it (gains are in 1/s, k in N m s/rad)")))
+    if c.k is not None and (bad := np.flatnonzero(~(k > 0))).size:
+        problems.append(problem_at(file, lines, ("controller", "k"), f"joint {bad[0] + 1}: {k[bad[0]]:g} N m s/rad; a "
+                                                                      "joint's gain k must be above 0"))
     net = sc.network
     for key, d in (("latency", net.latency), ("compute_master", net.compute_master),
                    ("compute_slave", net.compute_slave)):

@@ -21,7 +21,7 @@ from fmus.parameters import master_parameters, module_parameters
 from . import ports
 from .fmu_cache import fmu_paths
 from .network import KINDS
-from .outputs import output
+from .outputs import ZIP, output
 from .portmap import port_table, resolve
 from .scenario import Scenario, desired
 
@@ -125,7 +125,7 @@ def export_ssp(sc: Scenario, robot: Robot, out: str | Path, fmu_dir=None) -> Pat
     ET.SubElement(root, _q(SSD, "DefaultExperiment"), {"startTime": "0", "stopTime": repr(sc.duration)})
     ET.indent(root)
     files["SystemStructure.ssd"] = ET.tostring(root, xml_declaration=True, encoding="UTF-8")
-    with output(out) as target:
+    with output(out, ZIP) as target:
         with zipfile.ZipFile(target.partial, "w", zipfile.ZIP_DEFLATED) as z:
             for name, content in files.items():
                 z.writestr(name, content if isinstance(content, bytes) else Path(content).read_bytes())

@@ -7,9 +7,10 @@ or SIGABRT inside a foreign FMU, an exit() there, the out-of-memory killer, a ca
 returns — the supervisor finishes the file with every period the loop completed and a summary saying
 why it stopped, naming the FMU call in progress (activity.py) and the simulated time.
 
-- A watchdog ends a loop that hands over nothing for `watchdog.timeout` s of wall time.
-- SIGINT and SIGTERM ask the loop to stop after its period; a loop that cannot (stuck in C) is
-  ended after GRACE s, and a second signal ends it at once. The loop ignores both signals: a
+- A watchdog ends a loop that makes no progress for `watchdog.timeout` s of wall time: hands over
+  nothing, starts no slave tick and no FMU call (the activity record, written by the loop).
+- SIGINT, SIGTERM, SIGHUP and SIGQUIT ask the loop to stop after its period; a loop that cannot (stuck in C) is
+  ended after GRACE s, and a second signal ends it at once. The loop ignores them: a
   terminal's Ctrl-C reaches the whole process group, and the supervisor decides.
 - The loop dies with the supervisor (Linux: PR_SET_PDEATHSIG), so a killed run leaves no orphan,
   and is the first process the out-of-memory killer takes (oom_score_adj 1000).
@@ -41,6 +42,7 @@ from .monitor import Monitor, RunFailed, Summary, empty_state, summary_of
 from .runlog import LogWriterFailed, RunLog
 
 GRACE = 0.5  # s a stop request gives the loop to finish its period
+EXIT_GRACE = 2.0  # s from the pipe's end to the loop's exit before it counts as alive without its pipe
 POLL = 0.05  # s between looks at the loop while it hands over nothing
 DRAIN = 0.002  # s between looks at the pipe (its buffer holds far more than the loop writes meanwhile)
 PIPE_SIZE = 1 << 20  # bytes of the pipe's buffer, where the system lets it be set (Linux)
@@ -142,7 +144,7 @@ def _loop(sc, robot, fmu_dir, out: Path, scratch: str, uplink: Uplink, activity:
     from .cosim import CoSimulation
     from .fmu import FMUError
 
-    for sig in (signal.SIGINT, signal.SIGTERM):
+    for sig in interrupts.SIGNALS:
         signal.signal(sig, signal.SIG_IGN)
     _die_with_parent()
     _first_for_the_oom_killer()
@@ -192,6 +194,17 @@ class _Forked:
     def kill(self) -> None:
         if self.returncode is None:
             os.kill(self.pid, signal.SIGKILL)
+        _end_group(self.pid)
+
+
+def _end_group(pid: int) -> None:
+    """Every process left in a loop's process group (what its FMUs started) ends with the run, also
+    one that ignores SIGTERM and holds the run's output open. One that made a session of its own
+    has left the group, as it would leave any."""
+    try:
+        os.killpg(pid, signal.SIGKILL)
+    except (ProcessLookupError, PermissionError):
+        pass  # none left
 
 
 def _fork_loop(args: tuple, uplink: int, shared: int, close: tuple = ()) -> int:
@@ -199,6 +212,7 @@ def _fork_loop(args: tuple, uplink: int, shared: int, close: tuple = ()) -> int:
     close first; its pid."""
     pid = os.fork()
     if pid == 0:
+        os.setpgid(0, 0)  # a group of its own: what its FMUs start is ended with it (_end_group)
         for fd in close:
             os.close(fd)
         code = 0
@@ -299,7 +313,7 @@ def _serve(sock: socket.socket) -> None:
     from . import cosim  # noqa: F401 - imported once here, not in each loop
 
     signal.signal(signal.SIGCHLD, signal.SIG_IGN)  # the reapers are reaped by the system
-    for sig in (signal.SIGINT, signal.SIGTERM):
+    for sig in interrupts.SIGNALS:
         signal.signal(sig, signal.SIG_IGN)
     while True:
         try:
@@ -319,6 +333,8 @@ def _serve(sock: socket.socket) -> None:
             os.close(shared)
             out = socket.socket(fileno=reply)
             out.sendall(pid.to_bytes(8, "little", signed=True))
+            os.waitid(os.P_PID, pid, os.WEXITED | os.WNOWAIT)  # ended, not yet reaped: its pid is not reused
+            _end_group(pid)
             code = os.waitstatus_to_exitcode(os.waitpid(pid, 0)[1])
             out.sendall(code.to_bytes(8, "little", signed=True))
             os._exit(0)
@@ -341,14 +357,39 @@ def _death(exitcode: int) -> str:
         f"exited with status {exitcode} before its end (an exit() call, or the error printed above)"
 
 
+SCRATCH = "vdcsim-run-"  # + the supervisor's pid: the folder its loop unpacks the FMUs into
+
+
+def _remove_stale_scratch() -> None:
+    """The FMU folders of runs whose supervisor was killed (kill -9 leaves no chance to clean up):
+    ours, named after a process that no longer exists. A run removes its own however else it ends."""
+    import shutil
+
+    root = Path(tempfile.gettempdir())
+    for folder in root.glob(f"{SCRATCH}*-*"):
+        pid = folder.name[len(SCRATCH):].split("-", 1)[0]
+        try:
+            if not pid.isdigit() or folder.stat().st_uid != os.getuid():
+                continue
+            os.kill(int(pid), 0)
+        except ProcessLookupError:
+            shutil.rmtree(folder, ignore_errors=True)
+        except OSError:
+            continue  # alive (another user's process), or gone meanwhile
+
+
 class Supervisor:
     """One supervised run: run() starts the loop and watches it until it has ended, one way or
     another. fmus: (instance name, file) of every FMU by its index (nodes.instances); log: where
     the records go (None: a run without a file, whose loop hands over its statistics alone)."""
 
     def __init__(self, sc, robot, log: RunLog, fmus: list[tuple[str, Path]], fmu_dir=None, progress=None):
-        self.sc, self.robot, self.log, self.fmus, self.fmu_dir = sc, robot, log, fmus, fmu_dir
+        from .portmap import fmi_version
+
+        self.sc, self.robot, self.log, self.fmu_dir = sc, robot, log, fmu_dir
         self.progress, self.timeout = progress, sc.watchdog.timeout
+        # what a failure's message names, read now: an FMU file may be gone by then
+        self.named = [(name, path.name, fmi_version(path).startswith("3")) for name, path in fmus]
         self.state = empty_state(robot.n)
 
     def run(self) -> Summary:
@@ -357,7 +398,9 @@ class Supervisor:
         # the activity record and the block of periods in flight (handover.py), mapped by both
         # processes; the folder the loop unpacks its FMUs into, removed here however the loop ends
         n = self.robot.n
-        with tempfile.TemporaryFile() as shared, tempfile.TemporaryDirectory(prefix="vdcsim-run-") as scratch:
+        _remove_stale_scratch()
+        with tempfile.TemporaryFile() as shared, tempfile.TemporaryDirectory(prefix=f"{SCRATCH}{os.getpid()}-") as \
+                scratch:
             shared.truncate(handover.size(n))
             memory = mmap.mmap(shared.fileno(), handover.size(n))
             self.activity, pending, rows = handover.attach(memory, n)
@@ -381,7 +424,7 @@ class Supervisor:
                     self.state = handover.salvage(pending, rows, self.state, monitor, n, self.sc.T, self.log)
             finally:
                 if self.proc is not None:
-                    self.proc.kill()
+                    self.proc.kill()  # the loop, if still there, and whatever it left in its group
                     self.proc.wait()
                 for fd in (r, w):
                     if fd is not None:
@@ -407,7 +450,7 @@ class Supervisor:
         second ends the loop now)."""
         last = time.monotonic()
         report = Reports(self.progress) if self.progress else None
-        stop_by = None
+        stop_by, seen = None, None
         while True:
             if interrupts.count >= 1 and stop_by is None:
                 self.activity.requested = 1
@@ -417,8 +460,8 @@ class Supervisor:
             if reader.poll(POLL):
                 try:
                     msg = pickle.loads(reader.recv_bytes())
-                except EOFError:  # the loop is gone without its outcome
-                    break
+                except EOFError:  # the loop is gone without its outcome, or closed its pipe and lives on
+                    return self._without_pipe()
                 last = time.monotonic()
                 if msg[0] == END:
                     if report and msg[3] is not None:
@@ -436,19 +479,30 @@ class Supervisor:
                 continue
             now = time.monotonic()
             if self.proc.poll() is not None and not reader.poll(0):
-                break
+                return self._died()
+            if (mark := (self.activity.t, self.activity.call)) != seen:  # a tick or an FMU call further:
+                seen, last = mark, now  # live, however long a block of periods in C takes to hand over
             if stop_by is not None and now > stop_by:
                 return self._end(f"interrupted: the loop did not stop within {GRACE:g} s and was ended")
             if now - last > self.timeout:
                 return self._end(f"no progress for {self.timeout:g} s (watchdog.timeout): the loop was ended")
+
+    def _died(self) -> tuple[str, str, None]:
         return FAILED, f"the run's loop {_death(self.proc.wait())}, {self._where()}", None
 
-    def _where(self) -> str:
-        from fmpy import read_model_description
+    def _without_pipe(self) -> tuple[str, str, None]:
+        """The pipe's end: the loop died (its exit is at hand), or something in it closed the
+        descriptors it does not own (a foreign FMU) and it lives on: ended after EXIT_GRACE."""
+        end = time.monotonic() + EXIT_GRACE
+        while time.monotonic() < end:
+            if self.proc.poll() is not None:
+                return self._died()
+            time.sleep(POLL / 10)
+        return self._end("the loop closed its connection to the supervisor (an FMU closed descriptors it does not "
+                         "own?) and did not end: it was ended")
 
-        fmus = [(name, path.name, read_model_description(str(path)).fmiVersion.startswith("3"))
-                for name, path in self.fmus]
-        return f"{describe(self.activity.call, fmus)}, at t = {self.activity.t:.6g} s"
+    def _where(self) -> str:
+        return f"{describe(self.activity.call, self.named)}, at t = {self.activity.t:.6g} s"
 
     def _end(self, why: str) -> tuple[str, str, None]:
         where = self._where()

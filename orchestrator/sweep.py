@@ -110,8 +110,10 @@ def plan(sw: Sweep) -> list[dict[str, Any]]:
 def dask_setup(worker) -> None:
     """Run by Dask in each local worker as it starts (the cluster's preload): a terminal's Ctrl-C
     reaches the whole process group, and the sweep's own process ends the cluster in order; a
-    worker that acted on it too would die mid-task with tracebacks."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    worker that acted on it too would die mid-task with tracebacks. (SIGTERM stays: the cluster
+    ends its workers with it.)"""
+    for sig in (signal.SIGINT, signal.SIGHUP, signal.SIGQUIT):
+        signal.signal(sig, signal.SIG_IGN)
 
 
 def run_id(overrides: dict) -> str:
@@ -213,6 +215,10 @@ def check_points(path: Path, sw: Sweep, lines: dict, base: str) -> None:
 def execute_sweep(path: str | Path, workers: int | None = None, scheduler: str | None = None,
                   progress=None) -> tuple[Path, list[dict]]:
     """Run every planned run not yet in results.csv; returns the table's path and all its rows."""
+    cores = os.cpu_count() or 1
+    if workers is not None and workers > cores:  # each runs a loop and its supervisor: more only queue
+        raise InputError([Problem("--workers", None, "", f"{workers}: this machine has {cores} cores; at most "
+                                                          f"{cores} local workers")])
     path = Path(path)
     sw, lines = _read_sweep(path)
     base = str((path.parent / sw.base).resolve())
@@ -247,11 +253,7 @@ def _run_points(sw: Sweep, base: str, table: Path, workers, scheduler, progress)
             logs.mkdir(exist_ok=True)
         cluster = None
         if scheduler:
-            try:
-                client = Client(scheduler, timeout=SCHEDULER_TIMEOUT)
-            except (OSError, ValueError, TypeError) as exc:
-                raise InputError([Problem("--scheduler", None, "", f"cannot reach a Dask scheduler at '{scheduler}' "
-                                                                  f"within {SCHEDULER_TIMEOUT} s: {exc}")]) from None
+            client = _scheduler_client(scheduler)
         else:
             cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
                                    preload=["orchestrator.sweep"])  # dask_setup: Ctrl-C is this process's
@@ -274,6 +276,39 @@ def _run_points(sw: Sweep, base: str, table: Path, workers, scheduler, progress)
             if cluster is not None:
                 cluster.close()
     return rows
+
+
+def _scheduler_client(address: str):
+    """A client of the Dask scheduler at address, with a worker to run on; exit 2 naming the address
+    where none answers as a Dask scheduler within SCHEDULER_TIMEOUT s (a silent listener, another
+    server, a scheduler without workers): the whole handshake is bounded, not only the connect."""
+    import asyncio
+
+    from dask.distributed import Client
+
+    def refused(why: str) -> InputError:
+        return InputError([Problem("--scheduler", None, "", f"cannot reach a Dask scheduler at '{address}' within "
+                                                          f"{SCHEDULER_TIMEOUT} s: {why}")])
+
+    async def probe() -> None:
+        client = None
+        try:
+            client = Client(address, asynchronous=True, timeout=SCHEDULER_TIMEOUT)
+            await client
+            await client.wait_for_workers(1, timeout=SCHEDULER_TIMEOUT)
+        finally:
+            if client is not None:  # closed here, in its loop, whatever happened
+                await asyncio.wait_for(client.close(), 2)
+
+    try:
+        asyncio.run(asyncio.wait_for(probe(), SCHEDULER_TIMEOUT))
+    except (asyncio.TimeoutError, TimeoutError):
+        raise refused("no answer as a Dask scheduler with workers") from None
+    except MemoryError:  # another server's bytes read as a frame's length
+        raise refused("what answered is not a Dask scheduler") from None
+    except Exception as exc:  # noqa: BLE001 - not a scheduler: a refused port, another protocol, bad bytes
+        raise refused(f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__) from None
+    return Client(address, timeout=SCHEDULER_TIMEOUT)
 
 
 # metric → (its name on an axis, unit, factor from the table's SI value, log scale); None: an

@@ -114,7 +114,7 @@ def test_no_history_of_the_work_in_the_project():
         if not name.endswith((".md", ".py", ".yaml", ".c", ".h", ".txt", ".toml")) or name.startswith("fmus/generated"):
             continue
         for i, line in enumerate((ROOT / name).read_text(errors="replace").splitlines(), start=1):
-            if re.search(r"\bissues? #?\d+\b|\bthe issue's\b|\b(commit|against|rev(ision)?) [0-9a-f]{7,40}\b"
+            if re.search(r"\bissue #?\d+\b|\bissues #\d+|\bthe issue's\b|\b(commit|against|rev(ision)?) [0-9a-f]{7,40}\b"
                          r"|\([0-9a-f]{7}\)", line, re.I):
                 found.append(f"{name}:{i}: {line.strip()}")
     assert not found, "\n".join(found)

@@ -23,7 +23,7 @@ from orchestrator.runlog import read_metadata, read_topics, summary_of
 from tests.support.pace import bound
 from tests.support.checks import PAPER_ROBOT, ROOT
 from tests.support.modules import random_settings
-from tests.support.foreign import pd_builder
+from tests.support.foreign import faulty_pd_scenarios, pd_builder
 
 pytestmark = pytest.mark.slow  # closed-loop runs and subprocesses: pytest -m 'not slow' skips them
 
@@ -39,21 +39,7 @@ FAULTS = {"segv": (STEP, "if (t > 0.05) { volatile int *p = 0; *p = 1; }"),
 @pytest.fixture(scope="module")
 def faulty(tmp_path_factory):
     """fault → a scenario whose module 3 is the PD FMU with that fault (0.3 s, flushed every 0.01 s)."""
-    folder = tmp_path_factory.mktemp("faulty")
-    source = (ROOT / "examples" / "pd_controller" / "pd_controller.c").read_text()
-    build, out = pd_builder(), {}
-    for name, (anchor, fault) in FAULTS.items():
-        assert source.count(anchor) == 1
-        patched = folder / f"{name}.c"
-        patched.write_text(source.replace(anchor, anchor + fault + "\n"))
-        fmu = build(folder / f"{name}.fmu", patched)
-        data = yaml.safe_load((ROOT / "scenarios" / "mixed_toolchain.yaml").read_text())
-        data.update(extends=str(ROOT / "scenarios" / "paper_3module.yaml"), duration=0.3,
-                    logging={"flush_interval": 0.01})
-        data["fmus"]["modules"][3]["path"] = str(fmu)
-        out[name] = folder / f"{name}.yaml"
-        out[name].write_text(yaml.safe_dump(data))
-    return out
+    return faulty_pd_scenarios(tmp_path_factory.mktemp("faulty"), FAULTS, 0.3)
 
 
 def vdcsim(*args, timeout=None, **popen):

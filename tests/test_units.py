@@ -3,6 +3,7 @@ the value and the unit expected (a trajectory in degrees, a latency in µs, a bu
 shorter than a period), or warned before the run (most cycles late, records asked for faster than
 the periods that make them). Each check is held against the arithmetic it stands for."""
 import numpy as np
+import yaml
 import pytest
 
 from controllers.trajectory import quintic_blend
@@ -66,3 +67,29 @@ def test_records_asked_for_faster_than_the_periods_are_warned_for(capsys):
     code, err = validate(capsys, "logging.plant_rate=5000")
     assert code == 0 and "logging.plant_rate: 5000 Hz is above the master rate 1000 Hz" in err
     assert "logging.display_rate" not in err
+
+
+@pytest.mark.parametrize("override, text", [
+    ("controller.lambda=1e308", "λ = 1e+308 1/s is above 10 × the slave rate (100000 1/s)"),
+    ("controller.k_ratio=1e308", "k / I_m = 1e+308 1/s is above 10 × the slave rate"),
+    ("controller.k=0", "joint 1: 0 N m s/rad; a joint's gain k must be above 0"),
+    ("controller.k=[0.5,1,-2]", "joint 3: -2 N m s/rad"),
+])
+def test_gains_no_loop_can_follow_are_refused(capsys, override, text):
+    code, err = validate(capsys, override)
+    assert code == 2 and text in err, err
+    assert validate(capsys, "controller.lambda=99000")[0] == 0  # just below the bound: valid (if unwise)
+
+
+@pytest.mark.parametrize("change, key", [
+    ({"joint": {"gear_ratio": 1e308}}, "joint.gear_ratio"), ({"link_a": {"mass": 1e308}}, "link_a.mass"),
+    ({"A_U_T": {"translation": [1e308, 0, 0]}}, "A_U_T.translation[0]"),
+    ({"joint": {"rotor_inertia": 1e300}}, "joint.rotor_inertia"),
+])
+def test_robot_data_whose_products_overflow_are_refused_at_their_key(tmp_path, capsys, change, key):
+    robot = tmp_path / "big.yaml"
+    robot.write_text(yaml.safe_dump({"robot": {"extends": str(ROOT / "scenarios" / "robots" / "paper_3module.yaml"),
+                                               "name": "big", "modules": {"module1": change}}}))
+    assert cli.main(["robot", str(robot)]) == 2
+    err = capsys.readouterr().err
+    assert f"robot.modules[0].{key}: Input should be less than or equal to" in err and "Traceback" not in err, err

@@ -20,6 +20,11 @@ from .rigid_body import theta_from_physical
 from .spatial import U, rotation_from_rpy
 
 Vec3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
+# bounds of what an arm could be, so that no product of its data overflows: a km of arm, a kt of mass
+MAX_LENGTH, MAX_MASS, MAX_INERTIA, MAX_GEAR = 1e3, 1e6, 1e9, 1e5  # m, kg, kg m², motor turns per joint turn
+Length3 = Annotated[list[Annotated[float, Field(ge=-MAX_LENGTH, le=MAX_LENGTH, allow_inf_nan=False)]],
+                    Field(min_length=3, max_length=3)]
+Moment = Annotated[float, Field(gt=0, le=MAX_INERTIA, allow_inf_nan=False)]
 Row3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
 
 
@@ -55,7 +60,8 @@ class Transform(Strict):
     """A constant frame pair XUY: ``rotation`` XRY and ``translation`` XrXY (origin of Y in X), m."""
 
     rotation: Rotation = Field(Rotation(rpy=[0.0, 0.0, 0.0]), description="the child frame's orientation in the parent")
-    translation: Vec3 = Field([0.0, 0.0, 0.0], description="origin of the child frame in the parent, m")
+    translation: Length3 = Field([0.0, 0.0, 0.0], description="origin of the child frame in the parent, m (at most "
+                                                               f"{MAX_LENGTH:g} m a coordinate)")
 
     @cached_property
     def U(self) -> np.ndarray:
@@ -65,9 +71,9 @@ class Transform(Strict):
 class Inertia(Strict):
     """Inertia tensor about the centre of mass, kg m² (tensor entries: xy = −∫xy dm)."""
 
-    xx: Positive = Field(description="I_xx about the centre of mass, kg m²")
-    yy: Positive = Field(description="I_yy about the centre of mass, kg m²")
-    zz: Positive = Field(description="I_zz about the centre of mass, kg m²")
+    xx: Moment = Field(description="I_xx about the centre of mass, kg m²")
+    yy: Moment = Field(description="I_yy about the centre of mass, kg m²")
+    zz: Moment = Field(description="I_zz about the centre of mass, kg m²")
     xy: Finite = Field(0.0, description="the tensor's entry I_xy = −∫xy dm, kg m²")
     xz: Finite = Field(0.0, description="the tensor's entry I_xz = −∫xz dm, kg m²")
     yz: Finite = Field(0.0, description="the tensor's entry I_yz = −∫yz dm, kg m²")
@@ -89,8 +95,8 @@ class Inertia(Strict):
 
 
 class Link(Strict):
-    mass: Positive = Field(description="kg")
-    com: Vec3 = Field(description="centre of mass in the link's frame, m")
+    mass: Annotated[float, Field(gt=0, le=MAX_MASS, allow_inf_nan=False)] = Field(description=f"kg (at most {MAX_MASS:g})")
+    com: Length3 = Field(description="centre of mass in the link's frame, m")
     inertia: Inertia = Field(description="inertia tensor about the centre of mass, kg m²")
 
     @cached_property
@@ -102,8 +108,9 @@ class Link(Strict):
 class Joint(Strict):
     """Joint data of (27); friction and disturbance act on the joint (link-side) coordinate."""
 
-    rotor_inertia: Positive = Field(description="motor rotor inertia J_m, motor side, kg m²")
-    gear_ratio: Annotated[float, Field(ge=1, allow_inf_nan=False)] = Field(description="N, motor turns per joint turn")
+    rotor_inertia: Moment = Field(description="motor rotor inertia J_m, motor side, kg m²")
+    gear_ratio: Annotated[float, Field(ge=1, le=MAX_GEAR, allow_inf_nan=False)] = Field(
+        description=f"N, motor turns per joint turn (1 to {MAX_GEAR:g})")
     coulomb: NonNegative = Field(0.0, description="Coulomb friction F_c, N m")
     viscous: NonNegative = Field(0.0, description="viscous friction b, N m s/rad")
     coulomb_smoothing: Positive = Field(1e-3, description="ε of the smooth sign tanh(q̇/ε), rad/s")

@@ -67,6 +67,32 @@ _Loader.add_implicit_resolver(
 )
 
 
+def _expanded(node, memo: dict, depth: int = 0) -> int:
+    """The nodes a composed document has with its aliases and merge keys expanded, counted on its
+    graph (each node once, memo by identity: linear in the text) before anything is expanded — a
+    few hundred bytes of nested `<<` merges or aliases would otherwise expand to gigabytes first."""
+    if id(node) in memo:
+        return memo[id(node)]
+    if depth > MAX_DEPTH:
+        raise _TooLarge(f"nested deeper than {MAX_DEPTH} levels")
+    memo[id(node)] = MAX_NODES + 1  # an alias inside itself: too large
+    if isinstance(node, MappingNode):
+        total = 1 + sum(_expanded(k, memo, depth + 1) + _expanded(v, memo, depth + 1) for k, v in node.value)
+    elif isinstance(node, SequenceNode):
+        total = 1 + sum(_expanded(v, memo, depth + 1) for v in node.value)
+    else:
+        total = 1
+    memo[id(node)] = min(total, MAX_NODES + 1)
+    return memo[id(node)]
+
+
+def _checked(node):
+    """node, if its expansion stays within MAX_NODES (else _TooLarge)."""
+    if node is not None and _expanded(node, {}) > MAX_NODES:
+        raise _TooLarge(f"more than {MAX_NODES} YAML nodes (aliases and merge keys expanded); refusing to expand")
+    return node
+
+
 def _build(loader: _Loader, node, path: Path_, lines: dict[Path_, int], counter: list[int]) -> Any:
     counter[0] += 1
     if counter[0] > MAX_NODES:
@@ -113,7 +139,7 @@ def parse_value(text: str) -> Any:
         raise ValueError(f"longer than {MAX_VALUE_CHARS} characters")
     loader = _Loader(text)
     try:
-        node = loader.get_single_node()
+        node = _checked(loader.get_single_node())
         return None if node is None else _build(loader, node, (), {}, [0])
     except RecursionError:
         raise ValueError(f"nested deeper than {MAX_DEPTH} levels") from None
@@ -171,7 +197,7 @@ def read_yaml(path: str | Path) -> tuple[Any, dict[Path_, int]]:
     loader = None
     try:
         loader = _Loader(text)  # the reader already refuses control characters
-        node = loader.get_single_node()
+        node = _checked(loader.get_single_node())
         if node is None:
             raise InputError([Problem(name, None, "", "the file is empty; expected a YAML mapping")])
         data = _build(loader, node, (), lines, [0])

@@ -87,7 +87,7 @@ class BatchTick:
                  cache: Path):
         fn = _function(cache, "vdcsim_tick")
         fn.argtypes = [ctypes.POINTER(_Tick), ctypes.c_double]
-        self.fmus, n = fmus, len(fmus)
+        self.fmus, n, self.tau = fmus, len(fmus), tau
         ns = sensors.shape[1]
         assert sensors.shape[0] == n and sensors.flags.c_contiguous and times.size == tau.size == n
         assert all(len(p.vrs) <= ns for p in sensor_ports)
@@ -113,9 +113,11 @@ class BatchTick:
         self.failed(self.fn(self._ctx, t))
 
     def failed(self, code: int) -> None:
-        """Raise for vdcsim_tick's failed call (code ≥ 0), naming the module and the call."""
+        """Raise for vdcsim_tick's failed call or non-finite torque (code ≥ 0), naming the module."""
         if code >= 0:
-            k, what = divmod(code, 3)
+            k, what = divmod(code, 4)
+            if what == 3:
+                self.fmus[k].non_finite("torque", self.tau[k])
             self.fmus[k]._failed(("doStep", "setReal", "getReal")[what])
 
 
@@ -277,7 +279,7 @@ class _Periods(ctypes.Structure):
                 + [("recorded", ctypes.c_int), ("cycled", ctypes.c_int), ("pending", ctypes.c_void_p)])
 
 
-DIVERGED, CYCLE = -3, 1000  # vdcsim_periods' outcomes besides -1, -4 (stopped: the run loop asks) and a tick's failure
+DIVERGED, CYCLE = -3, 1 << 24  # (VDCSIM_CYCLE_FAILED of tick.h) vdcsim_periods' outcomes besides -1, -4 (stopped: the run loop asks) and a tick's failure
 
 
 class PeriodBlock:

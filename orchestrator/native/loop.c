@@ -175,7 +175,7 @@ static int record(const Periods *pp, int i) {
 }
 
 /* Returns -1 (every period done), -2 with a Python exception set, -3 diverged at the period start of
- * row recorded - 1, -4 stopped on request after cycled periods, vdcsim_tick's failed call, or 1000 +
+ * row recorded - 1, -4 stopped on request after cycled periods, vdcsim_tick's failed call, or VDCSIM_CYCLE_FAILED +
  * vdcsim_cycle's. */
 int vdcsim_periods(Periods *pp) {
     const Loop *c = pp->loop;
@@ -190,7 +190,7 @@ int vdcsim_periods(Periods *pp) {
         if ((failed = vdcsim_tick(c->tick, t0)) >= 0) return failed;
         memcpy(pp->cycle_in, pp->inputs + i * cc->n_cycle, sizeof(double) * cc->n_cycle);
         memcpy(pp->cycle_in_i, (const char *)pp->inputs_i + i * cc->n_cycle_i * integer, cc->n_cycle_i * integer);
-        if ((failed = vdcsim_cycle(cc)) >= 0) return 1000 + failed;
+        if ((failed = vdcsim_cycle(cc)) >= 0) return VDCSIM_CYCLE_FAILED + failed;
         failed = record(pp, i);
         pp->recorded++;
         if (failed < 0) return -3;

@@ -1,11 +1,14 @@
 /* One slave-loop tick for every module controller in one call: step each FMU to t, set its
  * sensors, read its torque. The FMI functions come as pointers from the FMUs already loaded, so
- * the per-tick cost is these C calls alone. Returns -1, or 3k + {0: doStep, 1: set, 2: get} of the
- * first call of module k that returned an error (fmiDiscard or worse).
+ * the per-tick cost is these C calls alone. Returns -1, or 4k + {0: doStep, 1: set, 2: get} of the
+ * first call of module k that returned an error (fmiDiscard or worse), or 4k + 3 where module k's
+ * torque is not finite (a foreign controller's NaN is named here, before the plant gets it).
  *
  * Each call is announced in the run's Activity (orchestrator/activity.py) before it is made, as
  * codes[i] for the call numbered i as above, and cleared after: a supervisor that finds the loop
  * crashed or stuck reads there which FMU and function it was in. */
+#include <math.h>
+
 #include "tick.h"
 
 int vdcsim_tick(const Tick *c, double t) {
@@ -25,7 +28,7 @@ int vdcsim_tick(const Tick *c, double t) {
                 s = ((step2_t)c->step[k])(comp, c->times[k], h, 1);
             }
             DONE(c);
-            if (s > 1) return 3 * k;
+            if (s > 1) return 4 * k;
             c->times[k] = t;
         }
         ANNOUNCE(c, 3 * k + 1);
@@ -33,13 +36,17 @@ int vdcsim_tick(const Tick *c, double t) {
                                                c->ns_k[k])
                          : ((set2_t)c->set[k])(comp, c->vr_sensors + c->ns * k, c->ns_k[k], c->sensors + c->ns * k)) > 1) {
             DONE(c);
-            return 3 * k + 1;
+            return 4 * k + 1;
         }
         ANNOUNCE(c, 3 * k + 2);
         if ((c->fmi == 3 ? ((get3_t)c->get[k])(comp, c->vr_tau + k, 1, c->tau + k, 1)
                          : ((get2_t)c->get[k])(comp, c->vr_tau + k, 1, c->tau + k)) > 1) {
             DONE(c);
-            return 3 * k + 2;
+            return 4 * k + 2;
+        }
+        if (!isfinite(c->tau[k])) {
+            DONE(c);
+            return 4 * k + 3;
         }
     }
     DONE(c);

@@ -14,6 +14,8 @@ typedef struct {
 
 #define ANNOUNCE(c, i) ((c)->activity->call = (c)->codes[i])
 #define DONE(c) ((c)->activity->call = 0)
+/* vdcsim_periods: the number of a failed call of the cycle, from here up (a tick's below it) */
+#define VDCSIM_CYCLE_FAILED (1 << 24)
 
 typedef int (*step2_t)(void *, double, double, int);
 typedef int (*step3_t)(void *, double, double, bool, bool *, bool *, bool *, double *);

@@ -23,3 +23,24 @@ def pd_builder():
 def python_pd_builder():
     """The pythonfmu example's build(out, source) function."""
     return _builder(PYTHON_PD_BUILD)
+
+
+def faulty_pd_scenarios(folder, faults: dict, duration: float, headers: str = "") -> dict:
+    """fault → a scenario (the paper's, `duration` s, flushed every 0.01 s) whose module 3 is the C PD
+    example with that fault: faults maps a name to (an anchor in pd_controller.c, the code put after
+    it); headers go before the source (the includes the code needs)."""
+    import yaml
+
+    source, build, out = (ROOT / "examples" / "pd_controller" / "pd_controller.c").read_text(), pd_builder(), {}
+    for name, (anchor, code) in faults.items():
+        assert source.count(anchor) == 1, name
+        patched = folder / f"{name}.c"
+        patched.write_text(headers + source.replace(anchor, anchor + code + "\n"))
+        fmu = build(folder / f"{name}.fmu", patched)
+        data = yaml.safe_load((ROOT / "scenarios" / "mixed_toolchain.yaml").read_text())
+        data.update(extends=str(ROOT / "scenarios" / "paper_3module.yaml"), duration=duration,
+                    logging={"flush_interval": 0.01})
+        data["fmus"]["modules"][3]["path"] = str(fmu)
+        out[name] = folder / f"{name}.yaml"
+        out[name].write_text(yaml.safe_dump(data))
+    return out
