@@ -273,7 +273,8 @@ def part7(rounds: int = 2) -> dict:
             for duration in (2, 12):
                 start = time.perf_counter()
                 subprocess.run([sys.executable, "-m", "orchestrator.cli", "run", str(SCENARIOS / f"{name}.yaml"),
-                                "--set", f"duration={duration}", "-o", str(TMP / "cli.mcap"), "-q"], check=True)
+                                "--set", f"duration={duration}", "-o", str(TMP / "cli.mcap"), "-q"], check=True,
+                               capture_output=True)  # on Ctrl-C the bench alone says "interrupted"
                 wall.setdefault(duration, []).append(time.perf_counter() - start)
                 sc, robot = scenario(name, f"duration={duration}")
                 before = os.times()
