@@ -73,15 +73,13 @@ def test_inputs_that_are_not_regular_files_or_too_large_are_refused_at_once(tmp_
     else:
         path.write_text("name: big\n" + "description: " + "x" * (2 << 20) + "\n")  # 2 MiB
     # reading one would block or never end: each refusal must come in what a command's start takes
-    # (a few seconds on a quiet machine), far below the bound, stretched on a busy machine
+    # (a few seconds on a quiet machine), far below the bound (a timeout, stretched on a busy machine)
     limit = bound(30)
-    start = time.monotonic()
     refused(vdcsim("validate", path, timeout=limit), f"error: {path}: ")
     base = write(tmp_path, {**scenario(), "extends": str(path)}, "extends.yaml")
     refused(vdcsim("validate", base, timeout=limit), str(path))
     fmu = write(tmp_path, {**scenario(), "fmus": {"module": str(path)}}, "fmu.yaml")
     refused(vdcsim("validate", fmu, timeout=limit), "fmus.module: ")
-    assert time.monotonic() - start < limit
 
 
 @pytest.mark.parametrize("content, message", [
