@@ -417,55 +417,65 @@ def _mean_delay(d) -> float:
 
 def _unit_problems(sc: Scenario, robot: Robot, file: str, lines) -> list:
     """Values that are valid numbers but cannot be meant in the unit the key has: a motion beyond
-    the joints' limits (degrees for rad?), a latency at or beyond the period (µs for s?), a bus
-    slower than one frame a period (Mbit/s for bit/s?), a run shorter than one period."""
-    problems, T = [], sc.T
-    if sc.duration < T:
+    the joints' limits (degrees for rad?), gains no loop follows, a latency at or beyond the period
+    (µs for s?), a bus slower than one frame a period (Mbit/s for bit/s?), a run shorter than a period."""
+    problems = []
+    if sc.duration < sc.T:
         problems.append(problem_at(file, lines, ("duration",), f"{sc.duration:g} s is shorter than one period "
-                                   f"(T = 1/rates.master = {T:g} s): the run would have nothing to log"))
-    joints = [m.joint for m in robot.modules]
+                                   f"(T = 1/rates.master = {sc.T:g} s): the run would have nothing to log"))
+    for why in (_trajectory_problems(sc, robot), _gain_problems(sc, robot), _network_problems(sc)):
+        problems += [problem_at(file, lines, loc, text) for loc, text in why]
+    return problems
+
+
+def _trajectory_problems(sc: Scenario, robot: Robot) -> list:
+    out = []
     for loc, lo, hi, rate in _trajectory_extremes(sc, robot.n):
-        for k, j in enumerate(joints):
-            (low, high), reach = j.position_limits, hi[k] if hi[k] > j.position_limits[1] else lo[k]
+        for k, joint in enumerate(m.joint for m in robot.modules):
+            low, high = joint.position_limits
             if lo[k] < low or hi[k] > high:
-                problems.append(problem_at(file, lines, loc, (
-                    f"joint {k + 1}'s desired angle reaches {reach:g} rad, beyond its position limits "
-                    f"[{low:g}, {high:g}] rad (robot file): angles are in rad ({reach:g}° would be "
-                    f"{np.radians(reach):.4g} rad)")))
-            elif rate[k] > j.velocity_limit:
-                problems.append(problem_at(file, lines, loc, (
-                    f"joint {k + 1}'s desired rate reaches {rate[k]:.4g} rad/s, beyond its velocity limit "
-                    f"{j.velocity_limit:g} rad/s (robot file), where a run is stopped as diverged: angles in "
-                    "rad, durations in s")))
-    c, fastest = sc.controller, GAIN_RATES * sc.rates.slave  # 1/s: a loop of that rate cannot follow faster
-    I_m = np.array([j.I_m for j in joints])
+                reach = hi[k] if hi[k] > high else lo[k]
+                out.append((loc, f"joint {k + 1}'s desired angle reaches {reach:g} rad, beyond its position limits "
+                                 f"[{low:g}, {high:g}] rad (robot file): angles are in rad ({reach:g}° would be "
+                                 f"{np.radians(reach):.4g} rad)"))
+            elif rate[k] > joint.velocity_limit:
+                out.append((loc, f"joint {k + 1}'s desired rate reaches {rate[k]:.4g} rad/s, beyond its velocity "
+                                 f"limit {joint.velocity_limit:g} rad/s (robot file), where a run is stopped as "
+                                 "diverged: angles in rad, durations in s"))
+    return out
+
+
+def _gain_problems(sc: Scenario, robot: Robot) -> list:
+    out, c, fastest = [], sc.controller, GAIN_RATES * sc.rates.slave  # 1/s: a loop of that rate follows no faster
+    I_m = np.array([m.joint.I_m for m in robot.modules])
     k = per_joint(c.k, robot.n) if c.k is not None else c.k_ratio * I_m
     for loc, rate, what in ((("controller", "lambda"), np.array([c.lambda_]), "λ"),
                             (("controller", "k" if c.k is not None else "k_ratio"), k / I_m, "k / I_m")):
         if (bad := np.flatnonzero(~(rate <= fastest))).size:
-            problems.append(problem_at(file, lines, loc, (
-                f"{what} = {rate[bad[0]]:.4g} 1/s is above {GAIN_RATES:g} × the slave rate ({fastest:g} 1/s): no "
-                "loop of that rate follows it (gains are in 1/s, k in N m s/rad)")))
+            out.append((loc, f"{what} = {rate[bad[0]]:.4g} 1/s is above {GAIN_RATES:g} × the slave rate "
+                             f"({fastest:g} 1/s): no loop of that rate follows it (gains are in 1/s, k in N m s/rad)"))
     if c.k is not None and (bad := np.flatnonzero(~(k > 0))).size:
-        problems.append(problem_at(file, lines, ("controller", "k"), f"joint {bad[0] + 1}: {k[bad[0]]:g} N m s/rad; a "
-                                                                      "joint's gain k must be above 0"))
-    net = sc.network
+        out.append((("controller", "k"), f"joint {bad[0] + 1}: {k[bad[0]]:g} N m s/rad; a joint's gain k must be "
+                                         "above 0"))
+    return out
+
+
+def _network_problems(sc: Scenario) -> list:
+    out, net, T = [], sc.network, sc.T
     for key, d in (("latency", net.latency), ("compute_master", net.compute_master),
                    ("compute_slave", net.compute_slave)):
         if isinstance(d, Bus):
             frame = (d.header_bits + d.word_bits) / d.bit_rate  # the shortest frame on the wire
             if frame >= T:
-                problems.append(problem_at(file, lines, ("network", key, "bit_rate"), (
-                    f"{d.bit_rate:g} bit/s takes {frame:g} s for the shortest frame, at or beyond the period "
-                    f"T = {T:g} s: every message would be late (bit rates are in bit/s: 100 Mbit/s is 1e8)")))
-            continue
-        least = _least_delay(d)
-        if least >= T:
+                out.append((("network", key, "bit_rate"), f"{d.bit_rate:g} bit/s takes {frame:g} s for the shortest "
+                            f"frame, at or beyond the period T = {T:g} s: every message would be late (bit rates "
+                            "are in bit/s: 100 Mbit/s is 1e8)"))
+        elif (least := _least_delay(d)) >= T:
             field = {"fixed": "value", "uniform": "low", "normal": "mean"}[d.type]
-            problems.append(problem_at(file, lines, ("network", key, field), (
-                f"{least:g} s is at or beyond the period T = 1/rates.master = {T:g} s: every message would be "
-                f"late (times are in s: 100 µs is 1e-4)")))
-    return problems
+            out.append((("network", key, field), f"{least:g} s is at or beyond the period T = 1/rates.master = "
+                                                 f"{T:g} s: every message would be late (times are in s: 100 µs "
+                                                 "is 1e-4)"))
+    return out
 
 
 def _integration_problems(sc: Scenario, robot: Robot, file: str, lines) -> list:

@@ -4,7 +4,6 @@ cost is the file's data, not its apparent size. The oracle is mcap's own reader 
 log: which chunks lie wholly before a cut, and the messages each of them holds."""
 import io
 import os
-import time
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -18,7 +17,6 @@ from controllers.description.yamlio import InputError
 from orchestrator.run import execute
 from orchestrator.runlog import recover
 from orchestrator.scenario import load_scenario
-from tests.support.pace import bound
 from tests.support.scenarios import scenario, write
 
 HEALTH = [HealthCheck.function_scoped_fixture, HealthCheck.too_slow]
@@ -123,6 +121,14 @@ def test_a_sparse_tail_costs_nothing(log, tmp_path):
     path = tmp_path / "sparse.mcap"
     path.write_bytes(data[:len(data) // 2])
     os.truncate(path, 1 << 30)  # 1 GiB apparent, ~45 kB of data
-    start = time.monotonic()
+    before = _bytes_read()
     assert recover(path, tmp_path / "out.mcap") == whole_before(chunks, len(data) // 2)
-    assert time.monotonic() - start < bound(5.0)  # a scan of the apparent size would take minutes
+    assert _bytes_read() - before < 4 * len(data)  # the data and its recovery; a scan of the apparent size: 1 GiB
+
+
+def _bytes_read() -> int:
+    """What this process has read from files so far (Linux's /proc/self/io, rchar)."""
+    for line in open("/proc/self/io"):
+        if line.startswith("rchar:"):
+            return int(line.split()[1])
+    raise AssertionError("no rchar in /proc/self/io")

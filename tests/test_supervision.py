@@ -21,6 +21,7 @@ from orchestrator.fmu import FMUError, FMUInstance
 from orchestrator.fmu_cache import default_fmu
 from orchestrator.runlog import read_metadata, read_topics, summary_of
 from tests.support.pace import bound
+from tests.support.waiting import until
 from tests.support.checks import PAPER_ROBOT, ROOT
 from tests.support.modules import random_settings
 from tests.support.foreign import faulty_pd_scenarios, pd_builder
@@ -91,9 +92,7 @@ def test_an_fmu_that_never_returns_is_ended_by_the_watchdog_naming_the_call(faul
     look stuck); the run must end well within a generous multiple of it (it would hang for ever)."""
     out = tmp_path / "hang.mcap"
     timeout = round(bound(1.5), 1)
-    start = time.monotonic()
-    run = vdcsim("run", faulty["hang"], "-o", out, "-q", "--timeout", str(timeout))
-    assert time.monotonic() - start < bound(30)
+    run = vdcsim("run", faulty["hang"], "-o", out, "-q", "--timeout", str(timeout), timeout=bound(30))
     line = (f"no progress for {timeout:g} s (watchdog.timeout): the loop was ended; it was in FMU 'module3' "
             "(hang.fmu), fmi2DoStep, at t = 0.0502 s")
     assert run.returncode == 1 and run.stderr.splitlines()[0] == f"run failed: {line}", run.stderr
@@ -106,17 +105,12 @@ def test_sigterm_and_ctrl_c_end_a_run_stuck_in_an_fmu_within_a_second(faulty, tm
     out = tmp_path / "stuck.mcap"
     proc = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "run", str(faulty["hang"]), "-o", str(out),
                              "-q"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
-    partial, deadline = out.with_name(out.name + ".partial"), time.monotonic() + bound(60)
-    while time.monotonic() < deadline and (not partial.exists() or partial.stat().st_size < 30_000):
-        time.sleep(0.05)  # periods flushed every 0.01 s until the FMU hangs in period 50 (the log is
-        # written to its .partial until it is finished)
-    time.sleep(1.0)
+    partial = out.with_name(out.name + ".partial")  # written to until the log is finished
+    until(lambda: partial.exists() and partial.stat().st_size >= 30_000, proc, "periods were flushed")  # every
+    time.sleep(1.0)  # 0.01 s, until the FMU hangs in period 50
     assert proc.poll() is None
-    limit = bound(1.0)  # the loop is given 0.5 s, then the log is finished: a second, on a quiet machine
-    sent = time.monotonic()
-    proc.send_signal(sig)
-    _, err = proc.communicate(timeout=bound(60))
-    assert time.monotonic() - sent < limit, err
+    proc.send_signal(sig)  # the loop is given 0.5 s, then the log is finished: a second, on a quiet machine
+    _, err = proc.communicate(timeout=bound(1.0))
     line = ("interrupted: the loop did not stop within 0.5 s and was ended; it was in FMU 'module3' (hang.fmu), "
             "fmi2DoStep, at t = 0.0502 s")
     assert proc.returncode == 1 and err.splitlines()[0] == f"run failed: {line}", err

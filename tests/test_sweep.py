@@ -15,6 +15,7 @@ from orchestrator.run import execute
 from orchestrator.scenario import load_scenario
 from orchestrator.sweep import plan, load_sweep, run_id
 from tests.support.pace import bound
+from tests.support.waiting import left_in_session, until
 from tests.support.scenarios import scenario, write
 
 pytestmark = pytest.mark.slow  # closed-loop runs and subprocesses: pytest -m 'not slow' skips them
@@ -117,7 +118,6 @@ def test_ctrl_c_ends_a_sweep_with_one_line_keeping_its_finished_runs_and_no_proc
     servers and loops): the sweep's own process ends the cluster in order, and only it speaks."""
     import os
     import signal
-    import time
 
     base = write(tmp_path, scenario(duration=0.3), "base.yaml")
     sw = {"name": "long", "base": base.name, "output": "out", "axes": [{"key": "seed", "values": list(range(40))}]}
@@ -125,22 +125,11 @@ def test_ctrl_c_ends_a_sweep_with_one_line_keeping_its_finished_runs_and_no_proc
     path.write_text(yaml.safe_dump(sw))
     proc = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "sweep", str(path), "--workers", "2"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
-    table, deadline = tmp_path / "out" / "results.csv", time.monotonic() + bound(240)
-    while time.monotonic() < deadline and proc.poll() is None and (
-            not table.exists() or len(table.read_text().splitlines()) < 3):
-        time.sleep(0.1)  # two runs finished
-    assert proc.poll() is None, proc.communicate()
+    table = tmp_path / "out" / "results.csv"
+    until(lambda: table.exists() and len(table.read_text().splitlines()) >= 3, proc, "two runs finished")
     os.killpg(proc.pid, signal.SIGINT)
     out, err = proc.communicate(timeout=bound(60))
     assert proc.returncode == 1 and err == "interrupted\n", err
     rows = table.read_text().splitlines()
     assert 3 <= len(rows) < 41 and all(",ok," in r for r in rows[1:])
-    deadline = time.monotonic() + bound(10)
-    while time.monotonic() < deadline:  # the workers and what they started end with the cluster
-        try:
-            os.killpg(proc.pid, 0)
-        except ProcessLookupError:
-            break
-        time.sleep(0.1)
-    else:
-        raise AssertionError("processes of the sweep's group outlived it")
+    assert left_in_session(proc.pid) == []  # the workers and what they started end with the cluster
