@@ -233,11 +233,12 @@ def execute_sweep(path: str | Path, workers: int | None = None, scheduler: str |
 
 def _run_points(sw: Sweep, base: str, table: Path, workers, scheduler, progress) -> list[dict]:
     """The runs not yet in the table, on Dask, each row written as it comes in; all the rows."""
-    # Dask's own warnings (tasks cancelled by a Ctrl-C, a worker killed at the cluster's end) are
-    # not the user's: a run that failed is a row with its reason. In this process and in the
-    # local workers it starts (they read Dask's configuration from the environment).
-    os.environ["DASK_LOGGING__DISTRIBUTED"] = "error"
-    logging.getLogger("distributed").setLevel(logging.ERROR)
+    # Dask's own messages as the cluster ends (tasks cancelled by a Ctrl-C, a worker killed, a
+    # worker's heartbeat to a scheduler already closed, logged as an error with its traceback) are
+    # not the user's: a run that failed is a row with its reason. In this process and in the local
+    # workers it starts (they read Dask's configuration from the environment).
+    os.environ["DASK_LOGGING__DISTRIBUTED"] = "critical"
+    logging.getLogger("distributed").setLevel(logging.CRITICAL)
     from dask.distributed import Client, LocalCluster, as_completed
 
     out_dir = table.parent
