@@ -19,15 +19,21 @@ import tempfile
 import time
 from pathlib import Path
 
+from orchestrator.process import interrupts
+
 ROOT = Path(__file__).resolve().parent.parent
 
 LOOP = r"""
 import json, sys, tempfile
 from pathlib import Path
-from orchestrator.cosim import CoSimulation
-from orchestrator.run import execute
-from orchestrator.scenario import load_scenario
-from orchestrator import interrupts
+try:  # the orchestrator's rooms; a tree from before them has its modules side by side
+    from orchestrator.cosim.loop import CoSimulation
+    from orchestrator.scenario.load import load_scenario
+    from orchestrator.supervision.run import execute
+except ModuleNotFoundError:
+    from orchestrator.cosim import CoSimulation
+    from orchestrator.run import execute
+    from orchestrator.scenario import load_scenario
 sc, robot = load_scenario(sys.argv[2], sys.argv[3:])
 tmp = Path(tempfile.mkdtemp())
 def once():

@@ -31,13 +31,14 @@ from pathlib import Path
 import numpy as np
 
 from controllers.description.robot import generated_robot
-from orchestrator.cosim import CoSimulation
-from orchestrator.fmu_cache import fmu_paths
-from orchestrator.run import execute
-from orchestrator.runlog import read_topics
-from orchestrator.scenario import Scenario, load_scenario
+from orchestrator.cosim.loop import CoSimulation
+from orchestrator.fmi.fmu_cache import fmu_paths
+from orchestrator.log.runlog import read_topics
+from orchestrator.scenario.load import load_scenario
+from orchestrator.scenario.model import Scenario
+from orchestrator.supervision.run import execute
 from plant_exudyn.plant import Plant
-from orchestrator import interrupts
+from orchestrator.process import interrupts
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 TMP = Path(tempfile.mkdtemp(prefix="vdcsim-bench-"))
@@ -94,7 +95,7 @@ def generated(n: int, variant: str, duration: float):
 def part2(duration):
     """The loop with its log, and Exudyn's own steps in one call (the floor), per n. A run that
     diverges is named, its loop not timed."""
-    from orchestrator.monitor import RunFailed
+    from orchestrator.cosim.monitor import RunFailed
 
     print("2. 10 kHz slaves, generated robots (s per simulated s): the loop with its log / Exudyn's steps alone")
     ns, out = (3, 6, 12, 24), {}
@@ -177,7 +178,7 @@ def part4(duration):
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
 
-    from orchestrator.ssp import export_ssp
+    from orchestrator.apps.ssp import export_ssp
 
     print("4. controller FMUs alone, 10 kHz steps: our calls vs libcosim (same FMUs, same step count)")
     sc, robot = scenario("paper_3module", f"duration={duration}")

@@ -17,11 +17,11 @@ from pathlib import Path
 
 import numpy as np
 
-from orchestrator.run import execute
-from orchestrator.runlog import read_topics
-from orchestrator.scenario import load_scenario
+from orchestrator.log.runlog import read_topics
+from orchestrator.scenario.load import load_scenario
+from orchestrator.supervision.run import execute
 from controllers.description.robot import load_robot
-from orchestrator import interrupts
+from orchestrator.process import interrupts
 
 ROOT = Path(__file__).resolve().parent.parent
 MODES = {"none": "paper_3module_compliant", "deflection": "paper_3module_compliant_deflection",

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 from mcap.reader import make_reader
 from mcap.writer import CompressionType, Writer
-from orchestrator import interrupts
+from orchestrator.process import interrupts
 
 SCHEMA = "\n".join(f"float64 f{i}" for i in range(40)).encode()
 CHANNELS = 7

@@ -15,14 +15,15 @@ import sys
 import tempfile
 from pathlib import Path
 
+from orchestrator.process import interrupts
+
 SCENARIO = Path(__file__).resolve().parent.parent / "scenarios" / "paper_3module.yaml"
 
 CHILD = r"""
 import json, resource, sys, time
-from orchestrator.run import execute
-from orchestrator.runlog import read_topics
-from orchestrator.scenario import load_scenario
-from orchestrator import interrupts
+from orchestrator.log.runlog import read_topics
+from orchestrator.scenario.load import load_scenario
+from orchestrator.supervision.run import execute
 sc, robot = load_scenario(sys.argv[1], [f"duration={sys.argv[2]}"])
 start = time.perf_counter()
 execute(sc, robot, sys.argv[3])

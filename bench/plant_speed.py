@@ -16,7 +16,7 @@ import numpy as np
 from controllers.description.robot import generated_robot
 from plant_exudyn.plant import Plant
 from plant_exudyn.settings import PlantSettings
-from orchestrator import interrupts
+from orchestrator.process import interrupts
 
 T = 1e-3  # torque update period
 

@@ -13,11 +13,11 @@ from pathlib import Path
 
 import numpy as np
 
-from fmus.embedded.replay import host_replay, recorded, run_parameters
-from orchestrator import interrupts
-from orchestrator.fmu_cache import default_fmu
-from orchestrator.run import execute
-from orchestrator.scenario import load_scenario
+from orchestrator.apps.embedded.replay import host_replay, recorded, run_parameters
+from orchestrator.fmi.fmu_cache import default_fmu
+from orchestrator.process import interrupts
+from orchestrator.scenario.load import load_scenario
+from orchestrator.supervision.run import execute
 
 ROOT = Path(__file__).resolve().parent.parent
 QUANTITIES = ["tau", "tau_star", "qdot_r", "C.A_Fstar_r[1]", "theta_hat_A[1]", "theta_hat_C[1]", "I_m_hat", "d_hat"]

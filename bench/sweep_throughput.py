@@ -12,8 +12,8 @@ from pathlib import Path
 
 import yaml
 
-from orchestrator.sweep import execute_sweep
-from orchestrator import interrupts
+from orchestrator.apps.sweep import execute_sweep
+from orchestrator.process import interrupts
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 
@@ -23,8 +23,8 @@ def set_up() -> None:
     loaded, instantiated and initialised; the plant; the compiled helpers) and the plant alone."""
     import numpy as np
 
-    from orchestrator.cosim import CoSimulation
-    from orchestrator.scenario import load_scenario
+    from orchestrator.cosim.loop import CoSimulation
+    from orchestrator.scenario.load import load_scenario
     from plant_exudyn.plant import Plant
 
     sc, robot = load_scenario(SCENARIOS / "paper_3module.yaml")

@@ -1,1 +1,5 @@
-"""The VDC reference core (numpy), the robot description and the CasADi code generation."""
+"""The VDC equations in numpy: the reference every FMU is tested against (kinematics, module
+control, the p-function adaptation, the stability terms), the controller settings, trajectories.
+
+May import: nothing.
+"""

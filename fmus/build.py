@@ -21,8 +21,8 @@ from xml.sax.saxutils import quoteattr
 import fmpy
 import numpy as np
 
-from . import variables
-from .variables import UNITS, Table
+from fmus import variables
+from fmus.variables import UNITS, Table
 
 HERE = Path(__file__).resolve().parent
 COMMON = HERE / "common"

@@ -1,7 +1,7 @@
 """The ``vdcsim`` command line. Exit codes: 0 ok, 1 run failed, 2 bad input."""
 from __future__ import annotations
 
-from orchestrator import interrupts
+from orchestrator.process import interrupts
 
 interrupts.install()  # first: a signal during the imports below is counted, then an orderly "interrupted"
 
@@ -10,12 +10,10 @@ import json  # noqa: E402
 import os  # noqa: E402
 import sys  # noqa: E402
 import traceback  # noqa: E402
-from contextlib import contextmanager, nullcontext  # noqa: E402
+from contextlib import nullcontext  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
-from rich.console import Console  # noqa: E402
-from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn  # noqa: E402
 from rich.table import Table  # noqa: E402
 
 from fmus import codegen  # noqa: E402
@@ -24,24 +22,11 @@ from controllers.description.robot import load_robot  # noqa: E402
 from controllers.trajectory import paper_experiment  # noqa: E402
 from controllers.description.yamlio import InputError, Problem  # noqa: E402
 from fmus import build as fmu_build  # noqa: E402
-from fmus.embedded import cli as embedded  # noqa: E402
+from orchestrator.apps.console import console, eprint, positive_int, steps  # noqa: E402
+from orchestrator.apps.embedded import cli as embedded  # noqa: E402
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 MAX_ROBOT_DURATION = 600.0  # s of the paper's trajectory `vdcsim robot` evaluates (1 kHz samples)
-
-
-class _Console(Console):
-    def on_broken_pipe(self) -> None:
-        """The output went into `head` or a closed pager: what was to be printed is not wanted, the
-        command's outcome stands (main answers BrokenPipeError with the exit code it had)."""
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no second error at exit
-        raise BrokenPipeError
-
-
-def console() -> Console:
-    """Rich output on a terminal; elsewhere (a file, a pipe) plain text, never wrapped or cut."""
-    return _Console() if sys.stdout.isatty() else _Console(width=10_000, no_color=True, soft_wrap=True,
-                                                           force_terminal=False)
 
 
 def _standard_streams() -> None:
@@ -53,20 +38,6 @@ def _standard_streams() -> None:
         except OSError:
             os.dup2(os.open(os.devnull, os.O_RDWR), fd)
             setattr(sys, name, open(fd, mode, closefd=False))
-
-
-@contextmanager
-def steps(description: str, total: float | None, quiet: bool = False, con: Console | None = None):
-    """A progress bar on a terminal for a command that takes more than a moment; elsewhere (or
-    quiet) nothing. Yields show(**fields) (advance, completed, total, status: rich's task fields).
-    It refreshes only when shown: no thread, so a run's loop can still be forked under it."""
-    con = con or console()
-    with Progress(TextColumn("[bold]{task.description}"), BarColumn(), TextColumn("{task.fields[status]}"),
-                  TimeElapsedColumn(), console=con, transient=True, disable=quiet or not con.is_terminal,
-                  auto_refresh=False) as bar:
-        task = bar.add_task(description, total=total, status="")
-        bar.refresh()
-        yield lambda **fields: bar.update(task, refresh=True, **fields)
 
 
 # commands without a bar of their own that can take seconds (compiling FMUs, reading a long log):
@@ -84,14 +55,9 @@ def spinner(args):
     return con.status(f"{what}…")
 
 
-def eprint(message: str) -> None:
-    """Errors go to stderr as plain lines, never wrapped: users and scripts grep them."""
-    print(message, file=sys.stderr)
-
-
 def warn(path, sc, robot) -> None:
     """A scenario's warnings (valid, but probably not meant), one line each on stderr."""
-    from orchestrator.scenario import warnings
+    from orchestrator.scenario.checks import warnings
 
     for text in warnings(sc, robot):
         eprint(f"warning: {path}: {text}")
@@ -106,7 +72,7 @@ def cmd_robot(args) -> int:
     out = console()
     if args.urdf:
         from controllers.description.urdf import urdf
-        from orchestrator.outputs import XML, output
+        from orchestrator.log.outputs import XML, output
 
         with output(Path(args.urdf), XML) as target:
             target.partial.write_text(urdf(robot))
@@ -146,7 +112,7 @@ def cmd_robot(args) -> int:
 
 
 def cmd_validate(args) -> int:
-    from orchestrator.scenario import load_scenario
+    from orchestrator.scenario.load import load_scenario
 
     sc, robot = load_scenario(args.scenario, args.set)
     warn(args.scenario, sc, robot)
@@ -157,8 +123,8 @@ def cmd_validate(args) -> int:
 
 
 def cmd_schema(args) -> int:
-    from orchestrator.scenario import Scenario
-    from orchestrator.schema_doc import json_schema, markdown
+    from orchestrator.scenario.model import Scenario
+    from orchestrator.scenario.reference import json_schema, markdown
 
     print(markdown(Scenario) if args.markdown else json_schema(Scenario))
     return EXIT_OK
@@ -186,10 +152,10 @@ def summary_parts(summary, n: int) -> list:
 
 
 def cmd_run(args) -> int:
-    from orchestrator.cosim import RunFailed
-    from orchestrator.run import execute
-    from orchestrator.runlog import LogWriterFailed
-    from orchestrator.scenario import load_scenario
+    from orchestrator.cosim.loop import RunFailed
+    from orchestrator.log.runlog import LogWriterFailed
+    from orchestrator.scenario.load import load_scenario
+    from orchestrator.supervision.run import execute
 
     timeout = [f"watchdog.timeout={args.timeout}"] if args.timeout is not None else []
     sc, robot = load_scenario(args.scenario, args.set + timeout)
@@ -249,7 +215,7 @@ def _contents(path: Path):
 
 
 def cmd_inspect(args) -> int:
-    from orchestrator.runlog import read_metadata, read_regular_mcap
+    from orchestrator.log.runlog import read_metadata, read_regular_mcap
 
     path = Path(args.run)
     read_regular_mcap(path)
@@ -290,7 +256,7 @@ def cmd_inspect(args) -> int:
 
 
 def cmd_plot(args) -> int:
-    from orchestrator.plots import plot_run
+    from orchestrator.apps.plots import plot_run
 
     with steps(f"figures of {Path(args.run).name}", None) as advance:
         files = plot_run(args.run, args.output, args.format, progress=lambda what: advance(status=what))
@@ -300,7 +266,7 @@ def cmd_plot(args) -> int:
 
 
 def cmd_sweep(args) -> int:
-    from orchestrator.sweep import execute_sweep, load_sweep, plot_sweep
+    from orchestrator.apps.sweep import execute_sweep, load_sweep, plot_sweep
 
     sw = load_sweep(args.sweep)
     con = console()
@@ -322,8 +288,8 @@ def cmd_sweep(args) -> int:
 
 
 def cmd_export_ssp(args) -> int:
-    from orchestrator.scenario import load_scenario
-    from orchestrator.ssp import export_ssp
+    from orchestrator.apps.ssp import export_ssp
+    from orchestrator.scenario.load import load_scenario
 
     sc, robot = load_scenario(args.scenario, args.set)
     out = Path(args.output or Path("runs") / f"{sc.name}.ssp")
@@ -334,7 +300,7 @@ def cmd_export_ssp(args) -> int:
 def cmd_recover(args) -> int:
     """A killed run's RUN.mcap.partial becomes RUN.mcap (runlog.complete); any other file, or one
     given -o, is rebuilt into a file of its own and left as it is."""
-    from orchestrator.runlog import complete, recover
+    from orchestrator.log.runlog import complete, recover
 
     src = Path(args.run)
     if args.output is None and src.name.endswith(".partial") and not src.is_symlink():
@@ -349,7 +315,7 @@ def cmd_recover(args) -> int:
 
 def cmd_layout(args) -> int:
     try:
-        from orchestrator.foxglove_layout import layout
+        from orchestrator.apps.layout import layout
         text = layout(args.modules)
     except ModuleNotFoundError as exc:
         if exc.name != "foxglove" and not (exc.name or "").startswith("foxglove."):
@@ -360,7 +326,7 @@ def cmd_layout(args) -> int:
     if args.output is None:
         sys.stdout.write(text)
         return EXIT_OK
-    from orchestrator.outputs import JSON, output
+    from orchestrator.log.outputs import JSON, output
 
     with output(Path(args.output), JSON) as target:
         target.partial.write_text(text)
@@ -376,16 +342,6 @@ def _version() -> str:
         return metadata.version("vdcsim")
     except metadata.PackageNotFoundError:
         return "unknown (not installed)"
-
-
-def positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"'{text}' is not a whole number") from None
-    if not 1 <= value <= 1024:
-        raise argparse.ArgumentTypeError(f"{value}: expected 1 to 1024")
-    return value
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,1 +1,5 @@
-"""The Exudyn multibody plant of the n-module manipulator."""
+"""The Exudyn multibody plant of the n-module manipulator: rigid joints or harmonic-drive
+compliance, the sensors a slave reads.
+
+May import: controllers.
+"""

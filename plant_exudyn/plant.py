@@ -80,7 +80,7 @@ class OutputsModel:
 
 @dataclass(frozen=True)
 class Stepping:
-    """Plant.advance, read and set_torque as a compiled loop makes them (orchestrator/native/loop.c):
+    """Plant.advance, read and set_torque as a compiled loop makes them (orchestrator/cosim/native/loop.c):
     the Exudyn methods they call, and where each module's sensors lie in the coordinates."""
 
     m: int  # ODE2 coordinates

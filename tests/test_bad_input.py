@@ -17,7 +17,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from orchestrator import cli
-from orchestrator.runlog import read_metadata, read_topics, summary_of
+from orchestrator.log.runlog import read_metadata, read_topics, summary_of
 from tests.support.checks import ROOT
 from tests.support.pace import bound
 from tests.support.foreign import pd_builder
@@ -100,7 +100,7 @@ def test_files_that_are_not_fmus_are_refused_with_what_is_wrong(tmp_path, conten
 
 
 def test_an_fmu_that_unpacks_to_too_much_is_refused_before_a_byte_is_written(tmp_path, monkeypatch, capsys):
-    from orchestrator import portmap
+    from orchestrator.fmi import portmap
 
     fmu = pd_builder()(tmp_path / "pd.fmu")
     monkeypatch.setattr(portmap, "MAX_UNPACKED_BYTES", 10_000)  # the example is ~30 kB unpacked
@@ -111,7 +111,7 @@ def test_an_fmu_that_unpacks_to_too_much_is_refused_before_a_byte_is_written(tmp
     assert cli.main(["validate", str(path)]) == 2
     err = capsys.readouterr().err
     assert "fmus.modules[3].path: " in err and "an FMU may unpack to at most 100000 files, 10000 bytes" in err, err
-    from orchestrator.fmu import FMUError, FMUInstance
+    from orchestrator.fmi.fmu import FMUError, FMUInstance
 
     with pytest.raises(FMUError, match="an FMU may unpack to at most 100000 files, 10000 bytes"):
         FMUInstance(fmu, "module3", into=tmp_path / "unpacked")
@@ -135,7 +135,7 @@ def test_a_missing_example_fmu_is_named_with_the_command_that_builds_it(tmp_path
 
 
 def test_what_validate_accepts_the_run_accepts_parameters_and_master_size(tmp_path):
-    from orchestrator.fmu_cache import default_fmu
+    from orchestrator.fmi.fmu_cache import default_fmu
 
     fmu = pd_builder()(tmp_path / "pd.fmu")
     data = yaml.safe_load((ROOT / "scenarios" / "mixed_toolchain.yaml").read_text())
@@ -153,7 +153,7 @@ def test_what_validate_accepts_the_run_accepts_parameters_and_master_size(tmp_pa
 def test_a_misspelled_or_invalid_set_is_blamed_on_the_set_and_integer_keys_are_reachable(tmp_path):
     refused(vdcsim("validate", PAPER, "--set", "netwrk.loss=0.1"), "error: --set netwrk.loss=0.1: netwrk: unknown key")
     refused(vdcsim("validate", PAPER, "--set", "network.loss=2"), "--set network.loss=2: network.loss: ")
-    from orchestrator.scenario import load_scenario
+    from orchestrator.scenario.load import load_scenario
 
     fmu = pd_builder()(tmp_path / "pd.fmu")
     data = yaml.safe_load((ROOT / "scenarios" / "mixed_toolchain.yaml").read_text())
@@ -169,7 +169,7 @@ def test_outputs_below_a_file_or_with_a_second_writer_are_refused(tmp_path):
     blocker.write_text("x")
     refused(vdcsim("run", PAPER, "-o", blocker / "run.mcap", "-q"), f"{blocker / 'run.mcap'}: cannot make its folder")
     refused(vdcsim("export-ssp", PAPER, "-o", "/sys/x.ssp"), "cannot write in /sys: ")  # no file is made there, root or not
-    from orchestrator.outputs import locked
+    from orchestrator.log.outputs import locked
 
     out = tmp_path / "busy.mcap"
     with locked(out):  # another writer holds it: a run to the same file is refused, the name is untouched
@@ -190,7 +190,7 @@ def test_logs_that_cannot_be_read_are_refused_with_what_they_are(tmp_path):
     refused(vdcsim("plot", tmp_path), "is a folder, not an MCAP log")
     refused(vdcsim("inspect", ROOT / "README.md"), "README.md: not an MCAP file (expected a run's log)")
     empty = tmp_path / "empty.mcap"  # a run that failed before its first period
-    from orchestrator.runlog import RunLog
+    from orchestrator.log.runlog import RunLog
 
     log = RunLog(empty, 0.1)
     log.metadata("scenario", {"yaml": "name: x"})
@@ -323,7 +323,7 @@ def test_unexpected_errors_are_one_line_and_the_traceback_on_request(tmp_path):
     shows where."""
     env = {**os.environ, "PYTHONPATH": f"{tmp_path}{os.pathsep}{ROOT}"}
     (tmp_path / "sitecustomize.py").write_text(
-        "import orchestrator.plots as p\ndef boom(*a, **k):\n    raise TypeError('injected')\np.plot_run = boom\n")
+        "import orchestrator.apps.plots as p\ndef boom(*a, **k):\n    raise TypeError('injected')\np.plot_run = boom\n")
     run = subprocess.run([sys.executable, "-m", "orchestrator.cli", "plot", str(PAPER)], capture_output=True, text=True,
                          env=env, timeout=bound(60))
     assert run.returncode == 1 and run.stderr.strip() == ("error: internal error: TypeError: injected (a bug in vdcsim; "
@@ -392,8 +392,8 @@ UNIT = re.compile(r"(\b(s|Hz|rad|deg|m|kg|N|J|bit|bits)\b|/s|kg m|N m|m/s|rad/s|
 def test_the_schema_names_every_key_with_its_meaning_and_every_quantity_with_its_unit():
     import json
 
-    from orchestrator.scenario import Scenario
-    from orchestrator.schema_doc import all_models
+    from orchestrator.scenario.model import Scenario
+    from orchestrator.scenario.reference import all_models
 
     missing, unitless = [], []
     for model in all_models(Scenario):

@@ -11,13 +11,13 @@ import unicorn
 from elftools.elf.elffile import ELFFile
 
 from fmus.embedded.build import TARGETS, build
-from fmus.embedded.cli import budget_rows, replay_run
-from fmus.embedded.emulator import Controller
-from fmus.embedded.replay import NAMES, host_replay, recorded, replay, run_parameters
-from orchestrator.fmu_cache import default_fmu
+from orchestrator.apps.embedded.cli import budget_rows, replay_run
+from orchestrator.apps.embedded.emulator import Controller
+from orchestrator.apps.embedded.replay import NAMES, host_replay, recorded, replay, run_parameters
 from orchestrator.cli import main
-from orchestrator.run import execute
-from orchestrator.scenario import load_scenario
+from orchestrator.fmi.fmu_cache import default_fmu
+from orchestrator.scenario.load import load_scenario
+from orchestrator.supervision.run import execute
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "scenarios" / "paper_3module.yaml"
@@ -114,7 +114,7 @@ def test_a_wrong_input_shows_in_the_comparison(paper_run):
 def test_thumb_counts_issue_the_instructions_an_it_block_skips():
     """cmp r0, r0; it ne; movne r1, #1; nop: four instructions issue (a Cortex-M spends a slot on the
     skipped movne), three execute (unicorn's per-instruction hook does not see the skipped one)."""
-    from fmus.embedded.emulator import _thumb_lengths
+    from orchestrator.apps.embedded.emulator import _thumb_lengths
     code = bytes.fromhex("8042" "18bf" "0121" "00bf")
     uc = unicorn.Uc(unicorn.UC_ARCH_ARM, unicorn.UC_MODE_THUMB)
     uc.mem_map(0, 0x1000)
@@ -224,7 +224,7 @@ def test_embedded_run_without_a_target_to_run_says_so(capsys):
 
 def test_a_fault_in_the_emulated_part_is_reported_with_where():
     """An undefined instruction at vdc_step's entry: the call stops with the function and address."""
-    from fmus.embedded.emulator import EmulationError
+    from orchestrator.apps.embedded.emulator import EmulationError
     c = Controller(build(TARGETS["cortex-m7"], "double"), NAMES)
     c.initialize()
     c.core.write(c.core.symbols["vdc_step"], b"\xff\xde")  # udf #255

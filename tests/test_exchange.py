@@ -9,7 +9,7 @@ from tests.support.checks import assert_same_logs
 from tests.support.foreign import pd_builder
 
 from orchestrator import cli
-from orchestrator.runlog import read_topics
+from orchestrator.log.runlog import read_topics
 
 pytestmark = pytest.mark.slow  # closed-loop runs and subprocesses: pytest -m 'not slow' skips them
 
@@ -103,8 +103,8 @@ def test_wrong_mappings_are_rejected_before_the_run(tmp_path, pd_fmu, capsys, ma
 def controller_fmus(sc, robot, fmu_dir):
     """Our master and three module FMUs, instantiated and initialised with the scenario's parameters."""
     from fmus.parameters import master_parameters, module_parameters
-    from orchestrator.fmu import FMUInstance
-    from orchestrator.fmu_cache import fmu_paths
+    from orchestrator.fmi.fmu import FMUInstance
+    from orchestrator.fmi.fmu_cache import fmu_paths
     from controllers.settings import module_settings
 
     paths = fmu_paths(sc, 3, fmu_dir)
@@ -118,7 +118,7 @@ def controller_fmus(sc, robot, fmu_dir):
 
 def port_wires():
     """(source, output, destination, input) of A–D between the master and three modules, by our port table."""
-    from orchestrator import ports
+    from orchestrator.fmi import ports
 
     wires = [(f"module{k}", f, "master", m) for k in (1, 2, 3) for kind in "AC"
              for f, m in zip(ports.module_names(kind), ports.master_names(kind, k))]
@@ -136,10 +136,10 @@ def test_exported_ssp_validates_and_libcosim_runs_it_like_our_fmus(tmp_path):
     from libcosimpy.CosimManipulator import CosimManipulator
     from libcosimpy.CosimObserver import CosimObserver
 
-    from orchestrator import ports
-    from orchestrator.run import execute
-    from orchestrator.scenario import load_scenario
-    from orchestrator.ssp import export_ssp
+    from orchestrator.apps.ssp import export_ssp
+    from orchestrator.fmi import ports
+    from orchestrator.scenario.load import load_scenario
+    from orchestrator.supervision.run import execute
 
     sc, robot = load_scenario(ROOT / "scenarios" / "paper_3module.yaml", ["duration=0.05"])
     run = tmp_path / "run.mcap"
@@ -201,9 +201,10 @@ def test_libcosim_replaying_the_recorded_plant_side_gives_our_orchestrators_outp
     from libcosimpy.CosimManipulator import CosimManipulator
     from libcosimpy.CosimObserver import CosimObserver
 
-    from orchestrator.run import execute
-    from orchestrator.scenario import desired, load_scenario
-    from orchestrator.ssp import export_ssp
+    from orchestrator.apps.ssp import export_ssp
+    from orchestrator.scenario.load import load_scenario
+    from orchestrator.scenario.model import desired
+    from orchestrator.supervision.run import execute
 
     sc, robot = load_scenario(ROOT / "scenarios" / "paper_3module.yaml",
                               ["duration=0.05", "network.coupling=jacobi", "logging.sensors=true"])
@@ -260,9 +261,9 @@ def test_libcosim_replaying_the_recorded_plant_side_gives_our_orchestrators_outp
 def test_foreign_fmu_returning_discard_stops_the_run_with_its_name_function_and_time(tmp_path):
     from mcap.reader import make_reader
 
-    from orchestrator.cosim import RunFailed
-    from orchestrator.run import execute
-    from orchestrator.scenario import load_scenario
+    from orchestrator.cosim.loop import RunFailed
+    from orchestrator.scenario.load import load_scenario
+    from orchestrator.supervision.run import execute
 
     source = (ROOT / "examples" / "pd_controller" / "pd_controller.c").read_text()
     step = "fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean ns) {"
@@ -281,7 +282,7 @@ def test_foreign_fmu_returning_discard_stops_the_run_with_its_name_function_and_
 
 def assert_same_runs(sc0, sc1, robot, tmp_path):
     """Runs both scenarios (FMUs built once into one cache) and compares their logs."""
-    from orchestrator.run import execute
+    from orchestrator.supervision.run import execute
 
     runs = []
     for i, sc in enumerate((sc0, sc1)):
@@ -295,9 +296,9 @@ def test_a_foreign_master_with_other_names_runs_through_its_mapping_like_ours(tm
     """vdcsim's master FMU with every variable renamed (a 'foreign' one): mapped, the run is ours."""
     import zipfile
 
-    from orchestrator.fmu_cache import default_fmu
-    from orchestrator.portmap import port_table
-    from orchestrator.scenario import load_scenario
+    from orchestrator.fmi.fmu_cache import default_fmu
+    from orchestrator.fmi.portmap import port_table
+    from orchestrator.scenario.load import load_scenario
 
     ours = default_fmu("master", 3, 2, tmp_path / "fmus")
     foreign = tmp_path / "renamed_master.fmu"
@@ -329,8 +330,8 @@ def test_an_fmi3_module_controller_imported_as_foreign_runs_like_ours(tmp_path):
     """vdcsim's FMI 3.0 module FMU given as a foreign controller (identity mapping, its parameters
     passed by name) for module 2: the run equals the one with the built-in FMI 3.0 controllers."""
     from fmus.parameters import module_parameters
-    from orchestrator.fmu_cache import default_fmu
-    from orchestrator.scenario import load_scenario
+    from orchestrator.fmi.fmu_cache import default_fmu
+    from orchestrator.scenario.load import load_scenario
     from controllers.settings import module_settings
 
     base = ["duration=0.05", "fmus.fmi_version=3"]
@@ -349,10 +350,10 @@ def test_a_master_of_the_other_fmi_version_runs_like_ours(tmp_path, modules_fmi)
     """vdcsim's master of the other FMI version than its module controllers, on an ideal network:
     the compiled cycle calls every FMU through one FMI version, so the run takes the event handlers
     — and logs what the run of one FMI version (the compiled cycle) logs."""
-    from orchestrator.cosim import CoSimulation
-    from orchestrator.exchange import Messages
-    from orchestrator.fmu_cache import default_fmu
-    from orchestrator.scenario import load_scenario
+    from orchestrator.cosim.exchange import Messages
+    from orchestrator.cosim.loop import CoSimulation
+    from orchestrator.fmi.fmu_cache import default_fmu
+    from orchestrator.scenario.load import load_scenario
 
     base = ["duration=0.05", f"fmus.fmi_version={modules_fmi}"]
     sc0, robot = load_scenario(ROOT / "scenarios" / "paper_3module.yaml", base)
@@ -374,9 +375,9 @@ def test_a_foreign_module_with_every_port_at_other_value_references_runs_like_ou
     from fmus import variables
     from fmus.build import build_fmu
     from fmus.parameters import module_parameters
-    from orchestrator.cosim import CoSimulation
-    from orchestrator.exchange import Messages
-    from orchestrator.scenario import load_scenario
+    from orchestrator.cosim.exchange import Messages
+    from orchestrator.cosim.loop import CoSimulation
+    from orchestrator.scenario.load import load_scenario
 
     table = variables.module()
     shuffled = replace(table, rows=table.rows[::-1], scalars=[])
@@ -402,8 +403,8 @@ def test_fmpy_simulate_ssp_runs_the_exported_package_like_our_fmus(tmp_path):
     from fmpy.ssp.simulation import simulate_ssp
     from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssv
 
-    from orchestrator.scenario import load_scenario
-    from orchestrator.ssp import export_ssp
+    from orchestrator.apps.ssp import export_ssp
+    from orchestrator.scenario.load import load_scenario
 
     sc, robot = load_scenario(ROOT / "scenarios" / "paper_3module.yaml", ["duration=0.05"])
     ssp = export_ssp(sc, robot, tmp_path / "net.ssp", fmu_dir=tmp_path / "fmus")

@@ -8,10 +8,10 @@ import pytest
 from tests.support.checks import assert_same_logs
 from tests.support.scenarios import scenario, write
 
-from orchestrator.cosim import CoSimulation, RunFailed
-from orchestrator.exchange import InstantCycle, Messages
-from orchestrator.runlog import RunLog, read_metadata, read_topics
-from orchestrator.scenario import load_scenario
+from orchestrator.cosim.exchange import InstantCycle, Messages
+from orchestrator.cosim.loop import CoSimulation, RunFailed
+from orchestrator.log.runlog import RunLog, read_metadata, read_topics
+from orchestrator.scenario.load import load_scenario
 
 pytestmark = pytest.mark.slow  # closed-loop runs and subprocesses: pytest -m 'not slow' skips them
 
@@ -65,7 +65,7 @@ def test_without_a_log_the_compiled_cycle_gives_the_event_handlers_summary(tmp_p
 def test_a_supervised_run_logs_what_the_loop_logs_in_this_process(tmp_path):
     """run.execute (the loop in a child process, its records written by the supervisor) and the same
     loop with its log in this process give bit-identical records."""
-    from orchestrator.run import execute
+    from orchestrator.supervision.run import execute
 
     sc, robot = load_scenario(write(tmp_path, scenario(duration=0.05, logging={"flush_interval": 0.01,
                                                                               "sensors": True})))
@@ -204,7 +204,7 @@ def test_a_stop_request_ends_whole_periods_in_c_after_a_period_with_its_records(
 def test_a_c_loop_whose_self_test_fails_is_left_out_with_a_notice(tmp_path, monkeypatch, capsys):
     """Coordinates that are not the m doubles the C loop reads (here: one more announced) fail the
     start-up self-test: the run takes the Python loop, says so in one line, and is the same run."""
-    from orchestrator import native
+    from orchestrator.cosim import native
     from plant_exudyn.plant import Plant
 
     monkeypatch.setattr(native, "_noticed", set())
@@ -241,8 +241,8 @@ def test_a_block_of_periods_puts_every_number_of_its_rows_where_the_topics_name_
     """The writer's records of three periods at once, from rows of distinct numbers: each field holds
     the row's value of its name (PeriodRow's blocks, the diagnostics by ports.DIAGNOSTICS), module by
     module; each /network record its period's ideal cycle."""
-    from orchestrator import ports
-    from orchestrator.recording import PeriodRow
+    from orchestrator.cosim.recording import PeriodRow
+    from orchestrator.fmi import ports
 
     sc, robot = load_scenario(write(tmp_path, scenario(duration=0.01)))
     log = RunLog(tmp_path / "rows.mcap", 0.1)

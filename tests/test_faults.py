@@ -18,8 +18,8 @@ import pytest
 import yaml
 
 from orchestrator.cli import main
-from orchestrator.fmu import _text
-from orchestrator.runlog import read_topics, summary_of
+from orchestrator.fmi.fmu import _text
+from orchestrator.log.runlog import read_topics, summary_of
 from tests.support.checks import ROOT
 from tests.support.foreign import faulty_pd_scenarios, pd_builder
 from tests.support.pace import bound
@@ -283,8 +283,8 @@ def test_a_slow_but_live_module_is_not_ended_by_the_watchdog(tmp_path):
     3 s), far longer than the watchdog's 1 s; every tick is progress, so the run finishes."""
     from fmus import variables
     from fmus.build import HERE, build_fmu
-    from orchestrator.run import execute
-    from orchestrator.scenario import load_scenario
+    from orchestrator.scenario.load import load_scenario
+    from orchestrator.supervision.run import execute
     from tests.support.scenarios import scenario, write
 
     anchor = "int model_step(ModelData *m, double h, char *msg, size_t len) {"
@@ -373,7 +373,7 @@ def test_a_merge_bomb_on_the_command_line_is_refused_too(capsys):
 
 
 def test_a_chatty_fmu_costs_a_bounded_memory():
-    from orchestrator.fmu import MESSAGES, _MESSAGES2, _route2
+    from orchestrator.fmi.fmu import MESSAGES, _MESSAGES2, _route2
 
     for i in range(10_000):  # what an FMU that logs at every step sends
         _route2(12345, b"fmu", 0, b"log", b"step %d: " % i + b"x" * 4000)

@@ -13,7 +13,7 @@ from tests.support.modules import random_settings
 from controllers.description.rigid_body import regressor
 from controllers.description.robot import generated_robot
 from fmus.parameters import master_parameters, module_parameters
-from orchestrator.fmu import FMUInstance
+from orchestrator.fmi.fmu import FMUInstance
 
 N, H, T = 3, 1e-6, 1e-3
 Z_TAU = np.array([0, 0, 0, 0, 0, 1.0])

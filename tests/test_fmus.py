@@ -17,7 +17,7 @@ from controllers.reference import ModuleNode, communication_B, communication_D
 from controllers.description.robot import generated_robot, load_robot
 from fmus import variables
 from fmus.parameters import master_parameters, module_parameters
-from orchestrator.fmu import FMUError, FMUInstance
+from orchestrator.fmi.fmu import FMUError, FMUInstance
 
 N = 3
 FMIS = [2, 3]
@@ -284,7 +284,7 @@ def test_the_messages_are_declared_once_in_the_variable_tables():
     the same fields: each is read off fmus/variables.py or checked against it here."""
     from dataclasses import fields
 
-    from orchestrator import ports
+    from orchestrator.fmi import ports
 
     master = {s.name for s in variables.master(N).scalars}
     module = {s.name: s for s in variables.module().scalars}
@@ -488,7 +488,7 @@ def test_an_importer_that_interpolates_continuous_inputs_gets_the_outputs_of_the
 def test_a_rebuilt_fmu_is_read_anew_at_the_same_path(tmp_path):
     """The parsed model descriptions are kept per version of the file, not per path."""
     from fmus.build import build_fmu, token
-    from orchestrator.portmap import read_description
+    from orchestrator.fmi.portmap import read_description
     table = variables.module()
     fmu = build_fmu(table, 2, tmp_path)
     assert read_description(fmu).guid == token(table)

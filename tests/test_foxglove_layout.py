@@ -7,10 +7,10 @@ from mcap_protobuf.decoder import DecoderFactory as ProtobufDecoder
 from tests.support.checks import ROOT
 from tests.support.scenarios import scenario, write
 
-from orchestrator.foxglove_layout import layout
-from orchestrator.run import execute
-from orchestrator.runlog import parse_schema
-from orchestrator.scenario import load_scenario
+from orchestrator.apps.layout import layout
+from orchestrator.log.runlog import parse_schema
+from orchestrator.scenario.load import load_scenario
+from orchestrator.supervision.run import execute
 
 SHIPPED = ROOT / "docs" / "foxglove" / "vdcsim_3module.json"
 

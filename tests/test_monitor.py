@@ -3,8 +3,8 @@ statistics of no period and the real-time factor."""
 import numpy as np
 import pytest
 
-from orchestrator.monitor import Monitor, RunFailed, Summary
-from orchestrator.network import FATES, KINDS
+from orchestrator.cosim.monitor import Monitor, RunFailed, Summary
+from orchestrator.cosim.network import FATES, KINDS
 from tests.support.checks import PAPER_ROBOT
 
 from controllers.description.robot import load_robot

@@ -1,4 +1,4 @@
-"""The hand mutants of bench/mutation.py still apply: each names text that occurs once in its file
+"""The hand mutants of tools/mutation.py still apply: each names text that occurs once in its file
 (a refactoring that moves the code must move the mutant too, or the habit silently stops)."""
 import importlib.util
 
@@ -6,7 +6,7 @@ from tests.support.checks import ROOT
 
 
 def test_every_hand_mutant_names_text_found_once_in_its_file():
-    spec = importlib.util.spec_from_file_location("mutation", ROOT / "bench" / "mutation.py")
+    spec = importlib.util.spec_from_file_location("mutation", ROOT / "tools" / "mutation.py")
     mutation = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mutation)
     assert len(mutation.HAND) >= 40

@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from orchestrator.network import DELIVERED, LATE, LOST, NetworkModel
-from orchestrator.scenario import Network
+from orchestrator.cosim.network import DELIVERED, LATE, LOST, NetworkModel
+from orchestrator.scenario.model import Network
 
 N_DRAWS = 20_000
 N_MODULES = 3

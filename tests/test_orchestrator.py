@@ -11,11 +11,12 @@ from tests.support.scenarios import scenario, write
 from controllers import reference as ref
 from controllers import kinematics as kin
 from orchestrator import cli
-from orchestrator.cosim import CoSimulation, RunFailed
-from orchestrator.network import KINDS
-from orchestrator.run import execute
-from orchestrator.runlog import messages, read_topics, summary_of
-from orchestrator.scenario import desired, load_scenario
+from orchestrator.cosim.loop import CoSimulation, RunFailed
+from orchestrator.cosim.network import KINDS
+from orchestrator.log.runlog import messages, read_topics, summary_of
+from orchestrator.scenario.load import load_scenario
+from orchestrator.scenario.model import desired
+from orchestrator.supervision.run import execute
 from controllers.settings import module_settings
 from plant_exudyn.plant import Plant
 
@@ -267,7 +268,7 @@ def test_run_writes_an_mcap_that_reads_back_completely_with_the_declared_schemas
 
 @pytest.mark.slow
 def test_cli_run_inspect_and_plot(tmp_path, fmu_cache, monkeypatch, capsys):
-    monkeypatch.setattr("orchestrator.fmu_cache.DEFAULT_OUT", fmu_cache)
+    monkeypatch.setattr("orchestrator.fmi.fmu_cache.DEFAULT_OUT", fmu_cache)
     path = write(tmp_path, scenario(duration=0.02))
     out = tmp_path / "cli.mcap"
     assert cli.main(["run", str(path), "-o", str(out)]) == 0
@@ -284,7 +285,7 @@ def test_cli_run_inspect_and_plot(tmp_path, fmu_cache, monkeypatch, capsys):
 
 
 def test_a_bus_run_gets_its_latency_histograms_and_a_diverged_run_its_divergence_marked(tmp_path, fmu_cache):
-    from orchestrator.plots import _diverged_at, plot_run
+    from orchestrator.apps.plots import _diverged_at, plot_run
 
     sc, robot = load(tmp_path, duration=0.02, network={"latency": {"type": "bus"}})
     execute(sc, robot, tmp_path / "bus.mcap", fmu_dir=fmu_cache)
@@ -301,12 +302,13 @@ def test_cli_run_with_its_progress_bar_forks_its_loop_and_ends_at_the_summary(tm
     it start a fresh interpreter, ~0.6 s more); the bar ends where the summary does."""
     import threading
 
-    monkeypatch.setattr("orchestrator.fmu_cache.DEFAULT_OUT", fmu_cache)
+    monkeypatch.setattr("orchestrator.fmi.fmu_cache.DEFAULT_OUT", fmu_cache)
     started, count = [], threading.active_count
-    monkeypatch.setattr("orchestrator.supervise.threading.active_count", lambda: started.append(count()) or started[-1])
+    monkeypatch.setattr("orchestrator.supervision.supervise.threading.active_count",
+                        lambda: started.append(count()) or started[-1])
     out = tmp_path / "bar.mcap"
     progress = []
-    monkeypatch.setattr("orchestrator.cli.Progress.update", lambda self, task, **kw: progress.append(kw))
+    monkeypatch.setattr("orchestrator.apps.console.Progress.update", lambda self, task, **kw: progress.append(kw))
     assert cli.main(["run", str(write(tmp_path, scenario(duration=0.05))), "-o", str(out)]) == 0
     assert started == [1]
     assert progress and progress[-1]["completed"] == pytest.approx(0.05)  # the bar ends at the end

@@ -5,10 +5,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from orchestrator.cosim import RunFailed
-from orchestrator.run import execute
-from orchestrator.runlog import read_topics
-from orchestrator.scenario import load_scenario
+from orchestrator.cosim.loop import RunFailed
+from orchestrator.log.runlog import read_topics
+from orchestrator.scenario.load import load_scenario
+from orchestrator.supervision.run import execute
 from controllers.settings import module_settings
 
 pytestmark = pytest.mark.slow  # closed-loop runs and subprocesses: pytest -m 'not slow' skips them

@@ -14,9 +14,9 @@ from mcap.records import Message
 from mcap.stream_reader import StreamReader
 
 from controllers.description.yamlio import InputError
-from orchestrator.run import execute
-from orchestrator.runlog import recover
-from orchestrator.scenario import load_scenario
+from orchestrator.log.runlog import recover
+from orchestrator.scenario.load import load_scenario
+from orchestrator.supervision.run import execute
 from tests.support.scenarios import scenario, write
 
 HEALTH = [HealthCheck.function_scoped_fixture, HealthCheck.too_slow]

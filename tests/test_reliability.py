@@ -17,10 +17,10 @@ from tests.support.scenarios import scenario, write
 
 from fmus import variables
 from fmus.build import HERE, build_all, build_fmu
-from orchestrator.cosim import RunFailed
-from orchestrator.run import execute
-from orchestrator.runlog import read_metadata, read_topics, recover, summary_of
-from orchestrator.scenario import load_scenario
+from orchestrator.cosim.loop import RunFailed
+from orchestrator.log.runlog import read_metadata, read_topics, recover, summary_of
+from orchestrator.scenario.load import load_scenario
+from orchestrator.supervision.run import execute
 
 pytestmark = pytest.mark.slow  # closed-loop runs and subprocesses: pytest -m 'not slow' skips them
 
@@ -231,8 +231,8 @@ def test_a_device_or_a_fifo_as_output_is_refused_not_replaced(tmp_path):
 def test_a_requested_stop_ends_the_run_after_the_current_period(tmp_path):
     """Asked during period 37 (from a tick), the run finishes that period — all its ticks, its
     messages — and stops; the log holds exactly periods 0–37."""
-    from orchestrator.cosim import CoSimulation
-    from orchestrator.runlog import RunLog
+    from orchestrator.cosim.loop import CoSimulation
+    from orchestrator.log.runlog import RunLog
 
     sc, robot = load_scenario(write(tmp_path, scenario(duration=0.1, logging={"sensors": True},
                                                        network={"latency": {"type": "fixed", "value": 1e-6}})))

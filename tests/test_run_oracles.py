@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 from tests.support.scenarios import scenario, write
 
-from orchestrator.network import DELIVERED, FATES, KINDS, LOST, NOT_SENT
-from orchestrator.run import execute
-from orchestrator.runlog import messages, read_topics, summary_of
-from orchestrator.scenario import load_scenario
+from orchestrator.cosim.network import DELIVERED, FATES, KINDS, LOST, NOT_SENT
+from orchestrator.log.runlog import messages, read_topics, summary_of
+from orchestrator.scenario.load import load_scenario
+from orchestrator.supervision.run import execute
 
 PERIODS = 150
 LIMIT = 6.0  # N m: joint 2 of the paper motion needs more in its first periods (8.4 N m peak)

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from controllers.settings import module_settings
-from orchestrator.scenario import load_scenario
+from orchestrator.scenario.load import load_scenario
 from tests.support.checks import ROOT
 
 
@@ -58,7 +58,7 @@ def test_the_inertia_bound_stays_positive_and_the_start_error_above_minus_one():
     for s, mod in zip(module_settings(sc.controller, robot, sc.T), robot.modules):
         assert s.adaptation.I_m_lo == pytest.approx(1e-3 * mod.joint.I_m, rel=1e-14)
         assert s.adaptation.I_m_hi == pytest.approx(2.5 * mod.joint.I_m, rel=1e-14)
-    from orchestrator.scenario import InputError
+    from orchestrator.scenario.checks import InputError
 
     load_scenario(ROOT / "scenarios" / "paper_3module.yaml", ["controller.adaptation.initial_error=-0.5"])
     with pytest.raises(InputError, match="initial_error: Input should be greater than -1"):
@@ -86,7 +86,7 @@ def test_full_gain_matrices_and_per_parameter_rates(tmp_path):
                               [f"controller.K_C={K.ravel().tolist()}", f"controller.adaptation.rho_link={rho}"])
     s = module_settings(sc.controller, robot, sc.T)[1]
     assert np.array_equal(s.gains.K_C, K) and np.array_equal(s.adaptation.rho_A, rho)
-    from orchestrator.scenario import InputError
+    from orchestrator.scenario.checks import InputError
 
     with pytest.raises(InputError, match="rho_link"):
         load_scenario(ROOT / "scenarios" / "paper_3module.yaml", [f"controller.adaptation.rho_link={rho + [1.0]}"])

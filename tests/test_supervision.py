@@ -17,9 +17,9 @@ from mcap.reader import make_reader
 
 from controllers.description.robot import load_robot
 from fmus.parameters import module_parameters
-from orchestrator.fmu import FMUError, FMUInstance
-from orchestrator.fmu_cache import default_fmu
-from orchestrator.runlog import read_metadata, read_topics, summary_of
+from orchestrator.fmi.fmu import FMUError, FMUInstance
+from orchestrator.fmi.fmu_cache import default_fmu
+from orchestrator.log.runlog import read_metadata, read_topics, summary_of
 from tests.support.pace import bound
 from tests.support.waiting import until
 from tests.support.checks import PAPER_ROBOT, ROOT

@@ -11,9 +11,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from orchestrator.run import execute
-from orchestrator.scenario import load_scenario
-from orchestrator.sweep import plan, load_sweep, run_id
+from orchestrator.apps.sweep import plan, load_sweep, run_id
+from orchestrator.scenario.load import load_scenario
+from orchestrator.supervision.run import execute
 from tests.support.pace import bound
 from tests.support.waiting import left_in_session, until
 from tests.support.scenarios import scenario, write
@@ -22,7 +22,7 @@ pytestmark = pytest.mark.slow  # closed-loop runs and subprocesses: pytest -m 'n
 
 CHILD = """
 import json, sys
-from orchestrator.sweep import execute_sweep
+from orchestrator.apps.sweep import execute_sweep
 seen = []
 table, rows = execute_sweep(sys.argv[1], workers=2, progress=lambda done, total: seen.append((done, total)))
 print(json.dumps({"table": str(table), "rows": rows, "done_before": seen[0][0], "total": seen[0][1]}))
@@ -96,7 +96,7 @@ def test_an_invalid_point_refuses_the_whole_sweep_before_any_run_naming_its_axis
 def test_the_sweep_figure_names_each_axis_by_its_quantity_unit_and_key(tmp_path):
     """A swept key's axis: a name, the unit its schema description gives (small times in µs or ms,
     the tick values scaled to match), and the key as written; errors in µrad on a log colour scale."""
-    from orchestrator.sweep import PlotSpec, key_axis, plot_sweep
+    from orchestrator.apps.sweep import PlotSpec, key_axis, plot_sweep
 
     assert key_axis("network.latency.mean", [0.0, 2.5e-4]) == ("latency mean (µs)\nnetwork.latency.mean", 1e6)
     assert key_axis("network.latency.std", [0.0, 0.02]) == ("latency std (ms)\nnetwork.latency.std", 1e3)

@@ -2,7 +2,7 @@
 import numpy as np
 
 from controllers import trajectory as tj
-from orchestrator.timeline import DESIRED_BLOCK, PRIO_A, PRIO_B, PRIO_D, SAME_INSTANT, Timeline
+from orchestrator.cosim.timeline import DESIRED_BLOCK, PRIO_A, PRIO_B, PRIO_D, SAME_INSTANT, Timeline
 
 
 def timeline(**kw):
@@ -54,7 +54,7 @@ def test_the_sampled_trajectory_is_the_trajectory_at_each_period_start():
 
 
 def test_progress_is_reported_a_few_times_a_second_of_wall_time_and_at_the_end():
-    from orchestrator.supervise import PROGRESS_INTERVAL, Reports
+    from orchestrator.supervision.supervise import PROGRESS_INTERVAL, Reports
 
     seen = []
     report = Reports(lambda t, wall: seen.append((t, wall)))

@@ -4,9 +4,9 @@ import pytest
 from tests.support.scenarios import scenario, write
 
 from controllers import trajectory as tj
-from orchestrator.run import execute
-from orchestrator.runlog import read_topics
-from orchestrator.scenario import load_scenario
+from orchestrator.log.runlog import read_topics
+from orchestrator.scenario.load import load_scenario
+from orchestrator.supervision.run import execute
 
 CASES = {
     "quintic": lambda t: tj.quintic_blend(t, [0.1, -0.2], [0.5, 0.3], 1.3),

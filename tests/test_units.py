@@ -8,7 +8,8 @@ import pytest
 
 from controllers.trajectory import quintic_blend
 from orchestrator import cli
-from orchestrator.scenario import load_scenario, warnings
+from orchestrator.scenario.checks import warnings
+from orchestrator.scenario.load import load_scenario
 from tests.support.checks import ROOT
 
 PAPER = str(ROOT / "scenarios" / "paper_3module.yaml")

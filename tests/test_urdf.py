@@ -17,10 +17,10 @@ from controllers.description.robot import Robot, generated_robot, load_robot
 from controllers.description.urdf import urdf
 from controllers.reference import inverse_dynamics
 from orchestrator import cli
-from orchestrator.arm_view import read_view, visuals, world_poses
-from orchestrator.run import execute
-from orchestrator.runlog import read_topics
-from orchestrator.scenario import load_scenario
+from orchestrator.apps.arm_view import read_view, visuals, world_poses
+from orchestrator.log.runlog import read_topics
+from orchestrator.scenario.load import load_scenario
+from orchestrator.supervision.run import execute
 
 
 def seven_modules() -> Robot:

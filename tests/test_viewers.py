@@ -13,10 +13,10 @@ from mcap_protobuf.decoder import DecoderFactory
 from tests.support.checks import ROOT
 from tests.support.scenarios import scenario, write
 
-from orchestrator.plots import angle_unit, ink, plot_run
-from orchestrator.run import execute
-from orchestrator.runlog import read_topics, scenario_of
-from orchestrator.scenario import load_scenario
+from orchestrator.apps.plots import angle_unit, ink, plot_run
+from orchestrator.log.runlog import read_topics, scenario_of
+from orchestrator.scenario.load import load_scenario
+from orchestrator.supervision.run import execute
 
 NETWORKS = {
     "ideal": {},

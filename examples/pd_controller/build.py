@@ -12,7 +12,7 @@ from pathlib import Path
 
 import fmpy
 
-from orchestrator import interrupts
+from orchestrator.process import interrupts
 
 HERE = Path(__file__).resolve().parent
 

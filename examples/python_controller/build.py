@@ -9,7 +9,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from orchestrator import interrupts
+from orchestrator.process import interrupts
 
 HERE = Path(__file__).resolve().parent
 

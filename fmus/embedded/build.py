@@ -17,8 +17,8 @@ from pathlib import Path
 
 from elftools.elf.elffile import ELFFile
 
-from .. import variables
-from ..build import DEFAULT_OUT, config_h, model_files, precision_h, token
+from fmus import variables
+from fmus.build import DEFAULT_OUT, config_h, model_files, precision_h, token
 
 HERE = Path(__file__).resolve().parent
 # the same warnings as the FMU's; no fused multiply-add, so that every product rounds as on the host

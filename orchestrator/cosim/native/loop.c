@@ -1,0 +1,206 @@
+/* The slave ticks of a period after its first (vdcsim_ticks), or whole periods of an ideal network
+ * (vdcsim_periods), in one call: per tick the plant is advanced by Exudyn's own solver, its encoders
+ * read off the coordinates, every module controller ticked (vdcsim_tick) and the torques handed to
+ * the plant; per period start the A–D cycle (vdcsim_cycle), the period's log row and the monitor's
+ * statistics and bounds (orchestrator/cosim/monitor.py). Exudyn is driven through its Python methods,
+ * called with the Python C API exactly as plant_exudyn/plant.py calls them (the same values, in the
+ * same order), so that a run is the same run, bit for bit, as the Python loop's; what goes is the
+ * interpreter's work between those calls. */
+#define PY_SSIZE_T_CLEAN
+#include <Python.h>
+
+#include <math.h>
+
+#include "tick.h"
+
+typedef struct {
+    const Tick *tick;
+    int n, m;                   /* modules, ODE2 coordinates */
+    PyObject *it, *end_time;    /* the solver's time integration settings, "endTime" */
+    PyObject *solve, *solve_args;         /* solver.SolveSteps, (mbs, simulationSettings) */
+    PyObject *coordinates, *rates;        /* systemData.GetODE2Coordinates, GetODE2Coordinates_t */
+    PyObject *set_parameter, *force_item, *force_name; /* mbs.SetObjectParameter and its first two arguments */
+    PyObject *load;             /* a list of n, the torques' third argument */
+    const long *angle, *rate, *link;      /* each module's encoder angle and rate, and link angle: coordinate indices */
+    const double *angle_resolution, *link_resolution; /* 0: exact */
+    const double *limit, *d;    /* torque limits (inf: none), the joints' disturbance torques */
+    double *sensors;            /* n × ns, as the tick reads them */
+    double *applied;            /* n: the torques the actuators got last */
+    double *t_plant;            /* the plant's time, advanced here */
+    double *x, *v;              /* m each: scratch */
+} Loop;
+
+static int read_vector(PyObject *method, double *out, Py_ssize_t m) {
+    PyObject *array = PyObject_CallNoArgs(method);
+    Py_buffer view;
+    if (!array) return -1;
+    if (PyObject_GetBuffer(array, &view, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT) < 0) {
+        Py_DECREF(array);
+        return -1;
+    }
+    if (view.len != m * (Py_ssize_t)sizeof(double) || !view.format || view.format[0] != 'd' || view.format[1]) {
+        PyErr_SetString(PyExc_TypeError, "Exudyn's coordinates are not m doubles");
+        PyBuffer_Release(&view);
+        Py_DECREF(array);
+        return -1;
+    }
+    memcpy(out, view.buf, view.len);
+    PyBuffer_Release(&view);
+    Py_DECREF(array);
+    return 0;
+}
+
+static double quantised(double a, double resolution) {
+    return resolution > 0 ? nearbyint(a / resolution) * resolution : a; /* numpy's round: half to even */
+}
+
+static int advance(const Loop *c, double t) { /* Plant.advance */
+    PyObject *r, *end;
+    int set;
+    if (!(t > *c->t_plant)) return 0;
+    if (!(end = PyFloat_FromDouble(t))) return -1;
+    set = PyObject_SetAttr(c->it, c->end_time, end);
+    Py_DECREF(end);
+    if (set < 0) return -1;
+    r = PyObject_Call(c->solve, c->solve_args, NULL);
+    if (!r) return -1;
+    Py_DECREF(r);
+    *c->t_plant = t;
+    return 0;
+}
+
+static int read_sensors(const Loop *c) { /* Plant.read */
+    int k, ns = c->tick->ns;
+    if (read_vector(c->coordinates, c->x, c->m) < 0 || read_vector(c->rates, c->v, c->m) < 0) return -1;
+    for (k = 0; k < c->n; k++) {
+        c->sensors[ns * k] = quantised(c->x[c->angle[k]], c->angle_resolution[k]);
+        c->sensors[ns * k + 1] = c->v[c->rate[k]];
+        c->sensors[ns * k + 2] = quantised(c->x[c->link[k]], c->link_resolution[k]);
+    }
+    return 0;
+}
+
+static int set_torque(const Loop *c) { /* Plant.set_torque: τ clipped to the limits, less the disturbance */
+    PyObject *r;
+    int k;
+    for (k = 0; k < c->n; k++) { /* into the list Exudyn reads them from (it keeps none of it) */
+        double tau = c->tick->tau[k], lim = c->limit[k];
+        PyObject *item;
+        c->applied[k] = tau < -lim ? -lim : (tau > lim ? lim : tau);
+        if (!(item = PyFloat_FromDouble(c->applied[k] - c->d[k]))) return -1;
+        PyList_SetItem(c->load, k, item);
+    }
+    r = PyObject_CallFunctionObjArgs(c->set_parameter, c->force_item, c->force_name, c->load, NULL);
+    if (!r) return -1;
+    Py_DECREF(r);
+    return 0;
+}
+
+static int tick(const Loop *c, double t) { /* Exchange.tick less the period start */
+    int failed;
+    if (advance(c, t) < 0 || read_sensors(c) < 0) return -2;
+    if ((failed = vdcsim_tick(c->tick, t)) >= 0) return failed;
+    return set_torque(c) < 0 ? -2 : -1;
+}
+
+/* The start-up self-test's part: the coordinates and rates read as a tick reads them (into x, v and
+ * the sensors); -1, or -2 with a Python exception set. */
+int vdcsim_read(const Loop *c) {
+    return read_sensors(c) < 0 ? -2 : -1;
+}
+
+/* Returns -1, -2 with a Python exception set (Exudyn raised), or vdcsim_tick's failed call. */
+int vdcsim_ticks(const Loop *c, const double *times, int count) {
+    int i, failed;
+    for (i = 0; i < count; i++)
+        if ((failed = tick(c, times[i])) != -1) return failed;
+    return -1;
+}
+
+/* The block as a supervisor reads it (orchestrator/cosim/handover.py): its periods finished so far. */
+typedef struct {
+    int64_t seq, first;
+    int finished, width;
+} Pending;
+
+/* Whole periods [first, first + count) of an ideal network: what CoSimulation.run does for one
+ * with InstantCycle where no derived record is due. */
+typedef struct {
+    const Loop *loop;
+    const Cycle *cycle;
+    double *cycle_in;           /* the Cycle's inputs (seq, t0, the trajectory): its Reals and Integers */
+    void *cycle_in_i;
+    int first, count, ticks;    /* periods, and the ticks of one */
+    double T, h;
+    const double *inputs;       /* count × cycle->n_cycle: each period's Real inputs */
+    const void *inputs_i;       /* count × cycle->n_cycle_i: its Integers (int, FMI 2, or int64_t) */
+    const double *desired;      /* count × 2n: q_d, q̇_d at each period's start */
+    double *rows;               /* count × (7 + nd) n: each period's PeriodRow (recording.py) */
+    double *stats;              /* 4 × n: Monitor.stats, updated */
+    const double *lo, *hi;      /* 3n: Monitor's bounds on (q, q̇, e) */
+    int recorded, cycled;       /* out: the rows written, the cycles completed */
+    Pending *pending;           /* ... and the periods finished, where a supervisor sees them */
+} Periods;
+
+static double maximum(double a, double b) { /* np.maximum: NaN wins */
+    return a != a || a > b ? a : b;
+}
+
+/* The period start's record: its row, the monitor's statistics; 0 or diverged (a bound crossed). */
+static int record(const Periods *pp, int i) {
+    const Loop *c = pp->loop;
+    const Cycle *cc = pp->cycle;
+    int k, n = c->n, nd = cc->nd, within = 1;
+    const double *desired = pp->desired + 2 * n * i;
+    double *row = pp->rows + (size_t)i * (7 + nd) * n;
+    double *max_error = pp->stats, *sq_error = pp->stats + n, *peak = pp->stats + 2 * n, *saturated = pp->stats + 3 * n;
+    for (k = 0; k < n; k++) {
+        double q = c->x[c->link[k]], qdot = c->v[c->link[k]], tau = c->tick->tau[k], e = desired[k] - q;
+        row[k] = desired[k];
+        row[n + k] = desired[n + k];
+        row[2 * n + k] = q;
+        row[3 * n + k] = qdot;
+        row[4 * n + k] = cc->A[2 * k];
+        row[5 * n + k] = cc->A[2 * k + 1];
+        row[6 * n + k] = tau;
+        max_error[k] = maximum(max_error[k], fabs(e)); /* Monitor.period */
+        sq_error[k] += e * e;
+        peak[k] = maximum(peak[k], fabs(tau));
+        saturated[k] += fabs(tau) > c->limit[k];
+        within &= pp->lo[k] <= q && q <= pp->hi[k] && pp->lo[n + k] <= qdot && qdot <= pp->hi[n + k] && /* Monitor.check */
+                  pp->lo[2 * n + k] <= e && e <= pp->hi[2 * n + k];
+    }
+    memcpy(row + 7 * n, cc->diag, sizeof(double) * n * nd);
+    return within ? 0 : -1;
+}
+
+/* Returns -1 (every period done), -2 with a Python exception set, -3 diverged at the period start of
+ * row recorded - 1, -4 stopped on request after cycled periods, vdcsim_tick's failed call, or VDCSIM_CYCLE_FAILED +
+ * vdcsim_cycle's. */
+int vdcsim_periods(Periods *pp) {
+    const Loop *c = pp->loop;
+    const Cycle *cc = pp->cycle;
+    int i, j, failed, n = c->n;
+    size_t integer = cc->fmi == 3 ? sizeof(int64_t) : sizeof(int);
+    pp->recorded = pp->cycled = pp->pending->finished = 0;
+    for (i = 0; i < pp->count; i++) {
+        double t0 = (pp->first + i) * pp->T;
+        /* the period start's tick; its torques go to the plant after the cycle (no step between) */
+        if (advance(c, t0) < 0 || read_sensors(c) < 0) return -2;
+        if ((failed = vdcsim_tick(c->tick, t0)) >= 0) return failed;
+        memcpy(pp->cycle_in, pp->inputs + i * cc->n_cycle, sizeof(double) * cc->n_cycle);
+        memcpy(pp->cycle_in_i, (const char *)pp->inputs_i + i * cc->n_cycle_i * integer, cc->n_cycle_i * integer);
+        if ((failed = vdcsim_cycle(cc)) >= 0) return VDCSIM_CYCLE_FAILED + failed;
+        failed = record(pp, i);
+        pp->recorded++;
+        if (failed < 0) return -3;
+        memcpy(c->tick->tau, cc->tau, sizeof(double) * n);
+        if (set_torque(c) < 0) return -2;
+        pp->cycled++;
+        for (j = 1; j < pp->ticks; j++)
+            if ((failed = tick(c, t0 + j * pp->h)) != -1) return failed;
+        pp->pending->finished++;
+        if (c->tick->activity->requested) return -4;
+    }
+    return -1;
+}
