@@ -8,6 +8,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from . import module_control as mc
+from .description.rigid_body import mass_matrix
 from .description.robot import Robot
 from .description.schema import Finite, NonNegative, PerJoint, Positive, Strict, per_joint
 from .reference import ModuleSettings, inverse_dynamics
@@ -51,14 +52,25 @@ class Compliance(Strict):
                                                        "data (1: an exact stiffness model)")
 
 
+class Bandwidth(Strict):
+    """K_X = bandwidth × M_X: the link's own spatial mass matrix about its frame's origin (rigid_body.
+    mass_matrix), so that the link's velocity error decays at one rate whatever its size — a gain
+    derived from the robot's data, the same rule for every link and every arm."""
+
+    bandwidth: Positive = Field(description="the rate the link's velocity error decays at, 1/s")
+
+
 Gain6 = Union[Annotated[list[Positive], Field(min_length=6, max_length=6)],
-              Annotated[list[Finite], Field(min_length=36, max_length=36)]]
+              Annotated[list[Finite], Field(min_length=36, max_length=36)], Bandwidth]
 
 
 class Controller(Strict):
     lambda_: Positive = Field(50.0, alias="lambda", description="λ of (1), 1/s")
-    K_A: Gain6 = Field([200.0, 200.0, 200.0, 2.0, 2.0, 2.0], description="K_A of (10): a diagonal (6) or 6×6 rows (36); N s/m for the force rows, N m s/rad for the moment rows")
-    K_C: Gain6 = Field([200.0, 200.0, 200.0, 2.0, 2.0, 2.0], description="K_C of (11), as K_A: N s/m, N m s/rad")
+    K_A: Gain6 = Field([200.0, 200.0, 200.0, 2.0, 2.0, 2.0], description="K_A of (10): a diagonal (6) or 6×6 rows (36); "
+                       "N s/m for the force rows, N m s/rad for the moment rows; or {bandwidth: 1/s}: that rate times "
+                       "each link a's spatial mass matrix")
+    K_C: Gain6 = Field([200.0, 200.0, 200.0, 2.0, 2.0, 2.0], description="K_C of (11), as K_A (for each link b): N s/m, "
+                       "N m s/rad")
     k: Optional[PerJoint] = Field(None, description="k_k of (29), N m s/rad; default k_ratio × I_m")
     k_ratio: Positive = Field(300.0, description="k_k / I_mk when k is not given, 1/s")
     adaptation: Adaptation = Field(Adaptation(), description="the parameter adaptation (18), (19), (32), (33)")
@@ -67,7 +79,10 @@ class Controller(Strict):
     compliance: Compliance = Field(Compliance(), description="the link-angle estimate on harmonic drives")
 
 
-def _gain(values) -> np.ndarray:
+def _gain(values, link) -> np.ndarray:
+    """K of (10), (11) for a link: given, or its bandwidth times the link's spatial mass matrix."""
+    if isinstance(values, Bandwidth):
+        return values.bandwidth * mass_matrix(link.mass, np.array(link.com, dtype=float), link.inertia.matrix)
     v = np.array(values, dtype=float)
     return np.diag(v) if v.size == 6 else v.reshape(6, 6)
 
@@ -123,6 +138,6 @@ def module_settings(c: Controller, robot: Robot, T: float, q0=None) -> list[Modu
                                    float(d_lo), float(d_hi))
         fc = c.friction_compensation
         friction = mc.Friction(fc.coulomb_scale * mod.joint.coulomb, fc.viscous_scale * mod.joint.viscous, fc.eps)
-        gains = mc.Gains(_gain(c.K_A), _gain(c.K_C), float(k_gain[j]), c.lambda_)
+        gains = mc.Gains(_gain(c.K_A, mod.link_a), _gain(c.K_C, mod.link_b), float(k_gain[j]), c.lambda_)
         out.append(ModuleSettings(gains, adaptation, friction, initial, T, ad.step, truth, drives[j]))
     return out

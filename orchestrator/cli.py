@@ -68,6 +68,10 @@ def cmd_robot(args) -> int:
     if not (0 < args.duration <= MAX_ROBOT_DURATION):
         raise InputError([Problem("--duration", None, "", f"{args.duration:g} s: expected more than 0 and at most "
                                                           f"{MAX_ROBOT_DURATION:g} s of the paper's trajectory")])
+    if (args.robot is None) == (args.from_urdf is None):
+        raise InputError([Problem("robot", None, "", "give a robot YAML, or --from-urdf ARM.urdf -o ROBOT.yaml")])
+    if args.from_urdf:
+        args.robot = _from_urdf(args)
     robot = load_robot(args.robot)
     out = console()
     if args.urdf:
@@ -109,6 +113,29 @@ def cmd_robot(args) -> int:
         table.add_row(str(k + 1), f"{q_end[k]:.4f}", f"{tau[0, k]:.4f}", f"{abs(tau[i, k]):.4f}", f"{t[i]:.3f}")
     out.print(table)
     return EXIT_OK
+
+
+def _from_urdf(args) -> str:
+    """vdcsim robot --from-urdf: the URDF's chain written as a robot file, what was merged, locked
+    and defaulted said at its top (and on stderr)."""
+    import yaml
+
+    from controllers.description.from_urdf import convert
+    from orchestrator.log.outputs import CONVERTED_ROBOT, output
+
+    if not args.output:
+        raise InputError([Problem("-o", None, "", "--from-urdf writes a robot file: name it with -o ROBOT.yaml")])
+    conv = convert(Path(args.from_urdf), args.base, args.tip)
+    for note in conv.notes:
+        eprint(f"note: {note}")
+    head = [f"{CONVERTED_ROBOT.decode()}: {Path(args.from_urdf).name}, base {args.base or 'its root'}, tip "
+            f"{args.tip or 'where its revolute joints end'} (the rules: docs/urdf-import.md)",
+            *[f"# {note}" for note in conv.notes]]
+    with output(Path(args.output), CONVERTED_ROBOT) as target:
+        target.partial.write_text("\n".join(head) + "\n" + yaml.safe_dump({"robot": conv.data}, sort_keys=False))
+        target.commit()
+    console().print(f"robot file: {args.output}")
+    return args.output
 
 
 def cmd_validate(args) -> int:
@@ -344,6 +371,19 @@ def _version() -> str:
         return "unknown (not installed)"
 
 
+def _robot_parser(sub) -> None:
+    p = sub.add_parser("robot", help="validate a robot YAML and show its data and the paper's torques")
+    p.add_argument("robot", nargs="?", help="robot description YAML (top-level key 'robot')")
+    p.add_argument("--from-urdf", metavar="ARM.urdf", help="convert a URDF's serial chain into a robot file (-o)")
+    p.add_argument("--base", metavar="LINK", help="with --from-urdf: the link the arm stands on (default: the root)")
+    p.add_argument("--tip", metavar="LINK", help="with --from-urdf: the link where the arm ends (default: where its "
+                                                 "revolute joints end)")
+    p.add_argument("-o", "--output", metavar="ROBOT.yaml", help="with --from-urdf: the robot file to write")
+    p.add_argument("--duration", type=float, default=2.0, help="seconds of the paper's trajectory (default 2)")
+    p.add_argument("--urdf", metavar="OUT.urdf", help="also write the arm as URDF (links C<k>, A<k> as in the log's /tf)")
+    p.set_defaults(func=cmd_robot)
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(prog="vdcsim", description="Networked VDC co-simulation workbench")
     ap.add_argument("--version", action="version", version=f"vdcsim {_version()}")
@@ -386,11 +426,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", type=positive_int, default=None, help="local Dask workers (default: all cores)")
     p.add_argument("--scheduler", help="address of an existing Dask scheduler (a cluster) instead")
     p.set_defaults(func=cmd_sweep)
-    p = sub.add_parser("robot", help="validate a robot YAML and show its data and the paper's torques")
-    p.add_argument("robot", help="robot description YAML (top-level key 'robot')")
-    p.add_argument("--duration", type=float, default=2.0, help="seconds of the paper's trajectory (default 2)")
-    p.add_argument("--urdf", metavar="OUT.urdf", help="also write the arm as URDF (links C<k>, A<k> as in the log's /tf)")
-    p.set_defaults(func=cmd_robot)
+    _robot_parser(sub)
     p = sub.add_parser("layout", help="write a Foxglove layout for the logs (3D arm, errors, torques, network)")
     p.add_argument("--modules", type=positive_int, default=3, help="the arm's module count (default 3)")
     p.add_argument("-o", "--output", help="the layout JSON file (default: print it)")

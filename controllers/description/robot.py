@@ -290,6 +290,8 @@ def read_robot(path: str | Path, chain: tuple = ()) -> tuple[dict, dict]:
     if extra:
         raise yamlio.InputError([yamlio.Problem(str(path), lines.get((k,)), str(k), "unknown key") for k in extra])
     robot = data["robot"]
+    if isinstance(robot, dict) and "urdf" in robot:
+        return {"robot": from_urdf_file(robot, path, lines).data}, lines
     if not (isinstance(robot, dict) and "extends" in robot):
         return data, lines
 
@@ -329,6 +331,53 @@ def read_robot(path: str | Path, chain: tuple = ()) -> tuple[dict, dict]:
         merged_lines = {k: v for k, v in merged_lines.items() if k[:2] != ("robot", "modules")}
         merged_lines.update({k: v for k, v in lines.items() if k[:2] == ("robot", "modules")})
     return {"robot": out}, merged_lines
+
+
+URDF_KEYS = {"urdf": "the URDF file, relative to this one, or {package: a Python distribution, file: a path in it}",
+             "base": "the link the arm stands on (default: the root)",
+             "tip": "the link where the arm ends (default: where its revolute joints end)",
+             "drives": "gear ratio, rotor inertia, harmonic drive: one entry, or one per joint name",
+             "gravity": "the upward gravity vector, m/s² (default [0, 0, 9.81])", "name": "the robot's name"}
+
+
+def from_urdf_file(robot: dict, path: Path, lines: dict):
+    """A robot file's `urdf:` form: the chain of the URDF it names, with its drives (from_urdf.py)."""
+    from .from_urdf import convert
+
+    def problem(key, reason):
+        return yamlio.InputError([yamlio.problem_at(str(path), lines, ("robot", key), reason)])
+
+    if extra := sorted(set(map(str, robot)) - set(URDF_KEYS)):
+        raise problem(extra[0], f"unknown key beside urdf (a URDF robot has {', '.join(URDF_KEYS)})")
+    for key in ("base", "tip", "name"):
+        if key in robot and not isinstance(robot[key], str):
+            raise problem(key, f"expected a name: {URDF_KEYS[key]}")
+    urdf = _urdf_file(robot["urdf"], path, problem)
+    return convert(urdf, robot.get("base"), robot.get("tip"), robot.get("drives"),
+                   robot.get("gravity", [0.0, 0.0, 9.81]), robot.get("name"), (path, yamlio.line_of(lines, ("robot", "drives"))))
+
+
+def _urdf_file(given, path: Path, problem) -> Path:
+    """A URDF beside the robot file, or one a Python distribution ships (found in its file list)."""
+    if isinstance(given, str):
+        urdf = (path.parent / given).resolve()
+        if not urdf.is_file():
+            raise problem("urdf", f"URDF file '{given}' not found (looked for {urdf})")
+        return urdf
+    if not (isinstance(given, dict) and set(given) == {"package", "file"}
+            and all(isinstance(v, str) for v in given.values())):
+        raise problem("urdf", f"expected {URDF_KEYS['urdf']}")
+    from importlib import metadata
+
+    try:
+        files = metadata.distribution(given["package"]).files or []
+    except metadata.PackageNotFoundError:
+        raise problem("urdf", f"the Python distribution '{given['package']}' is not installed (pip install "
+                              f"{given['package']})") from None
+    found = [f for f in files if f.as_posix().endswith("/" + given["file"].lstrip("/"))]
+    if not found:
+        raise problem("urdf", f"'{given['package']}' has no file {given['file']}")
+    return Path(found[0].locate())
 
 
 def load_robot(path: str | Path) -> Robot:

@@ -86,6 +86,7 @@ def locked(target: Path) -> Iterator[None]:
 # what each kind of output starts with: an existing file at the target is replaced only by one of
 # its own kind, so that no command overwrites one of its inputs (a scenario, a robot file, an FMU)
 MCAP, PNG, PDF, XML, ZIP, JSON = b"\x89MCAP0\r\n", b"\x89PNG", b"%PDF", b"<?xml", b"PK\x03\x04", b"{"
+CONVERTED_ROBOT = b"# vdcsim robot --from-urdf"  # a robot file converted from a URDF (a written one is an input)
 
 
 def of_kind(target: Path, magic: bytes) -> bool:

@@ -12,6 +12,7 @@ import numpy as np
 from controllers.description.robot import Robot
 from controllers.description.schema import per_joint
 from controllers.description.yamlio import InputError, problem_at
+from controllers.settings import Bandwidth
 from orchestrator.scenario.model import (MAX_PERIODS, Bus, Fixed, Quintic, Scenario, Segments, Sinusoid, Uniform,
                                          desired)
 
@@ -193,8 +194,11 @@ def _gain_problems(sc: Scenario, robot: Robot) -> list:
     out, c, fastest = [], sc.controller, GAIN_RATES * sc.rates.slave  # 1/s: a loop of that rate follows no faster
     I_m = np.array([m.joint.I_m for m in robot.modules])
     k = per_joint(c.k, robot.n) if c.k is not None else c.k_ratio * I_m
-    for loc, rate, what in ((("controller", "lambda"), np.array([c.lambda_]), "λ"),
-                            (("controller", "k" if c.k is not None else "k_ratio"), k / I_m, "k / I_m")):
+    rates = [(("controller", "lambda"), np.array([c.lambda_]), "λ"),
+             (("controller", "k" if c.k is not None else "k_ratio"), k / I_m, "k / I_m")]
+    rates += [(("controller", key, "bandwidth"), np.array([K.bandwidth]), f"the bandwidth of {key}")
+              for key, K in (("K_A", c.K_A), ("K_C", c.K_C)) if isinstance(K, Bandwidth)]
+    for loc, rate, what in rates:
         if (bad := np.flatnonzero(~(rate <= fastest))).size:
             out.append((loc, f"{what} = {rate[bad[0]]:.4g} 1/s is above {GAIN_RATES:g} × the slave rate "
                              f"({fastest:g} 1/s): no loop of that rate follows it (gains are in 1/s, k in N m s/rad)"))
