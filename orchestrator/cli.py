@@ -6,6 +6,7 @@ from orchestrator.process import interrupts
 interrupts.install()  # first: a signal during the imports below is counted, then an orderly "interrupted"
 
 import argparse  # noqa: E402
+import importlib  # noqa: E402
 import json  # noqa: E402
 import os  # noqa: E402
 import sys  # noqa: E402
@@ -13,17 +14,8 @@ import traceback  # noqa: E402
 from contextlib import nullcontext  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-import numpy as np  # noqa: E402
-from rich.table import Table  # noqa: E402
-
-from fmus import codegen  # noqa: E402
-from controllers.reference import inverse_dynamics  # noqa: E402
-from controllers.description.robot import load_robot  # noqa: E402
-from controllers.trajectory import paper_experiment  # noqa: E402
-from controllers.description.yamlio import InputError, Problem  # noqa: E402
-from fmus import build as fmu_build  # noqa: E402
+from controllers.description.problems import InputError, Problem  # noqa: E402
 from orchestrator.apps.console import console, eprint, positive_int, steps  # noqa: E402
-from orchestrator.apps.embedded import cli as embedded  # noqa: E402
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 MAX_ROBOT_DURATION = 600.0  # s of the paper's trajectory `vdcsim robot` evaluates (1 kHz samples)
@@ -65,6 +57,13 @@ def warn(path, sc, robot) -> None:
 
 def cmd_robot(args) -> int:
     """Validate a robot description and report its data and the torques of the paper's motion."""
+    import numpy as np
+    from rich.table import Table
+
+    from controllers.description.robot import load_robot
+    from controllers.reference import inverse_dynamics
+    from controllers.trajectory import paper_experiment
+
     if not (0 < args.duration <= MAX_ROBOT_DURATION):
         raise InputError([Problem("--duration", None, "", f"{args.duration:g} s: expected more than 0 and at most "
                                                           f"{MAX_ROBOT_DURATION:g} s of the paper's trajectory")])
@@ -160,6 +159,8 @@ def cmd_schema(args) -> int:
 def summary_parts(summary, n: int) -> list:
     """A run's summary as printed: its timing, a table per joint, its messages (lines of their own,
     so that no text wraps at the table's width)."""
+    from rich.table import Table
+
     table = Table()
     for col in ("joint", "max |e| µrad", "RMS e µrad", "peak |τ| N m"):
         table.add_column(col, justify="right")
@@ -242,6 +243,8 @@ def _contents(path: Path):
 
 
 def cmd_inspect(args) -> int:
+    from rich.table import Table
+
     from orchestrator.log.runlog import read_metadata, read_regular_mcap
 
     path = Path(args.run)
@@ -362,13 +365,21 @@ def cmd_layout(args) -> int:
     return EXIT_OK
 
 
-def _version() -> str:
-    from importlib import metadata
+class _Version(argparse.Action):
+    """--version: the installed distribution's version, looked up only when asked for."""
 
-    try:
-        return metadata.version("vdcsim")
-    except metadata.PackageNotFoundError:
-        return "unknown (not installed)"
+    def __init__(self, option_strings, dest, **kwargs):
+        super().__init__(option_strings, dest, nargs=0, help="show vdcsim's version and exit")
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        from importlib import metadata
+
+        try:
+            version = metadata.version("vdcsim")
+        except metadata.PackageNotFoundError:
+            version = "unknown (not installed)"
+        print(f"vdcsim {version}")  # on stdout, as argparse's own version action
+        parser.exit()
 
 
 def _robot_parser(sub) -> None:
@@ -384,9 +395,17 @@ def _robot_parser(sub) -> None:
     p.set_defaults(func=cmd_robot)
 
 
-def build_parser() -> argparse.ArgumentParser:
+# commands whose arguments and work live in their own module (module, what the command does)
+ELSEWHERE = {"build-fmus": ("fmus.build", "build the controller FMUs (FMI 2.0 and 3.0)"),
+             "codegen": ("fmus.codegen", "generate the CasADi regressor C code into fmus/generated"),
+             "embedded": ("orchestrator.apps.embedded.cli", "the module controller on a microcontroller: cross-build, "
+                                                            "emulated run against the host, cycle budget")}
+
+
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The parser; command: the one that runs, whose module (ELSEWHERE) gives its arguments."""
     ap = argparse.ArgumentParser(prog="vdcsim", description="Networked VDC co-simulation workbench")
-    ap.add_argument("--version", action="version", version=f"vdcsim {_version()}")
+    ap.add_argument("--version", action=_Version)
     sub = ap.add_subparsers(dest="command", required=True)
     p = sub.add_parser("run", help="run a scenario and write its MCAP log")
     p.add_argument("scenario", help="scenario YAML (see 'vdcsim schema')")
@@ -431,13 +450,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--modules", type=positive_int, default=3, help="the arm's module count (default 3)")
     p.add_argument("-o", "--output", help="the layout JSON file (default: print it)")
     p.set_defaults(func=cmd_layout)
-    for name, module, text in (("build-fmus", fmu_build, "build the controller FMUs (FMI 2.0 and 3.0)"),
-                               ("codegen", codegen, "generate the CasADi regressor C code into fmus/generated"),
-                               ("embedded", embedded, "the module controller on a microcontroller: cross-build, "
-                                                      "emulated run against the host, cycle budget")):
+    for name, (module, text) in ELSEWHERE.items():
         p = sub.add_parser(name, help=text, description=text)
-        module.add_arguments(p)
-        p.set_defaults(func=module.run)
+        if name == command:  # its module imported only when it runs: the others' imports cost nothing
+            where = importlib.import_module(module)
+            where.add_arguments(p)
+            p.set_defaults(func=where.run)
     return ap
 
 
@@ -460,7 +478,8 @@ def main(argv=None) -> int:
     try:
         if not interrupts.arm():
             raise KeyboardInterrupt  # a signal came while the CLI was starting
-        args = build_parser().parse_args(argv)
+        argv = sys.argv[1:] if argv is None else list(argv)
+        args = build_parser(next((a for a in argv if not a.startswith("-")), None)).parse_args(argv)
         with spinner(args):
             return args.func(args)
     except InputError as exc:

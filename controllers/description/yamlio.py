@@ -11,13 +11,14 @@ import os
 import re
 import stat
 import typing
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TypeVar
 
 import pydantic
 import yaml
 from yaml.nodes import MappingNode, ScalarNode, SequenceNode
+
+from .problems import InputError, Problem  # noqa: F401 - every reader of a YAML raises them
 
 MAX_NODES = 200_000  # a larger document (e.g. an alias bomb) is refused, not expanded
 MAX_DEPTH = 64
@@ -26,26 +27,6 @@ MAX_VALUE_CHARS = 1 << 16  # of a value given on the command line
 
 M = TypeVar("M", bound=pydantic.BaseModel)
 Path_ = tuple[str | int, ...]
-
-
-@dataclass(frozen=True)
-class Problem:
-    file: str
-    line: int | None
-    key: str
-    reason: str
-
-    def __str__(self) -> str:
-        where = f"{self.file}:{self.line}" if self.line else self.file
-        return f"{where}: {self.key}: {self.reason}" if self.key else f"{where}: {self.reason}"
-
-
-class InputError(Exception):
-    """A user error in an input file; the CLI prints it without a traceback and exits with 2."""
-
-    def __init__(self, problems: list[Problem]):
-        self.problems = problems
-        super().__init__("\n".join(str(p) for p in problems))
 
 
 def key_path(loc: Path_) -> str:
