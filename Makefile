@@ -48,7 +48,7 @@ $(RUN_STAMP): pyproject.toml constraints.txt | $(VENV)/bin/python
 	rm -f $(VENV)/.installed-run-* && touch $@
 
 $(TEST_STAMP): pyproject.toml constraints.txt | $(VENV)/bin/python
-	@echo "installing what running and testing need into $(VENV) (1.3 GB: minutes where nothing is cached)"
+	@echo "installing what running and testing need into $(VENV) (1.7 GB: minutes where nothing is cached)"
 	$(BIN)/python -m pip install --progress-bar off -c constraints.txt -e '.[test]'
 	rm -f $(VENV)/.installed-run-* $(VENV)/.installed-test-* && touch $(RUN_STAMP) $@
 

@@ -57,12 +57,13 @@ def warn(path, sc, robot) -> None:
 
 def cmd_robot(args) -> int:
     """Validate a robot description and report its data and the torques of the paper's motion."""
-    import numpy as np
-    from rich.table import Table
+    with interrupts.deferred():  # a signal during the imports stops the command after them (interrupts.py)
+        import numpy as np
+        from rich.table import Table
 
-    from controllers.description.robot import load_robot
-    from controllers.reference import inverse_dynamics
-    from controllers.trajectory import paper_experiment
+        from controllers.description.robot import load_robot
+        from controllers.reference import inverse_dynamics
+        from controllers.trajectory import paper_experiment
 
     if not (0 < args.duration <= MAX_ROBOT_DURATION):
         raise InputError([Problem("--duration", None, "", f"{args.duration:g} s: expected more than 0 and at most "
@@ -117,10 +118,11 @@ def cmd_robot(args) -> int:
 def _from_urdf(args) -> str:
     """vdcsim robot --from-urdf: the URDF's chain written as a robot file, what was merged, locked
     and defaulted said at its top (and on stderr)."""
-    import yaml
+    with interrupts.deferred():
+        import yaml
 
-    from controllers.description.from_urdf import convert
-    from orchestrator.log.outputs import CONVERTED_ROBOT, output
+        from controllers.description.from_urdf import convert
+        from orchestrator.log.outputs import CONVERTED_ROBOT, output
 
     if not args.output:
         raise InputError([Problem("-o", None, "", "--from-urdf writes a robot file: name it with -o ROBOT.yaml")])
@@ -138,7 +140,8 @@ def _from_urdf(args) -> str:
 
 
 def cmd_validate(args) -> int:
-    from orchestrator.scenario.load import load_scenario
+    with interrupts.deferred():
+        from orchestrator.scenario.load import load_scenario
 
     sc, robot = load_scenario(args.scenario, args.set)
     warn(args.scenario, sc, robot)
@@ -149,8 +152,9 @@ def cmd_validate(args) -> int:
 
 
 def cmd_schema(args) -> int:
-    from orchestrator.scenario.model import Scenario
-    from orchestrator.scenario.reference import json_schema, markdown
+    with interrupts.deferred():
+        from orchestrator.scenario.model import Scenario
+        from orchestrator.scenario.reference import json_schema, markdown
 
     print(markdown(Scenario) if args.markdown else json_schema(Scenario))
     return EXIT_OK
@@ -159,7 +163,8 @@ def cmd_schema(args) -> int:
 def summary_parts(summary, n: int) -> list:
     """A run's summary as printed: its timing, a table per joint, its messages (lines of their own,
     so that no text wraps at the table's width)."""
-    from rich.table import Table
+    with interrupts.deferred():
+        from rich.table import Table
 
     table = Table()
     for col in ("joint", "max |e| µrad", "RMS e µrad", "peak |τ| N m"):
@@ -180,10 +185,11 @@ def summary_parts(summary, n: int) -> list:
 
 
 def cmd_run(args) -> int:
-    from orchestrator.cosim.loop import RunFailed
-    from orchestrator.log.runlog import LogWriterFailed
-    from orchestrator.scenario.load import load_scenario
-    from orchestrator.supervision.run import execute
+    with interrupts.deferred():
+        from orchestrator.cosim.loop import RunFailed
+        from orchestrator.log.runlog import LogWriterFailed
+        from orchestrator.scenario.load import load_scenario
+        from orchestrator.supervision.run import execute
 
     timeout = [f"watchdog.timeout={args.timeout}"] if args.timeout is not None else []
     sc, robot = load_scenario(args.scenario, args.set + timeout)
@@ -243,9 +249,10 @@ def _contents(path: Path):
 
 
 def cmd_inspect(args) -> int:
-    from rich.table import Table
+    with interrupts.deferred():
+        from rich.table import Table
 
-    from orchestrator.log.runlog import read_metadata, read_regular_mcap
+        from orchestrator.log.runlog import read_metadata, read_regular_mcap
 
     path = Path(args.run)
     read_regular_mcap(path)
@@ -286,7 +293,8 @@ def cmd_inspect(args) -> int:
 
 
 def cmd_plot(args) -> int:
-    from orchestrator.apps.plots import plot_run
+    with interrupts.deferred():
+        from orchestrator.apps.plots import plot_run
 
     with steps(f"figures of {Path(args.run).name}", None) as advance:
         files = plot_run(args.run, args.output, args.format, progress=lambda what: advance(status=what))
@@ -296,7 +304,8 @@ def cmd_plot(args) -> int:
 
 
 def cmd_sweep(args) -> int:
-    from orchestrator.apps.sweep import execute_sweep, load_sweep, plot_sweep
+    with interrupts.deferred():
+        from orchestrator.apps.sweep import execute_sweep, load_sweep, plot_sweep
 
     sw = load_sweep(args.sweep)
     con = console()
@@ -318,8 +327,9 @@ def cmd_sweep(args) -> int:
 
 
 def cmd_export_ssp(args) -> int:
-    from orchestrator.apps.ssp import export_ssp
-    from orchestrator.scenario.load import load_scenario
+    with interrupts.deferred():
+        from orchestrator.apps.ssp import export_ssp
+        from orchestrator.scenario.load import load_scenario
 
     sc, robot = load_scenario(args.scenario, args.set)
     out = Path(args.output or Path("runs") / f"{sc.name}.ssp")
@@ -330,7 +340,8 @@ def cmd_export_ssp(args) -> int:
 def cmd_recover(args) -> int:
     """A killed run's RUN.mcap.partial becomes RUN.mcap (runlog.complete); any other file, or one
     given -o, is rebuilt into a file of its own and left as it is."""
-    from orchestrator.log.runlog import complete, recover
+    with interrupts.deferred():
+        from orchestrator.log.runlog import complete, recover
 
     src = Path(args.run)
     if args.output is None and src.name.endswith(".partial") and not src.is_symlink():
@@ -345,7 +356,8 @@ def cmd_recover(args) -> int:
 
 def cmd_layout(args) -> int:
     try:
-        from orchestrator.apps.layout import layout
+        with interrupts.deferred():
+            from orchestrator.apps.layout import layout
         text = layout(args.modules)
     except ModuleNotFoundError as exc:
         if exc.name != "foxglove" and not (exc.name or "").startswith("foxglove."):
@@ -356,7 +368,8 @@ def cmd_layout(args) -> int:
     if args.output is None:
         sys.stdout.write(text)
         return EXIT_OK
-    from orchestrator.log.outputs import JSON, output
+    with interrupts.deferred():
+        from orchestrator.log.outputs import JSON, output
 
     with output(Path(args.output), JSON) as target:
         target.partial.write_text(text)

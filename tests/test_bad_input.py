@@ -265,6 +265,16 @@ def test_a_signal_before_the_run_starts_is_an_orderly_interrupt(tmp_path):
     assert not out.exists() or summary_of(out)["stopped"] == "interrupted"
 
 
+def test_a_signal_during_a_commands_imports_stops_it_once_they_are_done():
+    """An import cut by KeyboardInterrupt leaves a C extension that cannot be imported again: a command
+    imports under interrupts.deferred(), which holds the signal until the block ends."""
+    code = ("import os, signal\nfrom orchestrator.process import interrupts\ninterrupts.install()\ninterrupts.arm()\n"
+            "try:\n    with interrupts.deferred():\n        os.kill(os.getpid(), signal.SIGTERM)\n"
+            "        print('the imports went on', flush=True)\nexcept KeyboardInterrupt:\n    print('then it stopped')\n")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=bound(60))
+    assert run.stdout.splitlines() == ["the imports went on", "then it stopped"], run.stdout + run.stderr
+
+
 def test_a_long_flush_interval_still_writes_to_the_disk_as_the_run_goes(tmp_path):
     """The log's chunks reach the disk as they fill, whatever logging.flush_interval says."""
     out = tmp_path / "long.mcap"

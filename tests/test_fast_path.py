@@ -226,15 +226,49 @@ def test_a_c_loop_whose_self_test_fails_is_left_out_with_a_notice(tmp_path, monk
 
 
 def test_the_period_block_is_left_out_where_python_is_needed_between_ticks(tmp_path):
-    """A per-tick log, a differenced velocity (the encoders' history), a non-ideal network."""
+    """A per-tick log, a differenced velocity (the encoders' history): no ticks in C; a non-ideal
+    network: no whole periods in C (its messages are Python's), the ticks after them in C."""
     for changes in ({"logging": {"sensors": True}}, {"plant": {"variant": "rigid", "step": 1e-4,
                                                               "encoder": {"velocity": "difference"}}},
                     {"network": {"loss": 0.01}}):
         sc, robot = load_scenario(write(tmp_path, scenario(**changes)))
         sim = CoSimulation(sc, robot, log=RunLog(tmp_path / "x.mcap", 0.1), fmu_dir=tmp_path / "fmus")
-        assert sim.block is None, changes
+        assert sim.periods is None and (sim.block is not None) == ("network" in changes), changes
         sim.close()
         sim.log.close()
+
+
+@pytest.mark.parametrize("name,overrides", [
+    ("paper_3module_bus", []),
+    ("paper_3module", ["network.loss=0.02", "network.latency={type: uniform, low: 5.0e-5, high: 1.5e-4}"]),
+    ("paper_3module", ["network.loss=0.05", "network.policy=skip", "network.latency={type: normal, mean: 1.0e-4, "
+                       "std: 5.0e-5}"]),
+    ("paper_3module_compliant_dual", ["network.latency={type: fixed, value: 2.0e-4}",
+                                      "plant.encoder.link_counts_per_rev=65536"]),
+])
+def test_on_a_network_the_ticks_after_the_last_message_in_c_log_the_python_loops_run(tmp_path, name, overrides):
+    """The messages in Python, the period's ticks after the last one due in one C call: the same
+    log, record for record, as every tick in Python (lost, late, skipped cycles and the bus too)."""
+    sc, robot = load_scenario(Path(__file__).resolve().parents[1] / "scenarios" / f"{name}.yaml",
+                              ["duration=0.1", *overrides])
+    logs, calls = {}, {}
+    for in_c in (True, False):
+        out = tmp_path / f"{in_c}.mcap"
+        log = RunLog(out, 0.1)
+        sim = CoSimulation(sc, robot, log=log, fmu_dir=tmp_path / "fmus")
+        assert isinstance(sim.exchange, Messages) and sim.periods is None and sim.block is not None
+        if in_c:
+            block, calls[in_c] = sim.block, []
+            sim.block = lambda times: calls[in_c].append(len(times)) or block(times)
+        else:
+            sim.block = None
+        summary = sim.run()
+        sim.close()
+        log.close()
+        logs[in_c] = read_topics(out)
+    assert_same_logs(logs[True], logs[False])
+    assert len(calls[True]) > 0.5 * 100 and sum(calls[True]) > 100  # most periods end in C
+    assert summary.messages["D"]["delivered"] > 0
 
 
 def test_a_block_of_periods_puts_every_number_of_its_rows_where_the_topics_name_it(tmp_path):

@@ -20,7 +20,7 @@ from controllers.settings import module_settings
 from plant_exudyn.plant import Plant
 
 from orchestrator.cosim import handover
-from orchestrator.cosim.exchange import InstantCycle, choose
+from orchestrator.cosim.exchange import InstantCycle, Messages, choose
 from orchestrator.cosim.monitor import Monitor, RunFailed, State, Summary  # noqa: F401 - RunFailed, Summary: its API
 from orchestrator.cosim.native import BlockTicks, PeriodBlock, notice
 from orchestrator.cosim.network import NetworkModel
@@ -67,11 +67,12 @@ class CoSimulation:
         self.periods = self._periods(shared or handover.own(n))
 
     def _block(self) -> BlockTicks | None:
-        """A period's ticks after its first as one C call, where nothing needs Python between them:
-        the ideal cycle on the compiled tick, no per-tick log, encoders without a history; else None
-        (and where the C loop cannot be built, the Python one, the same run)."""
-        ideal = isinstance(self.exchange, InstantCycle) and self.nodes.compiled
-        stepping = self.plant.stepping() if ideal and not (self.recorder and self.recorder.tick_topic) else None
+        """A period's ticks as one C call where nothing needs Python between them: the ticks after
+        the first on the ideal cycle, or those after the period's last message on a network (the
+        event-driven exchange), on the compiled tick, without a per-tick log, with encoders without a
+        history; else None (and where the C loop cannot be built, the Python one, the same run)."""
+        compiled = isinstance(self.exchange, (InstantCycle, Messages)) and self.nodes.compiled
+        stepping = self.plant.stepping() if compiled and not (self.recorder and self.recorder.tick_topic) else None
         if stepping is None:
             return None
         try:
@@ -83,7 +84,7 @@ class CoSimulation:
 
     def _periods(self, shared) -> PeriodBlock | None:
         """Whole periods as one C call where the period block runs on the ideal cycle; else None."""
-        if self.block is None:
+        if self.block is None or not isinstance(self.exchange, InstantCycle):
             return None
         m, cycle = self.monitor, self.exchange.cycle
         try:
@@ -140,16 +141,15 @@ class CoSimulation:
                     p += self.exchange.periods(p, count)
                 else:
                     ticks = tl.ticks_of(p)
-                    if block is not None:  # the period start's tick and cycle, then the others in C
-                        tick(ticks[0], p, 0)
-                        block(np.array(ticks[1:]))
-                    else:
-                        for j, t in enumerate(ticks):
-                            if events:
-                                tl.run_before(t)
-                            tick(t, p, j)
-                            if per_tick:
-                                per_tick.tick(t, sensors, tau)
+                    for j, t in enumerate(ticks):
+                        if events:
+                            tl.run_before(t)
+                        if j and block is not None and (not events or events[0][0] >= ticks[-1]):
+                            block(np.array(ticks[j:]))  # no message due before the period's last tick: in C
+                            break
+                        tick(t, p, j)
+                        if per_tick:
+                            per_tick.tick(t, sensors, tau)
                     p += 1
                 end = tl.end(p - 1)
                 tl.run_through(end)  # these periods' messages; one arriving exactly at its deadline too

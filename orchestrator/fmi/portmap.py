@@ -8,6 +8,8 @@ import zipfile
 from functools import lru_cache
 from pathlib import Path
 
+from fmpy import read_model_description
+
 from controllers.description.yamlio import file_problem
 from fmus import variables
 
@@ -84,8 +86,6 @@ def model_identifier(path) -> str | None:
 
 @lru_cache(maxsize=64)
 def _description(path: str, identity: tuple):
-    from fmpy import read_model_description  # here: a scenario without FMU files of its own never imports fmpy
-
     return read_model_description(path)
 
 

@@ -1,7 +1,8 @@
 """Ctrl-C, SIGTERM, SIGHUP and SIGQUIT from the moment the CLI starts: counted from before its heavy imports
 (install()), then, once a command runs (arm()), the first one stops it where it is
 (KeyboardInterrupt: the CLI says "interrupted" and exits 1) and later ones are only counted, so
-that a burst of them cannot break its clean-up into tracebacks. A run counts them instead
+that a burst of them cannot break its clean-up into tracebacks. A command imports what it needs
+when it runs, under deferred(): a signal then stops it once its imports are done, never inside one. A run counts them instead
 (counting()): its supervisor decides what they mean (supervise.py), and no signal can cut the
 finishing of its log short.
 """
@@ -51,19 +52,41 @@ def arm() -> bool:
 
 
 @contextmanager
-def counting():
-    """Signals only counted, from 0, while the block runs (in the main thread; no other gets any)."""
-    global count
+def _only_counted():
+    """Signals only counted while the block runs (in the main thread; no other gets any); yields
+    the handlers it put back after."""
     if threading.current_thread() is not threading.main_thread():
-        yield
+        yield {}
         return
-    count = 0
     previous = {sig: signal.signal(sig, _count) for sig in SIGNALS}
     try:
-        yield
+        yield previous
     finally:
         for sig, handler in previous.items():
             signal.signal(sig, handler)
+
+
+@contextmanager
+def deferred():
+    """A command's imports: signals only counted while they run (a C extension whose import was cut
+    in half cannot be imported again), and one that came stops the command once they are done."""
+    global _raised
+    before = count
+    with _only_counted() as previous:
+        yield
+    if count != before and previous.get(signal.SIGINT) is _stop and not _raised:
+        _raised = True
+        raise KeyboardInterrupt
+
+
+@contextmanager
+def counting():
+    """Signals only counted, from 0, while the block runs."""
+    global count
+    if threading.current_thread() is threading.main_thread():
+        count = 0
+    with _only_counted():
+        yield
 
 
 def script(main) -> None:

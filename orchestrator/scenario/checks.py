@@ -13,6 +13,9 @@ from controllers.description.robot import Robot
 from controllers.description.schema import per_joint
 from controllers.description.yamlio import InputError, problem_at
 from controllers.settings import Bandwidth
+from plant_exudyn.plant import Plant
+
+from orchestrator.fmi.portmap import fmu_problem, modules_of_master, parameter_problems, resolve
 from orchestrator.scenario.model import (MAX_PERIODS, Bus, Fixed, Quintic, Scenario, Segments, Sinusoid, Uniform,
                                          desired)
 
@@ -94,8 +97,6 @@ def _variant_problems(sc: Scenario, robot: Robot, at) -> list:
 
 def _fmu_problems(sc: Scenario, n: int, at) -> list:
     """Each FMU's file; a foreign one's mapping and parameters, a master's module count."""
-    from orchestrator.fmi.portmap import fmu_problem, modules_of_master, parameter_problems, resolve
-
     out = []
 
     def fmu(base, path, role, spec=None):
@@ -229,8 +230,6 @@ def _network_problems(sc: Scenario) -> list:
 def _integration_problems(sc: Scenario, robot: Robot, file: str, lines) -> list:
     """The plant step against the arm's stability limit, where the run starts (the plant is built,
     as the run builds it; a validate finds what the run would)."""
-    from plant_exudyn.plant import Plant
-
     qd0, qd_dot0, _ = desired(sc, robot.n)(0.0)
     try:
         Plant(robot, sc.plant, q0=qd0, qdot0=qd_dot0)
