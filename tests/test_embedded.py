@@ -11,7 +11,7 @@ import unicorn
 from elftools.elf.elffile import ELFFile
 
 from fmus.embedded.build import TARGETS, build
-from orchestrator.apps.embedded.cli import budget_rows, replay_run
+from orchestrator.apps.embedded.cli import TOLERANCE, budget_rows, relative_deviation, replay_run
 from orchestrator.apps.embedded.emulator import Controller
 from orchestrator.apps.embedded.replay import NAMES, host_replay, recorded, replay, run_parameters
 from orchestrator.cli import main
@@ -88,6 +88,39 @@ def test_a_lossy_late_network_replays_exactly(policy):
                                       "network.latency={type: uniform, low: 0.0, high: 6.0e-4}"])
     for r in replay_run(sc, robot, build(TARGETS["rv32imafdc"], "double")):
         assert r.host_vs_log == 0.0 and r.deviation <= 1e-12
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("scenario,target,precision", [
+    ("paper_3module_compliant_deflection", "cortex-m7", "double"),
+    ("paper_3module_compliant_dual", "rv32imafdc", "double"),
+    ("paper_3module_compliant_real_drives", "cortex-m7", "double"),
+    ("paper_3module_compliant_dual", "cortex-m4f", "single"),
+])
+def test_compliant_runs_replay_on_the_part_as_on_the_host(scenario, target, precision):
+    """The link-angle estimate (the stiffness law's segments, the flexspline-torque low-pass, the
+    dual filter) and the real drives' runs: the emulated part's every output at every tick against
+    the host FMU's, relative to that output's size, and the host replay is the run."""
+    sc, robot = load_scenario(ROOT / "scenarios" / f"{scenario}.yaml",
+                              ["duration=0.15", "logging.sensors=true", "fmus.fmi_version=2", f"fmus.precision={precision}"])
+    assert sc.controller.compliance.mode != "none"
+    for r in replay_run(sc, robot, build(TARGETS[target], precision)):
+        assert r.host_vs_log == 0.0 and r.deviation <= TOLERANCE[precision]
+
+
+def test_the_deviation_is_relative_to_each_variables_size():
+    names = ["phi_hat", "s_A[1]", "s_A[2]", "tau"]
+    host = np.array([[1e-6, 1e-3, 1e-9, 0.0], [-2e-6, 5e-4, 0.0, 0.0]])
+
+    def off(column, by):  # one output moved at the first tick
+        y = host.copy()
+        y[0, column] += by
+        return y
+
+    assert relative_deviation(host, host, names) == 0.0
+    assert relative_deviation(off(0, 1e-9), host, names) == pytest.approx(5e-4)  # 1e-9 of phi_hat's 2e-6
+    assert relative_deviation(off(2, 1e-9), host, names) == pytest.approx(1e-6)  # of s_A's 1e-3, not of s_A[2]'s 1e-9
+    assert relative_deviation(off(3, 1e-30), host, names) == np.inf  # held at 0 by the host
 
 
 @pytest.mark.slow

@@ -25,9 +25,10 @@ from orchestrator.apps.console import positive_int, steps
 
 CLOCK = 480e6  # Hz: a Cortex-M7 part's (STM32H7), the budget's reference core
 RATES = (1000.0, 2000.0, 5000.0, 10000.0)  # Hz: the slave rates of the precision study
-# the emulated part against the host FMU, every output at every tick: a double build to the last
-# bits (the two C libraries' sin, cos, tanh round alike but for the last one); a single build to
-# float rounding, which the adaptation integrates
+# the emulated part against the host FMU, every output at every tick, relative to its variable's
+# largest magnitude in the run (a small output is held to its own size, not to the torque's): a
+# double build to the last bits (the two C libraries' sin, cos, tanh round alike but for the last
+# one); a single build to float rounding, which the adaptation integrates
 TOLERANCE = {"double": 1e-12, "single": 1e-5}
 
 
@@ -49,7 +50,7 @@ def _scenario(path: str, overrides: list[str]):
 @dataclass
 class Replayed:
     module: int
-    deviation: float  # max |emulated − host| over every output and tick
+    deviation: float  # max over every output and tick of |emulated − host| / its variable's largest |host|
     host_vs_log: float  # the host replay's τ against the run's: the replay is the run's
     stack: int
     counts: dict
@@ -83,9 +84,22 @@ def replay_run(sc, robot, image: Image, log: Path | None = None, periods: int | 
             y_emu = replay(emulated, parameters, rec)
             tau = OUTPUTS.index("tau")
             progress(f"module {k + 1} replayed")
-            out.append(Replayed(k + 1, float(np.max(np.abs(y_emu - y_host))), float(np.max(np.abs(y_host[:, tau] - rec.tau))),
-                                emulated.core.stack_peak(), emulated.counts))
+            out.append(Replayed(k + 1, relative_deviation(y_emu, y_host, OUTPUTS),
+                                float(np.max(np.abs(y_host[:, tau] - rec.tau))), emulated.core.stack_peak(),
+                                emulated.counts))
     return out
+
+
+def relative_deviation(y, reference, names: list[str]) -> float:
+    """max |y − reference| over ticks (rows) and outputs (columns, FMI names), each relative to its
+    variable's largest |reference| (an array's, s_A[1]…s_A[13] as one: an element that is the small
+    difference of large terms rounds as they do); a variable the reference holds at 0 must be 0."""
+    variable = np.array([name.split("[")[0] for name in names])
+    size = np.abs(reference).max(axis=0, initial=0.0)
+    scale = np.array([size[variable == v].max() for v in variable])
+    off = np.abs(y - reference).max(axis=0, initial=0.0)
+    return float(np.max(np.where(scale > 0, off / np.where(scale > 0, scale, 1.0), np.where(off > 0, np.inf, 0.0)),
+                        initial=0.0))
 
 
 def cmd_build(args) -> int:
@@ -144,8 +158,8 @@ def cmd_run(args) -> int:
             replayed = replay_run(sc, robot, im, log, progress=lambda what: show(status=what))
         for r in replayed:
             ok &= r.deviation <= tolerance and (r.host_vs_log == 0.0 or not same)
-            print(f"{im.target.name:<12} {im.precision:<7} module {r.module}: max |emulated − host| {r.deviation:.3g} "
-                  f"(≤ {tolerance:g}), host replay − run τ {r.host_vs_log:.3g}, stack peak {r.stack} B")
+            print(f"{im.target.name:<12} {im.precision:<7} module {r.module}: max |emulated − host|, relative "
+                  f"{r.deviation:.3g} (≤ {tolerance:g}), host replay − run τ {r.host_vs_log:.3g}, stack peak {r.stack} B")
     print(f"the emulated controllers equal the host FMU: {'yes' if ok else 'NO'}")
     return 0 if ok else 1
 
