@@ -31,6 +31,7 @@ from orchestrator.fmi.fmu_cache import fmu_paths
 from orchestrator.process.activity import Activity
 from orchestrator.scenario.model import Scenario, desired
 
+
 class CoSimulation:
     """compiled: use the compiled tick and ideal cycle where a C compiler is at hand (False: the
     Python tick and the event handlers throughout, the same run). activity: where the loop
