@@ -14,6 +14,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import yaml
+from tests.support.pace import bound
 
 from controllers import kinematics as kin
 from controllers.description.from_urdf import convert
@@ -144,7 +145,7 @@ def test_a_link_split_by_a_fixed_joint_is_one_body_and_missing_meshes_do_not_mat
 
 def vdcsim(*args, cwd=None):
     return subprocess.run([sys.executable, "-m", "orchestrator.cli", *map(str, args)], capture_output=True, text=True,
-                          cwd=cwd, timeout=120)
+                          cwd=cwd, timeout=bound(120))
 
 
 @pytest.mark.parametrize("change, flags, message", [
