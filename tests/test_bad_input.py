@@ -19,6 +19,7 @@ from hypothesis import strategies as st
 from orchestrator import cli
 from orchestrator.log.runlog import read_metadata, read_topics, summary_of
 from tests.support.checks import ROOT
+from tests.support.cli import vdcsim as run_vdcsim
 from tests.support.pace import bound
 from tests.support.foreign import pd_builder
 from tests.support.scenarios import scenario, write
@@ -27,8 +28,7 @@ PAPER = ROOT / "scenarios" / "paper_3module.yaml"
 
 
 def vdcsim(*args, timeout=None, **kw):
-    run = subprocess.run([sys.executable, "-m", "orchestrator.cli", *map(str, args)], capture_output=True, text=True,
-                         timeout=bound(120) if timeout is None else timeout, **kw)  # a hang guard
+    run = run_vdcsim(*args, timeout=timeout, **kw)
     assert "Traceback" not in run.stderr, run.stderr
     return run
 

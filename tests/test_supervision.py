@@ -20,6 +20,7 @@ from fmus.parameters import module_parameters
 from orchestrator.fmi.fmu import FMUError, FMUInstance
 from orchestrator.fmi.fmu_cache import default_fmu
 from orchestrator.log.runlog import read_metadata, read_topics, summary_of
+from tests.support.cli import vdcsim
 from tests.support.pace import bound
 from tests.support.waiting import until
 from tests.support.checks import PAPER_ROBOT, ROOT
@@ -41,11 +42,6 @@ FAULTS = {"segv": (STEP, "if (t > 0.05) { volatile int *p = 0; *p = 1; }"),
 def faulty(tmp_path_factory):
     """fault → a scenario whose module 3 is the PD FMU with that fault (0.3 s, flushed every 0.01 s)."""
     return faulty_pd_scenarios(tmp_path_factory.mktemp("faulty"), FAULTS, 0.3)
-
-
-def vdcsim(*args, timeout=None, **popen):
-    return subprocess.run([sys.executable, "-m", "orchestrator.cli", *map(str, args)], capture_output=True, text=True,
-                          timeout=bound(120) if timeout is None else timeout, **popen)  # a hang guard
 
 
 def assert_finished_up_to_period_49(out: Path, stopped: str) -> None:

@@ -5,8 +5,6 @@ paper's motion on both arms stays within 1e-4 rad with gains derived by one rule
 arm it was not tuned on."""
 from __future__ import annotations
 
-import subprocess
-import sys
 from importlib import metadata
 from pathlib import Path
 
@@ -14,7 +12,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import yaml
-from tests.support.pace import bound
+from tests.support.cli import vdcsim
 
 from controllers import kinematics as kin
 from controllers.description.from_urdf import convert
@@ -141,11 +139,6 @@ def test_a_link_split_by_a_fixed_joint_is_one_body_and_missing_meshes_do_not_mat
     assert any("l1b merged" in n for n in convert(split).notes)
     continuous = Robot.model_validate(convert(toy(tmp_path, "c.urdf", j3="continuous")).data)
     assert continuous.modules[2].joint.position_limits == [-1e3, 1e3]
-
-
-def vdcsim(*args, cwd=None):
-    return subprocess.run([sys.executable, "-m", "orchestrator.cli", *map(str, args)], capture_output=True, text=True,
-                          cwd=cwd, timeout=bound(120))
 
 
 @pytest.mark.parametrize("change, flags, message", [

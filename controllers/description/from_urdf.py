@@ -101,11 +101,7 @@ def _attributes(el, where: str) -> dict:
     """An element's numeric attributes (<limit>, <dynamics>) as floats."""
     if el is None:
         return {}
-    out = {}
-    for key, text in el.attrib.items():
-        if key != "joint":  # <mimic joint=…>
-            out[key] = float(_floats(text, 1, key, where)[0])
-    return out
+    return {key: float(_floats(text, 1, key, where)[0]) for key, text in el.attrib.items()}
 
 
 def _origin(el, where: str) -> tuple[np.ndarray, np.ndarray]:
