@@ -26,7 +26,6 @@ from fmus.variables import UNITS, Table
 
 HERE = Path(__file__).resolve().parent
 COMMON = HERE / "common"
-GENERATED = HERE / "generated"
 FMI_HEADERS = Path(fmpy.__file__).resolve().parent / "c-code"  # the standard's headers, as fmpy ships them
 DEFAULT_OUT = HERE.parent / "build" / "fmus"
 VERSION = "0.1.0"
@@ -38,14 +37,12 @@ CFLAGS = ["-std=c99", "-O2", "-fPIC", "-shared", "-fvisibility=hidden", "-Wall",
 def model_files(table: Table, model_c: Path | None = None) -> list[Path]:
     """The model behind the tiny model API (model.h), without any FMI: what an FMU and the embedded
     build (fmus/embedded) both compile; model_c replaces the FMU's model.c."""
-    own = HERE / ("master" if table.model_identifier == "vdc_master" else "module")
+    own = HERE / table.folder
     files = [COMMON / "model.h", COMMON / "access.h", COMMON / "fmu_types.h", COMMON / "vdc_math.h", COMMON / "spatial.c",
              COMMON / "spatial.h", model_c or own / "model.c"]
     if table.state_header:
         files.append(own / table.state_header)
-    if table.model_identifier == "vdc_module":
-        files += [GENERATED / "vdc_regressor.c", GENERATED / "vdc_regressor.h"]
-    return files
+    return files + [Path(f) for f in table.generated]
 
 
 def sources(table: Table, fmi: int, model_c: Path | None = None) -> list[Path]:
@@ -79,6 +76,7 @@ def config_h(table: Table, guid: str) -> str:
              "", f'#define MODEL_IDENTIFIER "{table.model_identifier}"', f'#define INSTANTIATION_TOKEN "{guid}"']
     if table.n_modules:
         lines.append(f"#define N_MODULES {table.n_modules}")
+    lines += [f"#define {name} {value}" for name, value in table.defines]
     if table.state_header:
         lines.append(f'#include "{table.state_header}"')
     lines += ["", "typedef struct {", "    double time;"]
@@ -148,12 +146,13 @@ def model_description(table: Table, fmi: int, guid: str, files: list[str]) -> st
     body.append("  </ModelVariables>")
     outputs = [s for s in table.scalars if s.causality == "output"]
     body.append("  <ModelStructure>")
+    deps = "" if table.feedthrough else ' dependencies=""'  # none: no output depends on an input
     if fmi == 2:  # indices into ModelVariables are the value references (1, 2, ...)
-        body += ["    <Outputs>"] + [f'      <Unknown index="{s.vr}"/>' for s in outputs] + ["    </Outputs>"]
+        body += ["    <Outputs>"] + [f'      <Unknown index="{s.vr}"{deps}/>' for s in outputs] + ["    </Outputs>"]
         body += ["    <InitialUnknowns>"] + [f'      <Unknown index="{s.vr}"/>' for s in outputs]
         body += ["    </InitialUnknowns>"]
     else:
-        body += [f'    <Output valueReference="{s.vr}"/>' for s in outputs]
+        body += [f'    <Output valueReference="{s.vr}"{deps}/>' for s in outputs]
         body += [f'    <InitialUnknown valueReference="{s.vr}"/>' for s in outputs]
     body += ["  </ModelStructure>", "</fmiModelDescription>", ""]
     return "\n".join(head + body)
@@ -215,7 +214,9 @@ def build_fmu(table: Table, fmi: int, out_dir: Path, cc: str | None = None, mode
 def readme(table: Table) -> str:
     """The FMU's README: every variable with causality, units and meaning, from the table."""
     ident = table.model_identifier
-    n = f" (built for N_MODULES = {table.n_modules}; `--modules N` builds another)" if table.n_modules else ""
+    n = (" (here for 3 joints, compliant; `vdcsim export-plant SCENARIO` builds it for the scenario's arm, the rigid "
+         "one without θ, the drive torque and the sliders, its starts the scenario's)" if ident == variables.PLANT else
+         f" (built for N_MODULES = {table.n_modules}; `--modules N` builds another)" if table.n_modules else "")
     lines = [f"# {ident}", "", f"{table.description}{n}.", "",
              "Generated from `fmus/variables.py` by `vdcsim build-fmus --docs`; do not edit by hand.",
              "Every variable is a scalar: Real (FMI 2.0) / Float64 (FMI 3.0), except the period counters",
@@ -246,7 +247,8 @@ def readme(table: Table) -> str:
 
 def write_readmes() -> list[Path]:
     out = []
-    for table, folder in ((variables.master(3), "master"), (variables.module(), "module")):
+    for table, folder in ((variables.master(3), "master"), (variables.module(), "module"),
+                          (variables.plant_ports(3, True), "plant")):
         path = HERE / folder / "README.md"
         path.write_text(readme(table))
         out.append(path)
@@ -265,7 +267,8 @@ def build_all(out_dir: Path = DEFAULT_OUT, n_modules: int = 3) -> dict[tuple[str
 def add_arguments(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--modules", type=int, default=3, help="number of modules the master FMU is built for")
     ap.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"output folder (default {DEFAULT_OUT})")
-    ap.add_argument("--docs", action="store_true", help="also rewrite fmus/master/README.md and fmus/module/README.md")
+    ap.add_argument("--docs", action="store_true", help="also rewrite the README.md of fmus/master, fmus/module and "
+                                                         "fmus/plant")
 
 
 def run(args) -> int:

@@ -7,9 +7,11 @@ Arrays of a module (master FMU) are ``member[N_MODULES][size]`` and are named ``
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
+GENERATED = Path(__file__).resolve().parent / "generated"
 EYE3 = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
 V6 = ["m/s"] * 3 + ["rad/s"] * 3
 A6 = ["m/s2"] * 3 + ["rad/s2"] * 3
@@ -78,6 +80,10 @@ class Table:
     rows: list[Row]
     n_modules: int | None = None  # master FMU: built for this many modules
     state_header: str | None = "state.h"  # internal state beyond the variables (ModelState)
+    folder: str = "module"  # the FMU's own sources: fmus/<folder>/model.c (and its state header)
+    generated: tuple = ()  # generated C files it compiles beside them (paths)
+    defines: tuple = ()  # (name, value) for config.h: sizes and constants its model.c reads
+    feedthrough: bool = True  # False: its outputs depend on its state alone (declared: dependencies="")
     scalars: list[Scalar] = field(default_factory=list)
 
     def __post_init__(self):
@@ -88,9 +94,11 @@ class Table:
                 for i in range(row.size):
                     base = row.name.format(k=k + 1) if k is not None else row.name
                     name = f"{base}[{i + 1}]" if row.size > 1 else base
-                    start = row.start[i] if isinstance(row.start, list) else row.start
-                    unit = row.unit[i] if isinstance(row.unit, list) else row.unit
                     flat = (k or 0) * row.size + i
+                    # a list: one start per element, or per element of every module
+                    start = (row.start[i if len(row.start) == row.size else flat] if isinstance(row.start, list)
+                             else row.start)
+                    unit = row.unit[i] if isinstance(row.unit, list) else row.unit
                     self.scalars.append(Scalar(vr, name, row.member, flat, row.causality, float(start), unit,
                                                row.description, row.logged, row.variability, row.integer,
                                                row.ctype))
@@ -112,7 +120,7 @@ def _gain(diag):
     return np.diag(diag).ravel().tolist()
 
 
-MASTER, MODULE = "vdc_master", "vdc_module"  # the FMUs' model identifiers
+MASTER, MODULE, PLANT = "vdc_master", "vdc_module", "vdc_plant"  # the FMUs' model identifiers
 
 
 def master(n: int) -> Table:
@@ -148,12 +156,52 @@ def master(n: int) -> Table:
         Row("B[{k}].qd_dot", "B_qd_dot", "output", 1, 0.0, "rad/s", "Communication B: q̇_kd at t0", **m),
         Row("B[{k}].qd_ddot", "B_qd_ddot", "output", 1, 0.0, "rad/s2", "Communication B: q̈_kd at t0", **m),
         Row("D[{k}].tau_a", "D_tau_a", "output", 1, 0.0, "N.m", "Communication D: τ_ak (26)", **m),
-    ], n_modules=n, state_header=None)
+    ], n_modules=n, state_header=None, folder="master")
 
 
 def module() -> Table:
     return Table(MODULE, "VDC slave node: dynamics control of one module (paper §2.3 steps 4 and 8)",
-                 _module_parameters() + _module_inputs() + _module_outputs())
+                 _module_parameters() + _module_inputs() + _module_outputs(),
+                 generated=tuple(GENERATED / f for f in ("vdc_regressor.c", "vdc_regressor.h")))
+
+
+def plant(name: str, n: int, step: float, x0, v0, reach, generated) -> Table:
+    """The exported plant of an n-joint arm (rigid: x0 = q0; compliant: x0 = (q0, θ0)), stepped at
+    step by RK44; reach: per joint H/k_h of its hysteresis slider, 0 where none. Its outputs are
+    functions of its state alone: no feedthrough from τ."""
+    compliant = len(x0) == 2 * n
+    m = dict(per_module=True)
+    state = dict(per_module=True, continuous=True)  # the arm's motion: continuous in time
+
+    rows = [Row("step", "h", "parameter", 1, float(step), "s", "integration step (RK44); a longer communication step "
+                "is cut into it, its last piece shorter"),
+            Row("q0[{k}]", "q0", "parameter", 1, list(x0[:n]), "rad", "initial link angle", **m),
+            Row("qdot0[{k}]", "qdot0", "parameter", 1, list(v0[:n]), "rad/s", "initial link rate", **m)]
+    if compliant:
+        rows += [Row("theta0[{k}]", "theta0", "parameter", 1, list(x0[n:]), "rad", "initial reflected motor angle θ_m/N",
+                     **m),
+                 Row("theta_dot0[{k}]", "theta_dot0", "parameter", 1, list(v0[n:]), "rad/s", "initial reflected motor rate",
+                     **m)]
+    rows += [Row("tau[{k}]", "tau", "input", 1, 0.0, "N.m", "joint torque command τ_k, held over the step; clipped to "
+                 "the torque limit", **m),
+             Row("q[{k}]", "q", "output", 1, 0.0, "rad", "link angle q_k", **state),
+             Row("qdot[{k}]", "qdot", "output", 1, 0.0, "rad/s", "link rate", **state)]
+    if compliant:
+        rows += [Row("theta[{k}]", "theta", "output", 1, 0.0, "rad", "reflected motor angle θ_m/N", **state),
+                 Row("theta_dot[{k}]", "theta_dot", "output", 1, 0.0, "rad/s", "reflected motor rate", **state),
+                 Row("tau_s[{k}]", "tau_s", "output", 1, 0.0, "N.m", "torque the flexspline transmits", **state),
+                 Row("slider[{k}]", "slider", "output", 1, 0.0, "rad", "the hysteresis slider's position x_k "
+                     "(0 where the drive has none)", **state)]
+    return Table(PLANT, f"vdcsim plant: the {n}-joint arm {name}, {'harmonic-drive compliant' if compliant else 'rigid'}"
+                  f", RK44", rows, n_modules=n, folder="plant", generated=tuple(generated),
+                  defines=(("N_COORD", len(x0)), ("COMPLIANT", int(compliant)),
+                           ("SLIDER_REACH", "{" + ", ".join(repr(float(r)) for r in reach) + "}")), feedthrough=False)
+
+
+def plant_ports(n: int, compliant: bool) -> Table:
+    """The exported plant's table with neutral starts: the ports every plant FMU is mapped onto."""
+    m = 2 * n if compliant else n
+    return plant("of the scenario", n, 1e-4, np.zeros(m), np.zeros(m), np.ones(n), ())
 
 
 def _module_parameters() -> list[Row]:

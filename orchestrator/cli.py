@@ -35,7 +35,7 @@ def _standard_streams() -> None:
 # commands without a bar of their own that can take seconds (compiling FMUs, reading a long log):
 # a spinner on a terminal (its thread is safe here: none of them forks a loop)
 SPUN = {"validate": "checking", "build-fmus": "building the FMUs", "codegen": "generating the regressor",
-        "export-ssp": "packing the SSP", "recover": "reading what is whole", "inspect": "reading the log",
+        "export-ssp": "packing the SSP", "export-plant": "generating and compiling the plant", "recover": "reading what is whole", "inspect": "reading the log",
         "embedded": "building for the part"}
 
 
@@ -328,12 +328,34 @@ def cmd_sweep(args) -> int:
 
 def cmd_export_ssp(args) -> int:
     with interrupts.deferred():
+        import tempfile
+
+        from orchestrator.apps.export_plant import export_plant, sensors_problem
         from orchestrator.apps.ssp import export_ssp
         from orchestrator.scenario.load import load_scenario
 
     sc, robot = load_scenario(args.scenario, args.set)
     out = Path(args.output or Path("runs") / f"{sc.name}.ssp")
-    console().print(f"SSP 1.0 package of the controller network: {export_ssp(sc, robot, out)}")
+    if not args.with_plant:
+        console().print(f"SSP 1.0 package of the controller network: {export_ssp(sc, robot, out)}")
+        return EXIT_OK
+    sensors_problem(sc, Path(args.scenario))
+    with tempfile.TemporaryDirectory() as tmp:
+        plant = (Path(sc.plant.fmu.path) if sc.plant.fmu else
+                 export_plant(sc, robot, Path(tmp) / f"{sc.name}_plant.fmu", sc.fmus.fmi_version, Path(args.scenario)))
+        console().print(f"SSP 1.0 package of the closed loop (controllers and plant): {export_ssp(sc, robot, out, plant=plant)}")
+    return EXIT_OK
+
+
+def cmd_export_plant(args) -> int:
+    with interrupts.deferred():
+        from orchestrator.apps.export_plant import export_plant
+        from orchestrator.scenario.load import load_scenario
+
+    sc, robot = load_scenario(args.scenario, args.set)
+    out = Path(args.output or Path("runs") / f"{sc.name}_plant.fmu")
+    fmu = export_plant(sc, robot, out, args.fmi, Path(args.scenario))
+    console().print(f"FMI {args.fmi}.0 plant FMU of the {sc.plant.variant} arm '{robot.name}': {fmu}")
     return EXIT_OK
 
 
@@ -415,6 +437,23 @@ ELSEWHERE = {"build-fmus": ("fmus.build", "build the controller FMUs (FMI 2.0 an
                                                             "emulated run against the host, cycle budget")}
 
 
+def _export_parsers(sub) -> None:
+    """export-ssp and export-plant: a scenario's units for other tools."""
+    p = sub.add_parser("export-ssp", help="write the controller network (FMUs, parameters, A–D) as SSP 1.0")
+    p.add_argument("scenario", help="scenario YAML")
+    p.add_argument("-o", "--output", help="the .ssp file (default runs/<name>.ssp)")
+    p.add_argument("--with-plant", action="store_true", help="the plant too, wired to the modules: the scenario's plant "
+                                                             "FMU, or its arm exported as one")
+    p.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE", help="override a scenario key")
+    p.set_defaults(func=cmd_export_ssp)
+    p = sub.add_parser("export-plant", help="write the scenario's arm as a co-simulation FMU (C, CasADi dynamics, RK44)")
+    p.add_argument("scenario", help="scenario YAML")
+    p.add_argument("-o", "--output", help="the .fmu file (default runs/<name>_plant.fmu)")
+    p.add_argument("--fmi", type=int, choices=(2, 3), default=2, help="FMI version (default 2)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE", help="override a scenario key")
+    p.set_defaults(func=cmd_export_plant)
+
+
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     """The parser; command: the one that runs, whose module (ELSEWHERE) gives its arguments."""
     ap = argparse.ArgumentParser(prog="vdcsim", description="Networked VDC co-simulation workbench")
@@ -444,11 +483,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", help="folder (default: beside the log)")
     p.add_argument("--format", default="png", help="png (default), pdf or svg")
     p.set_defaults(func=cmd_plot)
-    p = sub.add_parser("export-ssp", help="write the controller network (FMUs, parameters, A–D) as SSP 1.0")
-    p.add_argument("scenario", help="scenario YAML")
-    p.add_argument("-o", "--output", help="the .ssp file (default runs/<name>.ssp)")
-    p.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE", help="override a scenario key")
-    p.set_defaults(func=cmd_export_ssp)
+    _export_parsers(sub)
     p = sub.add_parser("recover", help="rebuild a complete, indexed MCAP from a killed run's file")
     p.add_argument("run", help="what a killed run left (RUN.mcap.partial) or any cut MCAP file")
     p.add_argument("-o", "--output", help="default: RUN.recovered.mcap")

@@ -100,9 +100,15 @@ class Stepping:
     limit: np.ndarray  # torque limits, inf: none
     d: np.ndarray  # the joints' disturbance torques
 
+    def read(self) -> tuple[np.ndarray, np.ndarray]:
+        """The coordinates and their rates, as the compiled loop reads them."""
+        return self.coordinates(), self.rates()
+
 
 class Plant:
     """The Exudyn arm of one robot description, stepped from an outer co-simulation loop."""
+
+    gives_accelerations = True  # link_accelerations(): for the virtual power flows
 
     def __init__(self, robot: Robot, settings: PlantSettings | None = None, q0=None, qdot0=None):
         settings = settings or PlantSettings()

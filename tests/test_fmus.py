@@ -268,11 +268,11 @@ def test_fmu_rebuilt_from_its_sources_gives_the_same_outputs(fmus, fmi, tmp_path
     assert np.array_equal(results[0], results[1])
 
 
-@pytest.mark.parametrize("ident", ["master", "module"])
+@pytest.mark.parametrize("ident", ["master", "module", "plant"])
 def test_fmu_readme_lists_every_variable_and_is_current(ident):
     from fmus.build import HERE, readme
 
-    table = variables.master(N) if ident == "master" else variables.module()
+    table = {"master": variables.master(N), "module": variables.module(), "plant": variables.plant_ports(N, True)}[ident]
     text = (HERE / ident / "README.md").read_text()
     assert text == readme(table), f"run 'vdcsim build-fmus --docs' and commit fmus/{ident}/README.md"
     for row in table.rows:

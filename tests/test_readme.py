@@ -66,11 +66,13 @@ def test_every_command_example_runs_as_written_with_what_it_says_it_needs(tmp_pa
     assert run_only >= 7
     if doc == REFERENCE:
         assert {c.split()[1] for _, cs in found for c in cs} >= {
-            "run", "plot", "inspect", "validate", "schema", "sweep", "export-ssp", "recover", "build-fmus", "robot",
+            "run", "plot", "inspect", "validate", "schema", "sweep", "export-ssp", "export-plant", "recover", "build-fmus",
+            "robot",
             "codegen", "layout", "--version", "embedded"}
         for made in ("runs/paper_3module.mcap", "runs/lossy_torques.svg", "runs/network_study_quick/results.png",
                      "runs/paper_3module.ssp", "runs/lossy.recovered.mcap", "build/my-fmus", "runs/paper_3module.urdf",
-                     "runs/layout.json", "runs/lossy_arm.svg", "runs/arm_5module.mcap"):
+                     "runs/layout.json", "runs/lossy_arm.svg", "runs/arm_5module.mcap", "runs/arm.fmu",
+                     "runs/closed_loop.ssp"):
             assert (tmp_path / made).exists(), made
 
 
@@ -126,9 +128,10 @@ def test_the_readme_is_short_and_says_what_vdcsim_is_first():
     assert "Virtual Decomposition Control" in " ".join(lines[:6]) and "make run" in "\n".join(lines[:15])
 
 
-def test_the_python_example_says_what_it_needs_where_pythonfmu_is_missing(tmp_path):
+@pytest.mark.parametrize("example", ["python_controller", "pinocchio_plant"])
+def test_the_python_examples_say_what_they_need_where_pythonfmu_is_missing(tmp_path, example):
     (tmp_path / "sitecustomize.py").write_text(BLOCKER)
-    run = subprocess.run([sys.executable, str(ROOT / "examples" / "python_controller" / "build.py")],
+    run = subprocess.run([sys.executable, str(ROOT / "examples" / example / "build.py")],
                          env={**os.environ, "PYTHONPATH": str(tmp_path)}, capture_output=True, text=True, timeout=120)
-    assert run.returncode == 2 and "pythonfmu is not installed" in run.stderr and "Traceback" not in run.stderr, \
-        run.stderr
+    assert run.returncode == 2 and "is not installed" in run.stderr and "Traceback" not in run.stderr, run.stderr
+    assert re.search(r"pythonfmu|pinocchio", run.stderr)

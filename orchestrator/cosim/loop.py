@@ -13,6 +13,8 @@ from __future__ import annotations
 import gc
 import time as wallclock
 
+from pathlib import Path
+
 import numpy as np
 
 from controllers.description.robot import Robot
@@ -25,6 +27,7 @@ from orchestrator.cosim.monitor import Monitor, RunFailed, State, Summary  # noq
 from orchestrator.cosim.native import BlockTicks, PeriodBlock, notice
 from orchestrator.cosim.network import NetworkModel
 from orchestrator.cosim.nodes import ControllerNetwork
+from orchestrator.cosim.plant_fmu import FMUPlant
 from orchestrator.cosim.recording import Recorder
 from orchestrator.cosim.timeline import Timeline
 from orchestrator.fmi.fmu_cache import fmu_paths
@@ -50,19 +53,25 @@ class CoSimulation:
         trajectory = desired(sc, n)
         self.timeline = Timeline(sc.T, int(round(sc.rates.slave / sc.rates.master)), sc.duration, trajectory)
         qd0, qd_dot0, _ = trajectory(0.0)
-        self.plant = Plant(robot, sc.plant, q0=qd0, qdot0=qd_dot0)
-        self.chain = self.plant.chain
-        self.fmu_files = fmu_paths(sc, n, fmu_dir)
-        self.settings = module_settings(sc.controller, robot, sc.T, q0=qd0)
-        self.net = NetworkModel(sc.network, n, np.random.default_rng(sc.seed))
-        self.monitor = Monitor(robot, sc.divergence.max_error, sc.T)
-        self.log, self.periods = log, None  # periods: the PeriodBlock, once built
-        if log is not None:
-            log.state = self.state
-        # the log's header, before the FMUs; record=False: the log carries the statistics alone
-        self.recorder = Recorder(log, self) if log is not None and record else None
-        self.nodes = ControllerNetwork(sc, robot, self.settings, self.fmu_files, self.activity, fmu_dir, compiled,
-                                       scratch)
+        self.plant = FMUPlant(robot, sc.plant) if sc.plant.fmu else Plant(robot, sc.plant, q0=qd0, qdot0=qd_dot0)
+        try:  # a plant FMU is freed where what follows fails
+            self.chain = self.plant.chain
+            self.fmu_files = fmu_paths(sc, n, fmu_dir)
+            self.settings = module_settings(sc.controller, robot, sc.T, q0=qd0)
+            self.net = NetworkModel(sc.network, n, np.random.default_rng(sc.seed))
+            self.monitor = Monitor(robot, sc.divergence.max_error, sc.T)
+            self.log, self.periods = log, None  # periods: the PeriodBlock, once built
+            if log is not None:
+                log.state = self.state
+            # the log's header, before the FMUs; record=False: the log carries the statistics alone
+            self.recorder = Recorder(log, self) if log is not None and record else None
+            if isinstance(self.plant, FMUPlant):
+                self.plant.open(self.activity, n + 1, scratch and Path(scratch) / "plant")
+            self.nodes = ControllerNetwork(sc, robot, self.settings, self.fmu_files, self.activity, fmu_dir, compiled,
+                                           scratch)
+        except BaseException:
+            self._close_plant()
+            raise
         self.exchange = choose(self, compiled)
         self.block = self._block() if compiled else None
         self.periods = self._periods(shared or handover.own(n))
@@ -170,4 +179,11 @@ class CoSimulation:
         return self.summary
 
     def close(self) -> None:
-        self.nodes.close()
+        try:
+            self.nodes.close()
+        finally:
+            self._close_plant()
+
+    def _close_plant(self) -> None:
+        if isinstance(self.plant, FMUPlant):
+            self.plant.close()

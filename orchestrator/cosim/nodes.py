@@ -27,10 +27,12 @@ from orchestrator.process.activity import Activity
 
 
 def instances(sc, n: int, paths: dict) -> list[tuple[str, Path]]:
-    """Every FMU of the run by its index (0 the master, k module k): its instance name and file."""
+    """Every FMU of the run by its index (0 the master, k module k, n + 1 a plant FMU): its instance
+    name and file."""
+    plant = [("plant", Path(sc.plant.fmu.path))] if sc.plant.fmu else []
     return [("master", Path(paths["master"]))] + [
         (f"module{k}", Path(sc.fmus.modules[k].path if k in sc.fmus.modules else paths["module"]))
-        for k in range(1, n + 1)]
+        for k in range(1, n + 1)] + plant
 
 
 class NodePorts:

@@ -116,7 +116,8 @@ class Recorder:
         self._count, self._period = 0, None
         lg = sim.sc.logging
         self.display_due, self.plant_due = Schedule(lg.display_rate), Schedule(lg.plant_rate)
-        self.power_due = Schedule(lg.power_flow_rate)  # (t0) → whether the power flows are due now
+        # (t0) → whether the power flows are due now; they need the plant's accelerations
+        self.power_due = Schedule(lg.power_flow_rate if sim.plant.gives_accelerations else 0.0)
         self._scene()
         log.commit()  # the channels and the robot reach the file before any FMU runs
 

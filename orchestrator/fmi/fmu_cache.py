@@ -4,7 +4,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from fmus import variables
-from fmus.build import COMMON, DEFAULT_OUT, GENERATED, HERE, build_fmu, token
+from fmus.build import COMMON, DEFAULT_OUT, HERE, build_fmu, token
+from fmus.variables import GENERATED
 
 from orchestrator.fmi.portmap import file_version, read_description
 

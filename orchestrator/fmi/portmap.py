@@ -144,15 +144,32 @@ def _normalise(unit: str) -> str:
     return {"Nm": "N.m", "Nm/rad": "N.m/rad", "rad/s^2": "rad/s2", "m/s^2": "m/s2"}.get(u, u)
 
 
+PLANT_ROLES = {"rigid plant": False, "compliant plant": True}  # a plant FMU's role by the scenario's variant
+
+
+def _table(role: str, n: int) -> variables.Table:
+    if role in PLANT_ROLES:
+        return variables.plant_ports(n, PLANT_ROLES[role])
+    return variables.master(n) if role == "master" else variables.module()
+
+
 @lru_cache(maxsize=None)
 def port_table(role: str, n: int) -> dict[str, tuple[str, str | None]]:
     """Our ports: name → (causality seen from the FMU, unit), from vdcsim's own variable tables."""
-    table = variables.master(n) if role == "master" else variables.module()
-    return {s.name: (s.causality, s.unit) for s in table.scalars if s.causality in ("input", "output")}
+    return {s.name: (s.causality, s.unit) for s in _table(role, n).scalars if s.causality in ("input", "output")}
 
 
-# a module controller needs its sensor and torque; a master every port of A–D and the cycle
-REQUIRED = {"module": {"q", P.TORQUE}}
+def _required(role: str, n: int) -> set[str]:
+    """A module controller needs its sensor and torque; a plant its torques, angles and rates (θ where
+    compliant; the drive's torque and slider are optional); a master every port of A–D and the cycle."""
+    if role == "module":
+        return {"q", P.TORQUE}
+    if role in PLANT_ROLES:
+        return {p for p in port_table(role, n) if not p.startswith(PLANT_OPTIONAL)}
+    return set(port_table(role, n))
+
+
+PLANT_OPTIONAL = ("tau_s[", "slider[")
 
 
 def resolve(path: str, role: str, n: int, mapping: dict[str, str]) -> tuple[dict[str, str | None], list[str]]:
@@ -164,7 +181,7 @@ def resolve(path: str, role: str, n: int, mapping: dict[str, str]) -> tuple[dict
     problems, resolved = [], {}
     for port in mapping:
         if port not in ours:
-            problems.append(f"'{port}' is not a port of a {role} node (ports are e.g. {', '.join(list(ours)[:6])}, …)")
+            problems.append(f"'{port}' is not a port of a {role}{'' if role in PLANT_ROLES else ' node'} (ports are e.g. {', '.join(list(ours)[:6])}, …)")
     for port, (causality, unit) in ours.items():
         name = mapping.get(port, port)
         var = fmu_vars.get(name)
@@ -181,7 +198,7 @@ def resolve(path: str, role: str, n: int, mapping: dict[str, str]) -> tuple[dict
             problems.append(f"port '{port}': variable '{name}' has unit '{declared}', expected '{unit}'")
             continue
         resolved[port] = name
-    for port in sorted(REQUIRED.get(role, ours)):
+    for port in sorted(_required(role, n)):
         if resolved.get(port) is None and not any(p.startswith(f"port '{port}'") for p in problems):
             problems.append(f"port '{port}' is required but the FMU has no variable for it (map it in 'mapping')")
     return resolved, problems

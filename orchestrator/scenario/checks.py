@@ -130,6 +130,8 @@ def _fmu_problems(sc: Scenario, n: int, at) -> list:
             out.append(at(("fmus", "modules", k), f"module {k} does not exist ({n} modules)"))
         else:
             fmu(("fmus", "modules", k), spec.path, "module", spec)
+    if sc.plant.fmu is not None:
+        fmu(("plant", "fmu"), sc.plant.fmu.path, f"{sc.plant.variant} plant", sc.plant.fmu)
     return out
 
 
@@ -230,6 +232,8 @@ def _network_problems(sc: Scenario) -> list:
 def _integration_problems(sc: Scenario, robot: Robot, file: str, lines) -> list:
     """The plant step against the arm's stability limit, where the run starts (the plant is built,
     as the run builds it; a validate finds what the run would)."""
+    if sc.plant.fmu is not None:  # a plant FMU integrates as it does: its step is its own concern
+        return []
     qd0, qd_dot0, _ = desired(sc, robot.n)(0.0)
     try:
         Plant(robot, sc.plant, q0=qd0, qdot0=qd_dot0)

@@ -126,7 +126,9 @@ def load_scenario(path: str | Path, overrides: list[str] = (), sources: list[str
     fmus = {"master": foreign.model_copy(update={"path": here(foreign.path)}) if foreign
             else here(sc.fmus.master), "module": here(sc.fmus.module)}
     fmus["modules"] = {k: spec.model_copy(update={"path": here(spec.path)}) for k, spec in sc.fmus.modules.items()}
-    sc = sc.model_copy(update={"fmus": sc.fmus.model_copy(update=fmus)})
+    plant = sc.plant.fmu and {"fmu": sc.plant.fmu.model_copy(update={"path": here(sc.plant.fmu.path)})}
+    sc = sc.model_copy(update={"fmus": sc.fmus.model_copy(update=fmus),
+                               "plant": sc.plant.model_copy(update=plant or {})})
     robot = resolve_robot(sc, path, lines)
     check_against_robot(sc, robot, str(path), lines)
     return sc, robot

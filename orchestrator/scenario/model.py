@@ -150,6 +150,17 @@ class ForeignFMU(Strict):
     parameters: dict[str, Finite] = Field(default_factory=dict, description="FMU variable name → start value, in the unit the FMU declares for it")
 
 
+class PlantSpec(PlantSettings):
+    """The plant section: vdcsim's Exudyn arm, or a co-simulation FMU in its place (fmu)."""
+
+    fmu: Optional[ForeignFMU] = Field(
+        None, description="a plant FMU (FMI 2 or 3, co-simulation) in place of the Exudyn arm: joint torques tau[k] in; "
+                          "q[k], qdot[k] out, and theta[k], theta_dot[k] where variant is compliant (mapping: our port "
+                          "→ its variable); stepped from exchange to exchange as the Exudyn arm is, integrating as it "
+                          "does itself: solver and disturbance are then its own, and friction says only whether the "
+                          "log's drive torques count the drive's damping")
+
+
 class FMUs(Strict):
     fmi_version: Literal[2, 3] = Field(2, description="FMI version of vdcsim's own FMUs (2.0 or 3.0)")
     master: Optional[Union[str, ForeignFMU]] = Field(
@@ -209,7 +220,7 @@ class Scenario(Strict):
     duration: Annotated[float, Field(gt=0, le=MAX_DURATION, allow_inf_nan=False)] = Field(
         description=f"simulated s (at most {MAX_DURATION:g}, and at most {MAX_PERIODS:.0e} periods)")
     robot: Union[str, Robot] = Field(description="a robot YAML (path relative to the scenario) or the robot inline")
-    plant: PlantSettings = Field(PlantSettings(), description="the Exudyn arm: variant, integrator, step, friction, encoders")
+    plant: PlantSpec = Field(PlantSpec(), description="the arm: variant, integrator, step, friction, encoders; or a plant FMU")
     controller: Controller = Field(Controller(), description="the VDC gains, adaptation and friction compensation")
     network: Network = Field(Network(), description="how A–D travel: latency, loss, deadline, policy, coupling")
     rates: Rates = Field(Rates(), description="the master's and the slaves' rates, Hz")

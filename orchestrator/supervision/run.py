@@ -20,7 +20,8 @@ from orchestrator.supervision.supervise import Supervisor
 
 
 def versions(fmu_files: dict[str, Path], foreign: dict[str, Path]) -> dict[str, str]:
-    """The packages' versions and each FMU file's hash (foreign: a module's own controller, by instance)."""
+    """The packages' versions and each FMU file's hash (foreign: a module's own controller, or the plant
+    FMU, by instance)."""
     out = {}
     for pkg in ("vdcsim", "fmpy", "exudyn", "casadi", "mcap", "numpy", "pydantic"):
         try:
@@ -50,8 +51,8 @@ def execute(sc: Scenario, robot: Robot, out: str | Path | None, progress=None, f
             log.attach("scenario.yaml", "application/yaml", scenario_yaml.encode())
             files = fmu_paths(sc, robot.n, fmu_dir)
             fmus = instances(sc, robot.n, files)
-            log.metadata("versions", versions(files, {name: path for k, (name, path) in enumerate(fmus)
-                                                      if k in sc.fmus.modules}))
+            foreign = {name: path for k, (name, path) in enumerate(fmus) if k in sc.fmus.modules or k > robot.n}
+            log.metadata("versions", versions(files, foreign))  # k > n: the plant FMU
             log.flush()  # the header is on disk before anything runs
             return Supervisor(sc, robot, log, fmus, fmu_dir, progress).run()
         finally:

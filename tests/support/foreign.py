@@ -1,11 +1,12 @@
-"""The mixed-toolchain examples' PD controller FMUs (examples/pd_controller in C, examples/python_controller
-with pythonfmu), built by the tests."""
+"""The mixed-toolchain examples' FMUs, built by the tests: the PD controllers (examples/pd_controller
+in C, examples/python_controller with pythonfmu) and the Pinocchio plant (examples/pinocchio_plant)."""
 import importlib.util
 
 from tests.support.checks import ROOT
 
 PD_BUILD = ROOT / "examples" / "pd_controller" / "build.py"
 PYTHON_PD_BUILD = ROOT / "examples" / "python_controller" / "build.py"
+PINOCCHIO_ARM_BUILD = ROOT / "examples" / "pinocchio_plant" / "build.py"
 
 
 def _builder(script):
@@ -23,6 +24,11 @@ def pd_builder():
 def python_pd_builder():
     """The pythonfmu example's build(out, source) function."""
     return _builder(PYTHON_PD_BUILD)
+
+
+def pinocchio_arm_builder():
+    """The Pinocchio plant example's build(out, robot) function."""
+    return _builder(PINOCCHIO_ARM_BUILD)
 
 
 def faulty_pd_scenarios(folder, faults: dict, duration: float, headers: str = "") -> dict:

@@ -130,13 +130,17 @@ class _Loop(ctypes.Structure):
                                                          "rates", "set_parameter", "force_item", "force_name", "load")]
                 + [(name, ctypes.POINTER(ctypes.c_long)) for name in ("angle", "rate", "link")]
                 + [(name, _DOUBLES) for name in ("angle_resolution", "link_resolution", "limit", "d", "sensors",
-                                                 "applied", "t_plant", "x", "v")])
+                                                 "applied", "t_plant", "x", "v")]
+                + [("fmi", ctypes.c_int)] + [(name, ctypes.c_void_p) for name in ("comp", "step", "set", "get")]
+                + [(name, _UINTS) for name in ("vr_x", "vr_v", "vr_tau")] + [("codes", ctypes.POINTER(ctypes.c_int))])
 
 
 class BlockTicks:
     """A period's slave ticks after its first as one C call (loop.c): per tick what
     Exchange.tick does — the plant advanced, its sensors read, every module ticked (tick's C),
-    the torques set — with Exudyn's methods called from C. stepping: Plant.stepping()."""
+    the torques set — with Exudyn's methods, or a plant FMU's FMI functions, called from C.
+    stepping: the plant's stepping(); one with `fmu` (an FMUInstance, and its ports x, v, tau) is
+    a plant FMU's."""
 
     def __init__(self, tick: BatchTick, plant, stepping, sensors: np.ndarray, tau: np.ndarray, cache: Path):
         fn = _function(cache, "vdcsim_ticks", python=True)
@@ -149,30 +153,49 @@ class BlockTicks:
                                                                   st.d)]
         self._applied, self._t = np.zeros(n), np.zeros(1)
         self._x, self._v = np.zeros(st.m), np.zeros(st.m)
-        self._keep = (longs, doubles, sensors, tick)
+        fmu = self.fmu = getattr(st, "fmu", None)
+        exudyn = (None,) * 8 if fmu else (st.it, "endTime", st.solve, st.solve_args, st.coordinates, st.rates,
+                                          st.set_parameter, st.force_item)
+        ptr = ctypes.c_void_p
+        plant_fmu = (0, None, None, None, None, None, None, None, None) if fmu is None else (
+            3 if fmu.fmi3 else 2, fmu.fmu.component, *(ctypes.cast(f, ptr).value for f in (fmu.c.step, fmu.c.set,
+                                                                                         fmu.c.get)),
+            st.x.real.vr, st.v.real.vr, st.tau.real.vr, _codes([(fmu, f) for f in (act.DO_STEP, act.SET, act.GET)]))
+        self._keep = (longs, doubles, sensors, tick, plant_fmu)
         self._ctx = ctypes.pointer(_Loop(
-            tick._ctx, n, st.m, st.it, "endTime", st.solve, st.solve_args, st.coordinates, st.rates, st.set_parameter,
-            st.force_item, st.force_name, [0.0] * n, *(a.ctypes.data_as(ctypes.POINTER(ctypes.c_long)) for a in longs),
-            *(a.ctypes.data_as(_DOUBLES) for a in (*doubles, sensors, self._applied, self._t, self._x, self._v))))
+            tick._ctx, n, st.m, *exudyn, None if fmu else st.force_name, [0.0] * n,
+            *(a.ctypes.data_as(ctypes.POINTER(ctypes.c_long)) for a in longs),
+            *(a.ctypes.data_as(_DOUBLES) for a in (*doubles, sensors, self._applied, self._t, self._x, self._v)),
+            *plant_fmu))
 
         self._self_test(st, cache)
 
+    def failed(self, code: int) -> None:
+        """Raise for a tick's failed call, or the plant FMU's (numbered as a tick's of module n)."""
+        k, what = divmod(code, 4)
+        if code >= 0 and k == len(self._applied):
+            self.plant.resume(self._t[0], self._applied)
+            if what == 3:
+                raise self.plant.not_finite(np.concatenate([self._x, self._v]))
+            self.fmu._failed(("doStep", "setReal", "getReal")[what])
+        self.tick.failed(code)
+
     def _self_test(self, st, cache: Path) -> None:
-        """Exudyn's coordinates and rates read from C as Python reads them, or OSError (the mechanism
+        """The plant's coordinates and rates read from C as Python reads them, or OSError (the mechanism
         is not what this loop relies on: the run takes the Python loop)."""
         read = _function(cache, "vdcsim_read", python=True)
         read.argtypes = [ctypes.POINTER(_Loop)]
         try:
-            read(self._ctx)
+            self.failed(read(self._ctx))
         except TypeError as exc:  # not a buffer of m doubles
             raise OSError(f"the self-test of the C loop: {exc}") from None
-        theirs = np.concatenate([st.coordinates(), st.rates()])
+        theirs = np.concatenate(st.read())
         if not np.array_equal(np.concatenate([self._x, self._v]), theirs):
-            raise OSError("the self-test of the C loop read other coordinates than Exudyn's Python methods")
+            raise OSError("the self-test of the C loop read other coordinates than the plant's Python methods")
 
     def __call__(self, times: np.ndarray) -> None:
         """Every tick of times (increasing, after the plant's time); τ as the tick leaves it."""
-        self.tick.failed(self.stepping(lambda: self.fn(self._ctx, times.ctypes.data_as(_DOUBLES), len(times))))
+        self.failed(self.stepping(lambda: self.fn(self._ctx, times.ctypes.data_as(_DOUBLES), len(times))))
 
     def stepping(self, call):
         """call() (a C loop that steps the plant), with the plant's time and torques handed to it and
@@ -334,4 +357,4 @@ class PeriodBlock:
         if outcome >= CYCLE:
             self.cycle.failed(outcome - CYCLE)
         else:
-            self.block.tick.failed(outcome)
+            self.block.failed(outcome)

@@ -1,11 +1,16 @@
 /* The slave ticks of a period after its first (vdcsim_ticks), or whole periods of an ideal network
- * (vdcsim_periods), in one call: per tick the plant is advanced by Exudyn's own solver, its encoders
- * read off the coordinates, every module controller ticked (vdcsim_tick) and the torques handed to
- * the plant; per period start the A–D cycle (vdcsim_cycle), the period's log row and the monitor's
- * statistics and bounds (orchestrator/cosim/monitor.py). Exudyn is driven through its Python methods,
+ * (vdcsim_periods), in one call: per tick the plant is advanced, its encoders read off the
+ * coordinates, every module controller ticked (vdcsim_tick) and the torques handed to the plant; per
+ * period start the A–D cycle (vdcsim_cycle), the period's log row and the monitor's statistics and
+ * bounds (orchestrator/cosim/monitor.py). The plant is Exudyn's, driven through its Python methods,
  * called with the Python C API exactly as plant_exudyn/plant.py calls them (the same values, in the
- * same order), so that a run is the same run, bit for bit, as the Python loop's; what goes is the
- * interpreter's work between those calls. */
+ * same order), or a plant FMU, through its FMI functions as orchestrator/cosim/plant_fmu.py calls them;
+ * either way a run is the same run, bit for bit, as the Python loop's; what goes is the interpreter's
+ * work between those calls.
+ *
+ * The plant's steps return -1 (done), -2 with a Python exception set (Exudyn raised), or a plant
+ * FMU's failure numbered as a tick's of module n (tick.c): 4n + {0: doStep, 1: set, 2: get, 3: its
+ * angles or rates not finite}. */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
 
@@ -28,7 +33,13 @@ typedef struct {
     double *applied;            /* n: the torques the actuators got last */
     double *t_plant;            /* the plant's time, advanced here */
     double *x, *v;              /* m each: scratch */
+    int fmi;                    /* 0: Exudyn; 2 or 3: a plant FMU of that FMI version, through: */
+    void *comp, *step, *set, *get;        /* its instance and FMI functions */
+    const unsigned *vr_x, *vr_v, *vr_tau; /* m angles (q, then θ where compliant), m rates, n torques */
+    const int *codes;           /* the activity codes of its doStep, set, get */
 } Loop;
+
+#define PLANT_FAILED(c, what) (4 * (c)->n + (what))
 
 static int read_vector(PyObject *method, double *out, Py_ssize_t m) {
     PyObject *array = PyObject_CallNoArgs(method);
@@ -54,62 +65,109 @@ static double quantised(double a, double resolution) {
     return resolution > 0 ? nearbyint(a / resolution) * resolution : a; /* numpy's round: half to even */
 }
 
+static int fmu_advance(const Loop *c, double t) { /* FMUPlant.advance */
+    int s;
+    double h = t - *c->t_plant;
+    c->tick->activity->call = c->codes[0];
+    if (c->fmi == 3) {
+        bool event, terminate, early;
+        double last;
+        s = ((step3_t)c->step)(c->comp, *c->t_plant, h, true, &event, &terminate, &early, &last);
+    } else {
+        s = ((step2_t)c->step)(c->comp, *c->t_plant, h, 1);
+    }
+    c->tick->activity->call = 0;
+    if (s > 1) return PLANT_FAILED(c, 0);
+    *c->t_plant = t;
+    return -1;
+}
+
 static int advance(const Loop *c, double t) { /* Plant.advance */
     PyObject *r, *end;
     int set;
-    if (!(t > *c->t_plant)) return 0;
-    if (!(end = PyFloat_FromDouble(t))) return -1;
+    if (!(t > *c->t_plant)) return -1;
+    if (c->fmi) return fmu_advance(c, t);
+    if (!(end = PyFloat_FromDouble(t))) return -2;
     set = PyObject_SetAttr(c->it, c->end_time, end);
     Py_DECREF(end);
-    if (set < 0) return -1;
+    if (set < 0) return -2;
     r = PyObject_Call(c->solve, c->solve_args, NULL);
-    if (!r) return -1;
+    if (!r) return -2;
     Py_DECREF(r);
     *c->t_plant = t;
-    return 0;
+    return -1;
+}
+
+static int fmu_get(const Loop *c, const unsigned *vr, int count, double *out) {
+    int s;
+    c->tick->activity->call = c->codes[2];
+    s = c->fmi == 3 ? ((get3_t)c->get)(c->comp, vr, count, out, count) : ((get2_t)c->get)(c->comp, vr, count, out);
+    c->tick->activity->call = 0;
+    return s > 1;
+}
+
+/* The state into x and v: Exudyn's coordinates, or the plant FMU's outputs (finite, as FMUPlant checks). */
+static int read_state(const Loop *c) {
+    int i;
+    if (!c->fmi)
+        return read_vector(c->coordinates, c->x, c->m) < 0 || read_vector(c->rates, c->v, c->m) < 0 ? -2 : -1;
+    if (fmu_get(c, c->vr_x, c->m, c->x) || fmu_get(c, c->vr_v, c->m, c->v)) return PLANT_FAILED(c, 2);
+    for (i = 0; i < c->m; i++)
+        if (!isfinite(c->x[i]) || !isfinite(c->v[i])) return PLANT_FAILED(c, 3);
+    return -1;
 }
 
 static int read_sensors(const Loop *c) { /* Plant.read */
-    int k, ns = c->tick->ns;
-    if (read_vector(c->coordinates, c->x, c->m) < 0 || read_vector(c->rates, c->v, c->m) < 0) return -1;
+    int k, ns = c->tick->ns, failed = read_state(c);
+    if (failed != -1) return failed;
     for (k = 0; k < c->n; k++) {
         c->sensors[ns * k] = quantised(c->x[c->angle[k]], c->angle_resolution[k]);
         c->sensors[ns * k + 1] = c->v[c->rate[k]];
         c->sensors[ns * k + 2] = quantised(c->x[c->link[k]], c->link_resolution[k]);
     }
-    return 0;
+    return -1;
 }
 
 static int set_torque(const Loop *c) { /* Plant.set_torque: τ clipped to the limits, less the disturbance */
     PyObject *r;
-    int k;
-    for (k = 0; k < c->n; k++) { /* into the list Exudyn reads them from (it keeps none of it) */
+    int k, s;
+    for (k = 0; k < c->n; k++) {
         double tau = c->tick->tau[k], lim = c->limit[k];
-        PyObject *item;
         c->applied[k] = tau < -lim ? -lim : (tau > lim ? lim : tau);
-        if (!(item = PyFloat_FromDouble(c->applied[k] - c->d[k]))) return -1;
+    }
+    if (c->fmi) { /* FMUPlant.set_torque: the command, which the FMU applies as it does */
+        c->tick->activity->call = c->codes[1];
+        s = c->fmi == 3 ? ((set3_t)c->set)(c->comp, c->vr_tau, c->n, c->tick->tau, c->n)
+                        : ((set2_t)c->set)(c->comp, c->vr_tau, c->n, c->tick->tau);
+        c->tick->activity->call = 0;
+        return s > 1 ? PLANT_FAILED(c, 1) : -1;
+    }
+    for (k = 0; k < c->n; k++) { /* into the list Exudyn reads them from (it keeps none of it) */
+        PyObject *item;
+        if (!(item = PyFloat_FromDouble(c->applied[k] - c->d[k]))) return -2;
         PyList_SetItem(c->load, k, item);
     }
     r = PyObject_CallFunctionObjArgs(c->set_parameter, c->force_item, c->force_name, c->load, NULL);
-    if (!r) return -1;
+    if (!r) return -2;
     Py_DECREF(r);
-    return 0;
+    return -1;
 }
 
 static int tick(const Loop *c, double t) { /* Exchange.tick less the period start */
     int failed;
-    if (advance(c, t) < 0 || read_sensors(c) < 0) return -2;
+    if ((failed = advance(c, t)) != -1 || (failed = read_sensors(c)) != -1) return failed;
     if ((failed = vdcsim_tick(c->tick, t)) >= 0) return failed;
-    return set_torque(c) < 0 ? -2 : -1;
+    return set_torque(c);
 }
 
 /* The start-up self-test's part: the coordinates and rates read as a tick reads them (into x, v and
- * the sensors); -1, or -2 with a Python exception set. */
+ * the sensors); -1, -2 with a Python exception set, or the plant FMU's failure. */
 int vdcsim_read(const Loop *c) {
-    return read_sensors(c) < 0 ? -2 : -1;
+    return read_sensors(c);
 }
 
-/* Returns -1, -2 with a Python exception set (Exudyn raised), or vdcsim_tick's failed call. */
+/* Returns -1, -2 with a Python exception set (Exudyn raised), vdcsim_tick's failed call, or the
+ * plant FMU's. */
 int vdcsim_ticks(const Loop *c, const double *times, int count) {
     int i, failed;
     for (i = 0; i < count; i++)
@@ -175,8 +233,8 @@ static int record(const Periods *pp, int i) {
 }
 
 /* Returns -1 (every period done), -2 with a Python exception set, -3 diverged at the period start of
- * row recorded - 1, -4 stopped on request after cycled periods, vdcsim_tick's failed call, or VDCSIM_CYCLE_FAILED +
- * vdcsim_cycle's. */
+ * row recorded - 1, -4 stopped on request after cycled periods, vdcsim_tick's failed call or the plant
+ * FMU's, or VDCSIM_CYCLE_FAILED + vdcsim_cycle's. */
 int vdcsim_periods(Periods *pp) {
     const Loop *c = pp->loop;
     const Cycle *cc = pp->cycle;
@@ -186,7 +244,7 @@ int vdcsim_periods(Periods *pp) {
     for (i = 0; i < pp->count; i++) {
         double t0 = (pp->first + i) * pp->T;
         /* the period start's tick; its torques go to the plant after the cycle (no step between) */
-        if (advance(c, t0) < 0 || read_sensors(c) < 0) return -2;
+        if ((failed = advance(c, t0)) != -1 || (failed = read_sensors(c)) != -1) return failed;
         if ((failed = vdcsim_tick(c->tick, t0)) >= 0) return failed;
         memcpy(pp->cycle_in, pp->inputs + i * cc->n_cycle, sizeof(double) * cc->n_cycle);
         memcpy(pp->cycle_in_i, (const char *)pp->inputs_i + i * cc->n_cycle_i * integer, cc->n_cycle_i * integer);
@@ -195,7 +253,7 @@ int vdcsim_periods(Periods *pp) {
         pp->recorded++;
         if (failed < 0) return -3;
         memcpy(c->tick->tau, cc->tau, sizeof(double) * n);
-        if (set_torque(c) < 0) return -2;
+        if ((failed = set_torque(c)) != -1) return failed;
         pp->cycled++;
         for (j = 1; j < pp->ticks; j++)
             if ((failed = tick(c, t0 + j * pp->h)) != -1) return failed;
