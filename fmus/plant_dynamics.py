@@ -15,6 +15,8 @@ Generated functions (double precision):
 """
 from __future__ import annotations
 
+import shutil
+import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -23,6 +25,8 @@ import numpy as np
 
 from controllers.description.robot import HarmonicDrive, Robot
 from controllers.description.tree import tree_data
+from fmus import variables
+from fmus.build import build_fmu
 
 NAME = "plant_dynamics"
 FILES = (f"{NAME}.c", f"{NAME}.h")
@@ -147,12 +151,6 @@ def generate(robot: Robot, opt: Options, out_dir: Path) -> list[Path]:
 def build_plant_fmu(robot: Robot, opt: Options, step: float, x0, v0, fmi: int, out: Path) -> Path:
     """The plant FMU of the arm at out (FMI 2 or 3): its dynamics generated, compiled with the plant's
     model.c and the FMI wrapper, its sources inside; x0, v0: the initial coordinates and rates."""
-    import shutil
-    import tempfile
-
-    from fmus import variables
-    from fmus.build import build_fmu
-
     n = robot.n
     reach = [mod.harmonic_drive.hysteresis.torque / mod.harmonic_drive.hysteresis.stiffness
              if opt.compliant and mod.harmonic_drive.hysteresis else 0.0 for mod in robot.modules]

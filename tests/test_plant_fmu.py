@@ -17,7 +17,7 @@ from orchestrator.apps.export_plant import export_plant
 from orchestrator.cosim.loop import CoSimulation
 from orchestrator.cosim.plant_fmu import FMUPlant
 from orchestrator.fmi.fmu import FMUError, FMUInstance
-from orchestrator.log.runlog import RunLog, read_topics
+from orchestrator.log.runlog import RunLog, read_metadata, read_topics, summary_of
 from orchestrator.scenario.load import load_scenario
 from orchestrator.scenario.model import desired
 from orchestrator.supervision.run import execute
@@ -482,3 +482,87 @@ def test_a_plant_fmu_call_that_fails_in_the_compiled_loop_is_named(tmp_path):
             sim.block(np.array([1e-4, 2e-4]))
     finally:
         sim.close()
+
+
+# -- a plant FMU that crashes or hangs ---------------------------------------------------------------
+@pytest.fixture(scope="module")
+def faulty_plants(tmp_path_factory):
+    """fault → a scenario (the paper's, 0.3 s, flushed every 0.01 s) on its exported plant with that
+    fault compiled into its step after t > 0.05 s."""
+    from fmus import variables
+    from fmus.build import HERE, build_fmu
+    from fmus.plant_dynamics import Options, generate
+
+    folder = tmp_path_factory.mktemp("faulty_plants")
+    sc, robot = load_scenario(SCENARIOS / "paper_3module.yaml")
+    q, qdot, _, _ = exudyn_plant(sc, robot).state()
+    table = variables.plant(robot.name, 3, sc.plant.step, q, qdot, np.zeros(3), generate(robot, Options(False), folder))
+    source = (HERE / "plant" / "model.c").read_text()
+    step, outputs = "    double end = m->time + h;\n", "    const ModelState *s = &m->state;\n    int k;\n"
+    out = {}
+    for name, anchor, code in (("segv", step, "if (m->time > 0.05) { volatile int *p = 0; *p = 1; }"),
+                               ("hang", step, "if (m->time > 0.05) { volatile int spin = 1; while (spin) { } }"),
+                               ("nan", outputs, "if (m->time > 0.05) { m->qdot[1] = NAN; return; }")):
+        assert source.count(anchor) == 1
+        patched = folder / f"{name}.c"
+        patched.write_text(source.replace(anchor, anchor + f"    {code}\n"))
+        fmu = build_fmu(table, 2, folder / name, model_c=patched).rename(folder / f"{name}.fmu")
+        out[name] = folder / f"{name}.yaml"
+        out[name].write_text(yaml.safe_dump({"extends": str(SCENARIOS / "paper_3module.yaml"), "duration": 0.3,
+                                             "logging": {"flush_interval": 0.01}, "plant": {"fmu": {"path": str(fmu)}}}))
+    return out
+
+
+@pytest.mark.slow
+def test_a_plant_fmu_that_crashes_costs_no_log_and_is_named(faulty_plants, tmp_path):
+    out = tmp_path / "segv.mcap"
+    run = vdcsim("run", faulty_plants["segv"], "-o", out, "-q")
+    line = ("the run's loop was killed by SIGSEGV (Segmentation fault), in FMU 'plant' (segv.fmu), fmi2DoStep, "
+            "at t = 0.0501 s")
+    assert run.returncode == 1 and run.stderr.splitlines()[0] == f"run failed: {line}", run.stderr
+    assert summary_of(out)["stopped"] == line and "fmu.plant" in read_metadata(out)["versions"]
+    assert np.array_equal(read_topics(out)["/joints"]["t"], np.arange(50) * 1e-3)  # periods 0–49, whole
+
+
+@pytest.mark.slow
+def test_a_plant_fmu_that_never_returns_is_ended_by_the_watchdog_naming_it(faulty_plants, tmp_path):
+    from tests.support.pace import bound
+
+    out = tmp_path / "hang.mcap"
+    timeout = round(bound(1.5), 1)
+    run = vdcsim("run", faulty_plants["hang"], "-o", out, "-q", "--timeout", str(timeout), timeout=bound(30))
+    assert run.returncode == 1, run.stderr
+    assert re.match(rf"run failed: no progress for {timeout:g} s \(watchdog.timeout\): the loop was ended; it was in "
+                    r"FMU 'plant' \(hang.fmu\), fmi2DoStep, at t = 0.050\d s", run.stderr), run.stderr
+    assert summary_of(out)["stopped"].startswith(f"no progress for {timeout:g} s")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("coupling", ["messages", "jacobi"])  # the compiled loop reads it; Python does
+def test_a_plant_fmu_whose_outputs_turn_nan_ends_the_run_naming_it(faulty_plants, pinocchio_arm, tmp_path, coupling):
+    """Ours refuses to hand out a NaN (its getReal fails, naming the variable); one that hands it out
+    (the Pinocchio example, patched) is stopped by vdcsim's own check of the plant's outputs."""
+    out = tmp_path / "nan.mcap"
+    run = vdcsim("run", faulty_plants["nan"], "-o", out, "-q", "--set", f"network.coupling={coupling}")
+    assert run.returncode == 1 and "Traceback" not in run.stderr, run.stderr
+    assert re.match(r"run failed: FMU 'plant' \(nan.fmu\): getReal failed at t = 0.0501 s: fmi2GetReal: 'qdot\[2\]' is "
+                    "not finite", run.stderr), run.stderr
+    assert 45 <= len(read_topics(out)["/joints"]["t"]) <= 51
+    from tests.support.foreign import PINOCCHIO_ARM_BUILD, pinocchio_arm_builder
+
+    source = (PINOCCHIO_ARM_BUILD.parent / "pinocchio_arm.py").read_text()
+    anchor = "        self.q[:], self.v[:] = q, v\n"
+    assert source.count(anchor) == 1
+    patched = tmp_path / "pinocchio_arm.py"
+    patched.write_text(source.replace(anchor, anchor + "        if current_time >= 0.05:\n            self.v[1] = np.nan\n"))
+    nan_arm = pinocchio_arm_builder()(tmp_path / "NanArm.fmu", source=patched)
+    data = yaml.safe_load((SCENARIOS / "pinocchio_plant.yaml").read_text())
+    data.update(extends=str(SCENARIOS / "paper_3module.yaml"), duration=0.2)
+    data["plant"]["fmu"]["path"] = str(nan_arm)
+    path = tmp_path / "nan_arm.yaml"
+    path.write_text(yaml.safe_dump(data))
+    run = vdcsim("run", path, "-o", out, "-q", "--set", f"network.coupling={coupling}")
+    assert run.returncode == 1 and "Traceback" not in run.stderr, run.stderr
+    assert re.match(r"run failed: FMU 'plant' \(NanArm.fmu\): its angles and rates are not finite at t = 0.050\d s "
+                    r"\(.*nan", run.stderr), run.stderr
+    assert 45 <= len(read_topics(out)["/joints"]["t"]) <= 51

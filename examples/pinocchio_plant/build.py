@@ -17,11 +17,11 @@ HERE = Path(__file__).resolve().parent
 PAPER_ARM = HERE.parent.parent / "scenarios" / "robots" / "paper_3module.yaml"
 
 
-def build(out: Path = HERE / "PinocchioArm.fmu", robot: Path = PAPER_ARM) -> Path:
+def build(out: Path = HERE / "PinocchioArm.fmu", robot: Path = PAPER_ARM, source: Path = HERE / "pinocchio_arm.py") -> Path:
     with tempfile.TemporaryDirectory() as tmp:
         description = Path(tmp) / "arm.urdf"
         description.write_text(urdf(load_robot(robot)))
-        subprocess.run([sys.executable, "-m", "pythonfmu", "build", "-f", str(HERE / "pinocchio_arm.py"), "-d", tmp,
+        subprocess.run([sys.executable, "-m", "pythonfmu", "build", "-f", str(source), "-d", tmp,
                         str(description)], check=True, capture_output=True, text=True)
         shutil.move(Path(tmp) / "PinocchioArm.fmu", out)
     return out

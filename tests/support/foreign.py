@@ -27,7 +27,7 @@ def python_pd_builder():
 
 
 def pinocchio_arm_builder():
-    """The Pinocchio plant example's build(out, robot) function."""
+    """The Pinocchio plant example's build(out, robot, source) function."""
     return _builder(PINOCCHIO_ARM_BUILD)
 
 
