@@ -2,8 +2,9 @@
 exported as a C plant FMU (`vdcsim export-plant`, stepped by the compiled loop through its FMI
 functions) and, where pythonfmu and Pinocchio are installed, on the Pinocchio arm of
 examples/pinocchio_plant (a Python FMU); each a supervised run with its log, alternating, best of
-a few rounds; and each run's loop alone (no log, no process of its own). Real-time factors
-(simulated s per wall s) and each plant's against Exudyn's.
+a few rounds (and the real-time factor its summary gives: the loop beside its log's writer); and
+each run's loop alone (no log, no process of its own). Real-time factors (simulated s per wall s)
+and each plant's against Exudyn's.
 
     .venv/bin/python bench/plant_fmu.py [--rounds 3] [--duration 2.0]
 """
@@ -67,15 +68,17 @@ def main() -> None:
             cases.append((name, plants))
         sets = [f"duration={args.duration}"]
         print(f"{'scenario':<24} {'plant':<14} {'run s':>7} {'× real time':>12} {'vs Exudyn':>10} {'loop s':>7} "
-              f"{'× real time':>12} {'vs Exudyn':>10}")
+              f"{'× real time':>12} {'vs Exudyn':>10} {'logged loop ×':>14}")
         for name, plants in cases:
             run, loop = ({label: float("inf") for label in plants} for _ in range(2))
+            logged = {label: 0.0 for label in plants}
             for _ in range(args.rounds):
                 for label, path in plants.items():
                     sc, robot = load_scenario(path, sets)
                     start = time.perf_counter()
-                    execute(sc, robot, folder / "run.mcap")
+                    summary = execute(sc, robot, folder / "run.mcap")
                     run[label] = min(run[label], time.perf_counter() - start)
+                    logged[label] = max(logged[label], summary.real_time_factor)
                     sim = CoSimulation(sc, robot)
                     try:
                         start = time.perf_counter()
@@ -86,8 +89,9 @@ def main() -> None:
             for label in plants:
                 print(f"{name:<24} {label:<14} " + " ".join(
                     f"{w[label]:>7.3f} {args.duration / w[label]:>12.2f} {w['Exudyn'] / w[label]:>9.2f}×"
-                    for w in (run, loop)))
+                    for w in (run, loop)) + f" {logged[label]:>14.1f}")
     print("(run: a supervised run with its MCAP log, its process's start-up included; loop: the run loop alone; "
+          "logged loop: the run's own real-time factor, its loop beside the log's writer; "
           f"best of {args.rounds}, alternating; vs Exudyn > 1: faster than the Exudyn plant in the same run)")
 
 

@@ -13,6 +13,7 @@ from controllers.description.robot import Robot
 
 from .model import build, exu
 from .sensors import Encoders
+from .stability import check_step, max_stable_step
 from .settings import PlantSettings
 from .variants import VARIANTS
 
@@ -146,7 +147,7 @@ class Plant:
         self._now = None  # the state _state() last read, until the state changes
         self.set_state(q0, qdot0, theta0, qdot0)
         self.t = 0.0
-        self._check_step()
+        check_step(robot, settings, q0)
 
     # -- the co-simulation interface -------------------------------------------------------------
     def set_torque(self, tau) -> None:
@@ -190,6 +191,12 @@ class Plant:
                         self._sd.GetODE2Coordinates_t, self._mbs.SetObjectParameter, self._force_item,
                         self._force_name, angle, rate, q, np.zeros(n) if res is None else np.asarray(res, dtype=float),
                         np.full(n, link or 0.0), self.robot.torque_limits.astype(float), self.d.astype(float))
+
+    @property
+    def snapshot_is_state(self) -> bool:
+        """Whether snapshot() holds nothing but the state and torques a compiled loop reads (no
+        hysteresis sliders): a block in C can take it."""
+        return self.model.sliders is None
 
     def resume(self, t: float, applied: np.ndarray) -> None:
         """After a compiled loop stepped the plant to t, holding the torques applied."""
@@ -236,42 +243,9 @@ class Plant:
         return np.linalg.solve(M, rhs)
 
     def max_stable_step(self) -> float:
-        """The largest RK44 step that keeps the arm, linearised at its current state, stable.
-
-        Stiff terms: the flexsplines (K at its largest segment, damping) and the Coulomb friction,
-        whose smooth sign acts near rest as a damper F_c/ε. The bound solves |R(hλ)| ≤ 1 for every
-        eigenvalue λ of the linearisation, R(z) = 1 + z + z²/2 + z³/6 + z⁴/24.
-        """
-        mods = self.robot.modules
-        mbs, solver = self.model.mbs, self._solver
-        solver.ComputeMassMatrix(mbs)
-        m = self.variant.coordinates
-        M = np.array(solver.GetSystemMassMatrix())[:m, :m]
-        friction = np.array([(j.coulomb / j.coulomb_smoothing + j.viscous) if self.settings.friction else 0.0
-                             for j in (mod.joint for mod in mods)])
-        K, C = self.variant.coupling()
-        C[-len(mods):, -len(mods):] += np.diag(friction)  # on the rotor: q (rigid) or θ (compliant)
-        Minv = np.linalg.inv(M)
-        lam = np.linalg.eigvals(np.block([[np.zeros((m, m)), np.eye(m)], [-Minv @ K, -Minv @ C]]))
-        lam = lam[np.abs(lam) > 1e-9]
-        lam = np.minimum(lam.real, 0.0) + 1j * lam.imag  # Re λ ≤ 0 for SPD M and PSD K, C: drop round-off
-        if lam.size == 0:
-            return np.inf
-
-        def stable(h):
-            z = h * lam
-            return np.all(np.abs(1 + z + z**2 / 2 + z**3 / 6 + z**4 / 24) <= 1 + 1e-12)
-
-        lo, hi = 0.0, 4.0 / np.abs(lam).max()
-        for _ in range(60):
-            mid = 0.5 * (lo + hi)
-            lo, hi = (mid, hi) if stable(mid) else (lo, mid)
-        return lo
-
-    def _check_step(self) -> None:
-        if self.settings.solver == "RK44" and self.settings.step > (h := self.max_stable_step()):
-            raise ValueError(f"the step {self.settings.step:g} s is above the RK44 stability limit {h:.3g} s "
-                             "of this arm (stiffest drive or Coulomb smoothing); use a smaller step")
+        """The largest RK44 step that keeps the arm, linearised at its current link angles, stable
+        (stability.py: from the robot's data, as a scenario's check computes it)."""
+        return max_stable_step(self.robot, self.settings, self._state()[0])
 
     def _state(self):
         if self._now is None:  # read once per state: the encoders and the log ask at the same instant

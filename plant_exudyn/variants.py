@@ -1,9 +1,8 @@
 """The plant's variants: rigid joints, or harmonic drives with flexspline compliance.
 
 A variant owns what differs between them — its coordinates (how Exudyn's state vector splits
-into link and motor angles), what it adds to the Exudyn model (the motor side, the flexsplines),
-its drives' stiffness (for the step's stability bound) and their torque and energy (for the
-outputs). Plant and the log's writer hold one and never ask which it is; a variant pickles (it
+into link and motor angles), what it adds to the Exudyn model (the motor side, the flexsplines)
+and its drives' torque and energy (for the outputs); the step's stability bound is stability.py's. Plant and the log's writer hold one and never ask which it is; a variant pickles (it
 keeps the robot's data, not Exudyn's handles)."""
 from __future__ import annotations
 
@@ -58,10 +57,6 @@ class Rigid:
     def add_drives(self, mbs, link_node, motor_node, keep_alive) -> tuple[list, None]:
         """The drives' Exudyn items and the hysteresis sliders' memory (Sliders): none."""
         return [], None
-
-    def coupling(self) -> tuple[np.ndarray, np.ndarray]:
-        """Stiffness and damping between the coordinates, linearised at their stiffest (n × n)."""
-        return np.zeros((self.n, self.n)), np.zeros((self.n, self.n))
 
     def drives(self, s) -> tuple[np.ndarray, float]:
         """The torque each drive transmits at a snapshot (plant.Snapshot), and their energy: none."""
@@ -193,18 +188,6 @@ class Compliant(Rigid):
             return out
 
         return force
-
-    def coupling(self) -> tuple[np.ndarray, np.ndarray]:
-        """The drives' linearisation at its stiffest: the largest segment's K plus k_h, the rotor side
-        scaled by g = 1 + N Σ i a_i (the steepest the transmission error makes the gear)."""
-        k = np.array([max(hd.K1, hd.K2, hd.K3) + (hd.hysteresis.stiffness if hd.hysteresis else 0.0)
-                      for hd in self.hds])
-        g = 1 + self.N * np.array([sum(h.order * h.amplitude for h in hd.transmission_error) for hd in self.hds])
-
-        def block(x):
-            return np.block([[np.diag(x), -np.diag(g * x)], [-np.diag(g * x), np.diag(g * g * x)]])
-
-        return block(k), block(self.damping)
 
     def drives(self, s) -> tuple[np.ndarray, float]:
         phi, phidot = self.elastic_deflection(s.q, s.qdot, s.theta, s.theta_dot)

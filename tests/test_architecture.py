@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import ast
 import re
+import subprocess
 import sys
 import tomllib
 from pathlib import Path
@@ -153,3 +154,20 @@ def test_the_map_names_every_package_and_no_other():
     stale = [t for t in tokens if not ((ROOT / t).exists() if "/" in t else
                                       t in MODULES or t.rpartition(".")[0] in MODULES)]
     assert not stale, f"docs/map.md names what does not exist: {stale}"
+
+
+HEAVY = ("exudyn", "fmpy", "casadi", "matplotlib", "dask", "pinocchio", "foxglove", "libcosimpy", "helics")
+
+
+@pytest.mark.parametrize("argv", [["--version"], ["validate", "scenarios/paper_3module.yaml"]])
+def test_a_command_imports_only_what_it_uses(argv):
+    """Start-up: --version and a validate of a scenario of vdcsim's own FMUs import none of the heavy
+    packages (the Exudyn arm's stability bound comes from the robot's data, FMU descriptions are read
+    only where a scenario names an FMU file)."""
+    code = ("import sys\nfrom orchestrator import cli\ntry:\n    code = cli.main(sys.argv[1:])\nexcept SystemExit as e:\n"
+            "    code = e.code\nprint('LOADED', *sorted({m.split('.')[0] for m in sys.modules}))\nsys.exit(code)")
+    run = subprocess.run([sys.executable, "-c", code, *argv], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert run.returncode == 0, run.stderr
+    loaded = set(run.stdout.split("LOADED", 1)[1].split())
+    assert not loaded & set(HEAVY), loaded & set(HEAVY)
+    assert "numpy" not in loaded or argv != ["--version"]

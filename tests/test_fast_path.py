@@ -1,6 +1,7 @@
 """The compiled helpers (one C call per tick, the ideal A–D exchange in one C call) give the same
 run as the Python tick and the event handlers, which run where no C compiler is at hand."""
 import dataclasses
+import math
 from pathlib import Path
 
 import numpy as np
@@ -312,3 +313,45 @@ def test_a_block_of_periods_puts_every_number_of_its_rows_where_the_topics_name_
     assert np.array_equal(net["t_send"], np.repeat(ts[:2, None], 4 * n, axis=1)) and np.array_equal(net["t_arrival"],
                                                                                                    net["t_send"])
     assert np.array_equal(net["kind"][0], np.repeat(np.arange(4.0), n))
+
+
+@pytest.mark.parametrize("name, hysteresis", [("paper_3module", False), ("paper_3module_compliant_real_drives", True)])
+def test_a_block_of_periods_takes_the_periods_whose_plant_records_are_due(tmp_path, name, hysteresis):
+    """/plant (100 Hz) and /tf (30 Hz) need the plant's state alone: whole periods in C keep it and the
+    writer makes the records (the same log: the tests above). Only drives with hysteresis, whose
+    sliders Python reads, still take those periods to Python: in 0.2 s at 1 kHz, every 10th period
+    and those at or after each k/30 s."""
+    sc, robot = load_scenario(Path(__file__).resolve().parents[1] / "scenarios" / f"{name}.yaml",
+                              ["duration=0.2", "logging.power_flow_rate=0"])
+    log = RunLog(tmp_path / "run.mcap", 0.1)
+    sim = CoSimulation(sc, robot, log=log, fmu_dir=tmp_path / "fmus")
+    starts, start = [], sim.exchange.start
+    sim.exchange.start = lambda p, t0: starts.append(p) or start(p, t0)
+    sim.run()
+    sim.close()
+    log.close()
+    due = set(range(0, 200, 10)) | {math.ceil(k * 1000 / 30 - 1e-9) for k in range(6)}  # k/30 s < 0.2 s
+    assert starts == (sorted(due) if hysteresis else [])
+    topics = read_topics(tmp_path / "run.mcap")
+    assert len(topics["/plant"]["t"]) == 20 and len(topics["/joints"]["t"]) == 200
+
+
+def test_whole_periods_in_c_write_the_records_in_the_python_loops_order(tmp_path):
+    """Not only the same values per topic: the same records, byte for byte, in the same order in the
+    file (a period's own, then /plant and /tf, then its /network), as a reader that follows the file
+    meets them."""
+    from mcap.reader import make_reader
+
+    path = Path(__file__).resolve().parents[1] / "scenarios" / "paper_3module_compliant.yaml"
+    sc, robot = load_scenario(path, ["duration=0.1"])
+    records = {}
+    for mode in ("periods", "python"):
+        log = RunLog(tmp_path / f"{mode}.mcap", 0.1)
+        sim = in_mode(CoSimulation(sc, robot, log=log, fmu_dir=tmp_path / "fmus"), mode)
+        sim.run()
+        sim.close()
+        log.close()
+        with open(tmp_path / f"{mode}.mcap", "rb") as f:
+            records[mode] = [(c.topic, m.log_time, m.data) for _, c, m in make_reader(f).iter_messages(log_time_order=False)]
+    assert {"/plant", "/tf", "/network"} <= {topic for topic, _, _ in records["python"]}
+    assert records["periods"] == records["python"]

@@ -204,18 +204,21 @@ class InstantCycle(Exchange):
 
     def periods(self, first: int, count: int) -> int:
         """Periods from first, up to count of them, whole in one C call (native.PeriodBlock), where no
-        derived record is due in them: what tick() and start() do for each. Returns those done (fewer
+        record due in them needs Python (Recorder.due): what tick() and start() do for each, the plant's
+        snapshot kept where /plant or /tf is due. Returns those done (fewer
         on a stop request); a crossed bound or a failed FMU call raises, the periods before it logged."""
         tl, rec, monitor, block = self.timeline, self.recorder, self.sim.monitor, self.sim.periods
         outcome = None
+        periods = range(first, first + count)
+        due = rec.snapshots_due([tl.time(p, 0) for p in periods]) if rec else np.zeros((count, 2))
         try:
-            outcome = block(first, [tl.desired_at(p) for p in range(first, first + count)])
+            outcome = block(first, [tl.desired_at(p) for p in periods], due)
         finally:  # what was done, also where Exudyn raised
             recorded, cycled = block.done
             monitor.periods += recorded
             self.net.instant_cycles(cycled)
             if rec:
-                rec.periods(first, block.rows[:recorded], cycled)
+                rec.periods(first, block.rows[:recorded], cycled, block.snapshots[:recorded])
         if outcome == DIVERGED:
             row, at = block.rows[recorded - 1], PeriodRow(self.n).at
             q, qd = row[at["q"]], row[at["qd"]]

@@ -128,6 +128,11 @@ class FMUPlant:
                            self.robot.torque_limits.astype(float), np.zeros(n), self.fmu, self.fmu.port(x),
                            self.fmu.port(v), self._tau)
 
+    @property
+    def snapshot_is_state(self) -> bool:
+        """As Plant's: no slider ports to read."""
+        return self._sliders[1] is None
+
     def resume(self, t: float, applied: np.ndarray) -> None:
         """After a compiled loop stepped the FMU to t, holding the torques applied."""
         self.t, self._now, self._applied = t, None, applied.copy()

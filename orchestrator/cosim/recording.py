@@ -1,6 +1,7 @@
 """What a run writes into its MCAP log, topic by topic."""
 from __future__ import annotations
 
+import copy
 import math
 
 import numpy as np
@@ -18,6 +19,7 @@ from google.protobuf.timestamp_pb2 import Timestamp
 from controllers.description.spatial import segment
 from controllers.description.urdf import fixed_joints, shapes, urdf
 from controllers.stability import virtual_power_flows
+from plant_exudyn.plant import Snapshot
 
 from orchestrator.cosim.network import KINDS, RECORD, Message
 from orchestrator.cosim.timeline import SAME_INSTANT
@@ -61,6 +63,12 @@ class PeriodRow:
 
     def pack(self, qd, qd_dot, q, qdot, A: np.ndarray, tau, diag: np.ndarray) -> np.ndarray:
         return np.concatenate([qd, qd_dot, q, qdot, A[:, 0], A[:, 1], tau, diag.ravel()])
+
+
+def snapshot_width(n: int) -> int:
+    """A period's snapshot from a block in C: whether /plant and /tf are due at its start, and there the
+    plant's q, q̇, θ, θ̇ (θ = q when rigid) and the torques it held."""
+    return 2 + 5 * n
 
 
 def quaternion(R: np.ndarray) -> tuple[float, float, float, float]:
@@ -138,16 +146,26 @@ class Recorder:
             self.log.call("rec", "plant", t, plant.snapshot(), plant_due, display_due)
 
     def due(self, t: float) -> bool:
-        """Whether a period starting at t has a record due that needs the plant (poses, energies, power
-        flows): one that a block of periods in C (InstantCycle.periods) cannot take."""
-        return self.display_due.due(t) or self.plant_due.due(t) or self.power_due.due(t)
+        """Whether a period starting at t has a record due that a block of periods in C
+        (InstantCycle.periods) cannot take: power flows (they need the plant's accelerations), or
+        poses and energies where the plant's snapshot is more than its state (hysteresis sliders)."""
+        return self.power_due.due(t) or (not self.sim.plant.snapshot_is_state and (self.display_due.due(t) or
+                                                                                   self.plant_due.due(t)))
 
-    def periods(self, first: int, rows: np.ndarray, cycled: int) -> None:
-        """Periods from first whose rows (PeriodRow, one each) a block in C recorded, with nothing else
-        due; the first cycled of them completed their ideal network's cycle, each of those a /network
-        record after its own."""
+    def snapshots_due(self, ts) -> np.ndarray:
+        """Per period start of a block: (/plant due, /tf due), as period() will find them, the schedules
+        left as they are (periods() moves them over the periods the block did)."""
+        plant, display = copy.copy(self.plant_due), copy.copy(self.display_due)
+        return np.array([(plant(t), display(t)) for t in ts], dtype=float).reshape(len(ts), 2)
+
+    def periods(self, first: int, rows: np.ndarray, cycled: int, snapshots: np.ndarray) -> None:
+        """Periods from first whose rows (PeriodRow, one each) and snapshots (snapshot_width) a block in
+        C recorded; the first cycled of them completed their ideal network's cycle, each of those a
+        /network record after its own."""
         ts = (first + np.arange(len(rows))) * self.sim.T
-        self.log.call("rec", "periods", ts, rows.tobytes(), first, cycled)
+        for t in ts:
+            self.plant_due(t), self.display_due(t)
+        self.log.call("rec", "periods", ts, rows.tobytes(), first, cycled, snapshots.tobytes())
 
     def power_flows(self, t: float, *motion) -> None:
         """The virtual power flows (41), (42) at step 6 from the cycle's A and C and the true motion."""
@@ -234,12 +252,13 @@ class RecordWriter:
                                                      ("values", ports.words("B"))], "vdcsim/msg/Delivery")
                            if sim.sc.logging.sensors else None)
 
-    def periods(self, log: RunLog, ts, raw: bytes, first: int = 0, cycled: int = 0) -> None:
+    def periods(self, log: RunLog, ts, raw: bytes, first: int = 0, cycled: int = 0, snapshots: bytes = b"") -> None:
         """The records of periods starting at ts from their rows (PeriodRow) in raw, period by period;
-        the first cycled of them (numbered from first) each followed by its /network record, their
-        ideal network's cycle (its messages delivered at the period's start)."""
+        after a period's own, /plant and /tf where its snapshot (snapshot_width) says so; the first
+        cycled of them (numbered from first) then their /network record, their ideal network's cycle
+        (its messages delivered at the period's start)."""
         ts = np.asarray(ts, dtype=float)
-        n, at, P = self.n, self.row.at, len(ts)
+        at, P = self.row.at, len(ts)
         row = np.frombuffer(raw).reshape(P, -1)
         take = self._columns(row.shape[1])
         # every field of every record is a column of [t | the row | e | τ_a | τ applied | ν]
@@ -251,14 +270,28 @@ class RecordWriter:
         ext[:, take["applied"]] = self.robot.applied(tau)
         ext[:, take["nu"]] = ext[:, take["nu_m"]].sum(axis=1)
         records = [(topic, ext[:, take[topic.channel]]) for topic in self._period_topics]
+        net = []
         if cycled:
             block = self.instant
             net = np.empty((cycled, self.network_topic.size))
             net[:, 0], net[:, 1], net[:, 2:] = ts[:cycled], first + np.arange(cycled), block.ravel()
             m = block.shape[1]
             net[:, 2 + 2 * m:2 + 4 * m] = ts[:cycled, None]  # t_send, t_arrival: the period's start
-            records.append((self.network_topic, net))
-        log.write_rows(ts, records)
+            net = [(self.network_topic, net)]
+        snaps = np.frombuffer(snapshots).reshape(P, -1) if snapshots else np.zeros((P, 2))
+        lo = 0
+        for i in np.flatnonzero(snaps[:, :2].any(axis=1)):  # each such period: its own, the plant, its /network
+            log.write_rows(ts[lo:i], [(topic, values[lo:i]) for topic, values in records + net])
+            log.write_rows(ts[i:i + 1], [(topic, values[i:i + 1]) for topic, values in records])
+            self.plant(log, ts[i], self._snapshot(ts[i], snaps[i]), bool(snaps[i, 0]), bool(snaps[i, 1]))
+            log.write_rows(ts[i:i + 1], [(topic, values[i:i + 1]) for topic, values in net])
+            lo = i + 1
+        log.write_rows(ts[lo:], [(topic, values[lo:]) for topic, values in records + net])
+
+    def _snapshot(self, t: float, snap: np.ndarray) -> Snapshot:
+        n = self.n
+        q, qdot, theta, theta_dot, tau = (snap[2 + i * n:2 + (i + 1) * n] for i in range(5))
+        return Snapshot(float(t), q, qdot, theta, theta_dot, tau, np.full(n, np.nan))
 
     def _columns(self, width: int) -> dict:
         """Where each period record's fields lie in periods()' extended row, for rows of width (the

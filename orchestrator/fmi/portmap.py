@@ -8,8 +8,6 @@ import zipfile
 from functools import lru_cache
 from pathlib import Path
 
-from fmpy import read_model_description
-
 from controllers.description.yamlio import file_problem
 from fmus import variables
 
@@ -86,6 +84,8 @@ def model_identifier(path) -> str | None:
 
 @lru_cache(maxsize=64)
 def _description(path: str, identity: tuple):
+    from fmpy import read_model_description  # on first use: a scenario of vdcsim's own FMUs reads none (44 ms)
+
     return read_model_description(path)
 
 

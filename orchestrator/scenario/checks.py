@@ -13,7 +13,7 @@ from controllers.description.robot import Robot
 from controllers.description.schema import per_joint
 from controllers.description.yamlio import InputError, problem_at
 from controllers.settings import Bandwidth
-from plant_exudyn.plant import Plant
+from plant_exudyn.stability import check_step
 
 from orchestrator.fmi.portmap import fmu_problem, modules_of_master, parameter_problems, resolve
 from orchestrator.scenario.model import (MAX_PERIODS, Bus, Fixed, Quintic, Scenario, Segments, Sinusoid, Uniform,
@@ -230,13 +230,12 @@ def _network_problems(sc: Scenario) -> list:
 
 
 def _integration_problems(sc: Scenario, robot: Robot, file: str, lines) -> list:
-    """The plant step against the arm's stability limit, where the run starts (the plant is built,
-    as the run builds it; a validate finds what the run would)."""
+    """The plant step against the arm's stability limit where the run starts, as the plant checks
+    it when a run builds it (plant_exudyn/stability.py: no Exudyn needed)."""
     if sc.plant.fmu is not None:  # a plant FMU integrates as it does: its step is its own concern
         return []
-    qd0, qd_dot0, _ = desired(sc, robot.n)(0.0)
     try:
-        Plant(robot, sc.plant, q0=qd0, qdot0=qd_dot0)
+        check_step(robot, sc.plant, desired(sc, robot.n)(0.0)[0])
     except ValueError as exc:
         return [problem_at(file, lines, ("plant", "step"), str(exc))]
     return []

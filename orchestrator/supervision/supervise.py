@@ -345,8 +345,8 @@ def _serve(sock: socket.socket) -> None:
 
 def _child(args: tuple, uplink: int, shared: int) -> None:
     n = args[1].n
-    activity, pending, rows = handover.attach(mmap.mmap(shared, handover.size(n)), n)
-    _loop(*args, Uplink(uplink), activity, (pending, rows))
+    activity, *block = handover.attach(mmap.mmap(shared, handover.size(n)), n)
+    _loop(*args, Uplink(uplink), activity, tuple(block))
 
 
 def _death(exitcode: int) -> str:
@@ -404,7 +404,7 @@ class Supervisor:
                 scratch:
             shared.truncate(handover.size(n))
             memory = mmap.mmap(shared.fileno(), handover.size(n))
-            self.activity, pending, rows = handover.attach(memory, n)
+            self.activity, pending, rows, snapshots = handover.attach(memory, n)
             r, w = os.pipe()
             if hasattr(fcntl, "F_SETPIPE_SZ"):
                 try:
@@ -422,7 +422,8 @@ class Supervisor:
                     self.proc.kill()  # read once it can write no more
                     self.proc.wait()
                     monitor = Monitor(self.robot, self.sc.divergence.max_error, self.sc.T)
-                    self.state = handover.salvage(pending, rows, self.state, monitor, n, self.sc.T, self.log)
+                    self.state = handover.salvage(pending, rows, snapshots, self.state, monitor, n, self.sc.T,
+                                                  self.log)
             finally:
                 if self.proc is not None:
                     self.proc.kill()  # the loop, if still there, and whatever it left in its group
@@ -430,7 +431,7 @@ class Supervisor:
                 for fd in (r, w):
                     if fd is not None:
                         os.close(fd)
-                del self.activity, pending, rows
+                del self.activity, pending, rows, snapshots
                 memory.close()
         if summary is None:
             summary = summary_of(self.state, self.sc.T, None)

@@ -302,7 +302,8 @@ class _Periods(ctypes.Structure):
                  ("cycle_in_i", ctypes.c_void_p)] + [(name, ctypes.c_int) for name in ("first", "count", "ticks")]
                 + [("T", ctypes.c_double), ("h", ctypes.c_double), ("inputs", _DOUBLES), ("inputs_i", ctypes.c_void_p)]
                 + [(name, _DOUBLES) for name in ("desired", "rows", "stats", "lo", "hi")]
-                + [("recorded", ctypes.c_int), ("cycled", ctypes.c_int), ("pending", ctypes.c_void_p)])
+                + [("recorded", ctypes.c_int), ("cycled", ctypes.c_int), ("pending", ctypes.c_void_p)]
+                + [("due", _DOUBLES), ("snapshots", _DOUBLES)])
 
 
 DIVERGED, CYCLE = -3, 1 << 24  # (VDCSIM_CYCLE_FAILED of tick.h) vdcsim_periods' outcomes besides -1, -4 (stopped: the run loop asks) and a tick's failure
@@ -312,11 +313,12 @@ class PeriodBlock:
     """Whole periods of an ideal network as one C call (loop.c, vdcsim_periods): per period the start's
     tick, the A–D cycle, the log's row (recording.PeriodRow) with the monitor's statistics (updated in
     place in stats) and bounds (lo, hi), the torques, the period's other ticks; it ends early at a
-    bound crossed, a failed FMU call or a stop request. At most rows.shape[0] periods a call; the rows
-    and the periods finished (pending: a handover.Pending) where a supervisor can read them."""
+    bound crossed, a failed FMU call or a stop request. At most rows.shape[0] periods a call; the rows,
+    the plant's snapshots (handover.py) and the periods finished (pending: a handover.Pending) where a
+    supervisor can read them."""
 
     def __init__(self, block: BlockTicks, cycle: BatchCycle, T: float, ticks: int, stats: np.ndarray,
-                 lo: np.ndarray, hi: np.ndarray, pending, rows: np.ndarray, cache: Path):
+                 lo: np.ndarray, hi: np.ndarray, pending, rows: np.ndarray, snapshots: np.ndarray, cache: Path):
         fn = _function(cache, "vdcsim_periods", python=True)
         fn.argtypes = [ctypes.POINTER(_Periods)]
         n, size = cycle.n, rows.shape[0]
@@ -328,16 +330,21 @@ class PeriodBlock:
         self.pending, width = pending, (7 + cycle.nd) * n
         pending.width = width
         self.rows = rows.reshape(-1)[:size * width].reshape(size, width)  # C-contiguous, in rows' memory
+        assert snapshots.shape == (size, 2 + 5 * n) and snapshots.flags.c_contiguous
+        self.snapshots, self.due = snapshots, np.zeros((size, 2))
         self._keep = (np.ascontiguousarray(lo, dtype=float), np.ascontiguousarray(hi, dtype=float), stats, rows)
         self._ctx = _Periods(block._ctx, cycle._ctx, cycle.cycle.ctypes.data_as(_DOUBLES), cycle.cycle_i.ctypes.data,
                              0, 0, ticks, T, T / ticks, self.inputs.ctypes.data_as(_DOUBLES), self.inputs_i.ctypes.data,
                              *(a.ctypes.data_as(_DOUBLES) for a in (self.desired, self.rows, stats, *self._keep[:2])),
-                             0, 0, ctypes.addressof(pending))
+                             0, 0, ctypes.addressof(pending), self.due.ctypes.data_as(_DOUBLES),
+                             snapshots.ctypes.data_as(_DOUBLES))
 
-    def __call__(self, first: int, desired: list) -> int:
-        """The periods from first, one per desired (q_d, q̇_d, q̈_d at its start): vdcsim_periods' outcome;
-        the rows in self.rows, the rows recorded and cycles completed in self.done, however it ended."""
+    def __call__(self, first: int, desired: list, due: np.ndarray) -> int:
+        """The periods from first, one per desired (q_d, q̇_d, q̈_d at its start) and due (whether /plant,
+        /tf are due there): vdcsim_periods' outcome; the rows in self.rows, the snapshots in
+        self.snapshots, the rows recorded and cycles completed in self.done, however it ended."""
         count, cycle, T, ctx = len(desired), self.cycle, self.T, self._ctx
+        self.due[:count] = due
         for i, (qd, qd_dot, qd_ddot) in enumerate(desired):
             p = first + i
             cycle.inputs(p, p * T, qd, qd_dot, qd_ddot, self.inputs[i], self.inputs_i[i])

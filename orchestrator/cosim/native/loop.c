@@ -198,13 +198,30 @@ typedef struct {
     const double *lo, *hi;      /* 3n: Monitor's bounds on (q, q̇, e) */
     int recorded, cycled;       /* out: the rows written, the cycles completed */
     Pending *pending;           /* ... and the periods finished, where a supervisor sees them */
+    const double *due;          /* count × 2: whether /plant, /tf are due at each period's start */
+    double *snapshots;          /* count × (2 + 5n): those, then q, q̇, θ, θ̇ (θ = q when rigid) and the
+                                   torques held there (recording.snapshot_width) */
 } Periods;
 
 static double maximum(double a, double b) { /* np.maximum: NaN wins */
     return a != a || a > b ? a : b;
 }
 
-/* The period start's record: its row, the monitor's statistics; 0 or diverged (a bound crossed). */
+/* The plant at the period start, as Plant.snapshot() has it where a record needs it (recording.py). */
+static void snapshot(const Periods *pp, int i) {
+    const Loop *c = pp->loop;
+    int n = c->n, motor = c->m == 2 * n ? n : 0;
+    double *s = pp->snapshots + (size_t)i * (2 + 5 * n);
+    s[0] = pp->due[2 * i];
+    s[1] = pp->due[2 * i + 1];
+    memcpy(s + 2, c->x, sizeof(double) * n);
+    memcpy(s + 2 + n, c->v, sizeof(double) * n);
+    memcpy(s + 2 + 2 * n, c->x + motor, sizeof(double) * n);
+    memcpy(s + 2 + 3 * n, c->v + motor, sizeof(double) * n);
+    memcpy(s + 2 + 4 * n, c->applied, sizeof(double) * n);
+}
+
+/* The period start's record: its row, its snapshot, the monitor's statistics; 0 or diverged (a bound crossed). */
 static int record(const Periods *pp, int i) {
     const Loop *c = pp->loop;
     const Cycle *cc = pp->cycle;
@@ -229,6 +246,7 @@ static int record(const Periods *pp, int i) {
                   pp->lo[2 * n + k] <= e && e <= pp->hi[2 * n + k];
     }
     memcpy(row + 7 * n, cc->diag, sizeof(double) * n * nd);
+    snapshot(pp, i);
     return within ? 0 : -1;
 }
 
