@@ -145,7 +145,8 @@ def cmd_validate(args) -> int:
 
     sc, robot = load_scenario(args.scenario, args.set)
     warn(args.scenario, sc, robot)
-    console().print(f"{args.scenario}: valid — '{sc.name}', {robot.n} modules, {sc.plant.variant} plant, "
+    plant = f"{sc.plant.variant} plant" + (f" FMU {Path(sc.plant.fmu.path).name}" if sc.plant.fmu else "")
+    console().print(f"{args.scenario}: valid — '{sc.name}', {robot.n} modules, {plant}, "
                     f"{sc.duration:g} s at {sc.rates.master:g} Hz master / {sc.rates.slave:g} Hz slaves, "
                     f"network {'ideal' if sc.network.ideal else sc.network.latency.type}")
     return EXIT_OK

@@ -313,6 +313,8 @@ def test_plant_fmu_mappings_that_cannot_work_are_refused_at_validate(change, mes
 
 def test_plant_fmus_that_are_no_plant_are_refused_at_validate(tmp_path, fmus):
     rigid, _, _ = exported("paper_3module", 2, tmp_path)
+    res = vdcsim("validate", with_plant(tmp_path, "paper_3module", rigid))
+    assert res.returncode == 0 and f"3 modules, rigid plant FMU {rigid.name}, 2 s" in res.stdout, res.stdout
     res = vdcsim("validate", with_plant(tmp_path, "paper_3module_compliant", rigid))  # a rigid plant: no θ
     assert res.returncode == 2 and "port 'theta[1]' is required but the FMU has no variable for it" in res.stderr
     me = _model_exchange_only(rigid, tmp_path / "me.fmu")
