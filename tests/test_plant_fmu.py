@@ -210,6 +210,40 @@ def test_an_importer_that_interpolates_continuous_inputs_holds_the_plants_torque
     assert np.abs(got - np.array(want)).max() <= 1e-15 and np.ptp(np.array(want)[:, 3]) > 1e-6
 
 
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_the_exported_plants_state_gets_sets_and_serializes_for_an_importer_that_rolls_back(fmi, tmp_path):
+    """Its FMU state is its ModelData (the integrator's x, v, sliders and own time): restored, or
+    serialized and read back, the next step is the same to the bit — sliders included."""
+    fmu, _, _ = exported("paper_3module_compliant_real_drives", fmi, tmp_path)
+    f = FMUInstance(fmu, "state")
+    f.initialize({})
+    taus, outs = [f"tau[{k}]" for k in (1, 2, 3)], [f"{x}[{k}]" for x in ("q", "theta", "slider") for k in (1, 2, 3)]
+    rng = np.random.default_rng(3)
+    for i in range(50):
+        f.set(taus, [0.3, 7.0, 1.0] + 3.0 * rng.normal(size=3))
+        f.do_step(i * 1e-3, 1e-3)
+    raw, t = f.fmu, f.time
+    get, set_, ser, des = (("getFMUState", "setFMUState", "serializeFMUState", "deserializeFMUState") if fmi == 3
+                           else ("getFMUstate", "setFMUstate", "serializeFMUstate", "deSerializeFMUstate"))
+    state = getattr(raw, get)()
+    blob = getattr(raw, ser)(state)
+
+    def go_on():
+        f.set(taus, [2.0, 12.0, -1.0])
+        f.do_step(t, 2.5e-3)
+        return f.get(outs)
+
+    first = go_on()
+    assert np.abs(first[6:]).min() > 0  # the sliders too are restored: each away from zero here
+    getattr(raw, set_)(state)
+    f.time = t
+    assert np.array_equal(go_on(), first)
+    getattr(raw, set_)(getattr(raw, des)(blob))
+    f.time = t
+    assert np.array_equal(go_on(), first)
+    f.close()
+
+
 def test_exported_plant_runs_unchanged_in_libcosim(tmp_path):
     """libcosim (FMI 2) steps the exported plant with its own fixed-step algorithm: the same angles as fmpy's."""
     from libcosimpy.CosimExecution import CosimExecution
