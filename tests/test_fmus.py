@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from tests.support.checks import PAPER_ROBOT
+from tests.support.checks import PAPER_ROBOT, assert_state_restores
 from tests.support.modules import random_settings
 
 from controllers import kinematics as kin
@@ -418,11 +418,6 @@ def test_fmu_state_get_set_and_serialize_restore_the_run(fmus, fmi):
     fmu = FMUInstance(fmus[("vdc_module", fmi)], "state")
     fmu.initialize(module_parameters(settings))
     run_module(fmu, np.random.default_rng(1), settings, periods=5)
-    raw = fmu.fmu
-    get, set_, ser, des = (("getFMUState", "setFMUState", "serializeFMUState", "deserializeFMUState") if fmi == 3
-                           else ("getFMUstate", "setFMUstate", "serializeFMUstate", "deSerializeFMUstate"))
-    state = getattr(raw, get)()
-    blob = getattr(raw, ser)(state)
     t = fmu.time
 
     def continue_run():
@@ -430,13 +425,7 @@ def test_fmu_state_get_set_and_serialize_restore_the_run(fmus, fmi):
         fmu.do_step(t, 1e-3)
         return fmu.get(MODULE_OUT)
 
-    first = continue_run()
-    getattr(raw, set_)(state)
-    fmu.time = t
-    assert np.array_equal(continue_run(), first)
-    getattr(raw, set_)(getattr(raw, des)(blob))
-    fmu.time = t
-    assert np.array_equal(continue_run(), first)
+    assert_state_restores(fmu, continue_run)
     fmu.close()
 
 

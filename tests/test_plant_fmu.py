@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from tests.support.checks import assert_same_logs
+from tests.support.checks import assert_same_logs, assert_state_restores
 from tests.support.cli import vdcsim
 
 from orchestrator.apps.export_plant import export_plant
@@ -222,25 +222,16 @@ def test_the_exported_plants_state_gets_sets_and_serializes_for_an_importer_that
     for i in range(50):
         f.set(taus, [0.3, 7.0, 1.0] + 3.0 * rng.normal(size=3))
         f.do_step(i * 1e-3, 1e-3)
-    raw, t = f.fmu, f.time
-    get, set_, ser, des = (("getFMUState", "setFMUState", "serializeFMUState", "deserializeFMUState") if fmi == 3
-                           else ("getFMUstate", "setFMUstate", "serializeFMUstate", "deSerializeFMUstate"))
-    state = getattr(raw, get)()
-    blob = getattr(raw, ser)(state)
+    t = f.time
 
     def go_on():
         f.set(taus, [2.0, 12.0, -1.0])
         f.do_step(t, 2.5e-3)
-        return f.get(outs)
+        out = f.get(outs)
+        assert np.abs(out[6:]).min() > 0  # the sliders too are restored: each away from zero here
+        return out
 
-    first = go_on()
-    assert np.abs(first[6:]).min() > 0  # the sliders too are restored: each away from zero here
-    getattr(raw, set_)(state)
-    f.time = t
-    assert np.array_equal(go_on(), first)
-    getattr(raw, set_)(getattr(raw, des)(blob))
-    f.time = t
-    assert np.array_equal(go_on(), first)
+    assert_state_restores(f, go_on)
     f.close()
 
 

@@ -1,4 +1,4 @@
-"""Checks the tests share: relative errors, two runs' logs compared bit for bit."""
+"""Checks the tests share: relative errors, two runs' logs compared bit for bit, an FMU state restored."""
 from pathlib import Path
 
 import numpy as np
@@ -19,3 +19,18 @@ def assert_same_logs(a: dict, b: dict) -> None:
     for topic, fields in a.items():
         for name, values in fields.items():
             assert np.array_equal(values, b[topic][name], equal_nan=True), (topic, name)
+
+
+def assert_state_restores(fmu, go_on) -> None:
+    """An FMU's state (FMUInstance fmu, mid-run), taken, then restored and serialized and read back:
+    each time go_on() (the next step's inputs, the step, the outputs) gives the same outputs."""
+    raw, t = fmu.fmu, fmu.time
+    get, set_, ser, des = (("getFMUState", "setFMUState", "serializeFMUState", "deserializeFMUState") if fmu.fmi3
+                           else ("getFMUstate", "setFMUstate", "serializeFMUstate", "deSerializeFMUstate"))
+    state = getattr(raw, get)()
+    blob = getattr(raw, ser)(state)
+    first = go_on()
+    for restored in (state, getattr(raw, des)(blob)):
+        getattr(raw, set_)(restored)
+        fmu.time = t
+        assert np.array_equal(go_on(), first)
