@@ -470,7 +470,8 @@ def ssp_member(ssp: Path, name: str, folder: Path) -> Path:
 # -- the compiled loop on a plant FMU --------------------------------------------------------------
 @pytest.mark.slow
 @pytest.mark.parametrize("name, sets", [("paper_3module", ["plant.encoder.counts_per_rev=4096"]),
-                                        ("paper_3module_compliant_dual", ["plant.encoder.link_counts_per_rev=65536"])])
+                                        ("paper_3module_compliant_dual", ["plant.encoder.link_counts_per_rev=65536"]),
+                                        ("paper_3module_compliant_real_drives", [])])  # its sliders read from C
 def test_the_compiled_loop_steps_a_plant_fmu_through_its_fmi_functions_as_the_python_loop_does(name, sets, tmp_path):
     from tests.test_fast_path import block_or_not
 
@@ -478,6 +479,8 @@ def test_the_compiled_loop_steps_a_plant_fmu_through_its_fmi_functions_as_the_py
     logs = block_or_not(tmp_path, with_plant(tmp_path, name, fmu), "duration=0.1", *sets)  # it asserts C is used
     assert_same_logs(logs["periods"], logs["python"])
     assert_same_logs(logs["block"], logs["python"])
+    if name.endswith("real_drives"):  # the drive torques count the sliders' springs: finite, as Python's
+        assert np.isfinite(logs["periods"]["/plant"]["spring_torque"]).all()
 
 
 @pytest.mark.slow

@@ -38,6 +38,8 @@ class FMUStepping:
     x: object
     v: object
     tau: object
+    sliders: object  # the hysteresis sliders' port (None: none), and the joint of each
+    slider_at: np.ndarray
 
     def read(self) -> tuple[np.ndarray, np.ndarray]:
         return self.fmu.read(self.x), self.fmu.read(self.v)
@@ -126,12 +128,9 @@ class FMUPlant:
         return FMUStepping(len(x), side, side, joints, np.zeros(n) if enc.resolution is None else
                            np.asarray(enc.resolution, dtype=float), np.full(n, enc.link_resolution or 0.0),
                            self.robot.torque_limits.astype(float), np.zeros(n), self.fmu, self.fmu.port(x),
-                           self.fmu.port(v), self._tau)
+                           self.fmu.port(v), self._tau, self._sliders[1], self._sliders[0])
 
-    @property
-    def snapshot_is_state(self) -> bool:
-        """As Plant's: no slider ports to read."""
-        return self._sliders[1] is None
+    snapshot_is_state = True  # as Plant's: the compiled loop reads the slider ports too
 
     def resume(self, t: float, applied: np.ndarray) -> None:
         """After a compiled loop stepped the FMU to t, holding the torques applied."""

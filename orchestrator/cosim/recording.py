@@ -67,8 +67,8 @@ class PeriodRow:
 
 def snapshot_width(n: int) -> int:
     """A period's snapshot from a block in C: whether /plant and /tf are due at its start, and there the
-    plant's q, q̇, θ, θ̇ (θ = q when rigid) and the torques it held."""
-    return 2 + 5 * n
+    plant's q, q̇, θ, θ̇ (θ = q when rigid), the torques it held and its hysteresis sliders (NaN: none)."""
+    return 2 + 6 * n
 
 
 def quaternion(R: np.ndarray) -> tuple[float, float, float, float]:
@@ -290,8 +290,8 @@ class RecordWriter:
 
     def _snapshot(self, t: float, snap: np.ndarray) -> Snapshot:
         n = self.n
-        q, qdot, theta, theta_dot, tau = (snap[2 + i * n:2 + (i + 1) * n] for i in range(5))
-        return Snapshot(float(t), q, qdot, theta, theta_dot, tau, np.full(n, np.nan))
+        q, qdot, theta, theta_dot, tau, sliders = (snap[2 + i * n:2 + (i + 1) * n] for i in range(6))
+        return Snapshot(float(t), q, qdot, theta, theta_dot, tau, sliders)
 
     def _columns(self, width: int) -> dict:
         """Where each period record's fields lie in periods()' extended row, for rows of width (the

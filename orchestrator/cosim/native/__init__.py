@@ -132,14 +132,16 @@ class _Loop(ctypes.Structure):
                 + [(name, _DOUBLES) for name in ("angle_resolution", "link_resolution", "limit", "d", "sensors",
                                                  "applied", "t_plant", "x", "v")]
                 + [("fmi", ctypes.c_int)] + [(name, ctypes.c_void_p) for name in ("comp", "step", "set", "get")]
-                + [(name, _UINTS) for name in ("vr_x", "vr_v", "vr_tau")] + [("codes", ctypes.POINTER(ctypes.c_int))])
+                + [(name, _UINTS) for name in ("vr_x", "vr_v", "vr_tau")]
+                + [("n_sliders", ctypes.c_int), ("vr_sliders", _UINTS), ("slider_at", ctypes.POINTER(ctypes.c_long))]
+                + [("codes", ctypes.POINTER(ctypes.c_int))])
 
 
 class BlockTicks:
     """A period's slave ticks after its first as one C call (loop.c): per tick what
     Exchange.tick does — the plant advanced, its sensors read, every module ticked (tick's C),
     the torques set — with Exudyn's methods, or a plant FMU's FMI functions, called from C.
-    stepping: the plant's stepping(); one with `fmu` (an FMUInstance, and its ports x, v, tau) is
+    stepping: the plant's stepping(); one with `fmu` (an FMUInstance, its ports x, v, tau and sliders) is
     a plant FMU's."""
 
     def __init__(self, tick: BatchTick, plant, stepping, sensors: np.ndarray, tau: np.ndarray, cache: Path):
@@ -157,11 +159,15 @@ class BlockTicks:
         exudyn = (None,) * 8 if fmu else (st.it, "endTime", st.solve, st.solve_args, st.coordinates, st.rates,
                                           st.set_parameter, st.force_item)
         ptr = ctypes.c_void_p
-        plant_fmu = (0, None, None, None, None, None, None, None, None) if fmu is None else (
+        at, sliders = (np.zeros(0, dtype=ctypes.c_long), None) if fmu is None or st.sliders is None else (
+            np.ascontiguousarray(st.slider_at, dtype=ctypes.c_long), st.sliders)
+        plant_fmu = (0, None, None, None, None, None, None, None, 0, None, None, None) if fmu is None else (
             3 if fmu.fmi3 else 2, fmu.fmu.component, *(ctypes.cast(f, ptr).value for f in (fmu.c.step, fmu.c.set,
                                                                                          fmu.c.get)),
-            st.x.real.vr, st.v.real.vr, st.tau.real.vr, _codes([(fmu, f) for f in (act.DO_STEP, act.SET, act.GET)]))
-        self._keep = (longs, doubles, sensors, tick, plant_fmu)
+            st.x.real.vr, st.v.real.vr, st.tau.real.vr, at.size, sliders.real.vr if sliders is not None else None,
+            at.ctypes.data_as(ctypes.POINTER(ctypes.c_long)), _codes([(fmu, f) for f in (act.DO_STEP, act.SET,
+                                                                                       act.GET)]))
+        self._keep = (longs, doubles, sensors, tick, plant_fmu, at)
         self._ctx = ctypes.pointer(_Loop(
             tick._ctx, n, st.m, *exudyn, None if fmu else st.force_name, [0.0] * n,
             *(a.ctypes.data_as(ctypes.POINTER(ctypes.c_long)) for a in longs),
@@ -330,7 +336,7 @@ class PeriodBlock:
         self.pending, width = pending, (7 + cycle.nd) * n
         pending.width = width
         self.rows = rows.reshape(-1)[:size * width].reshape(size, width)  # C-contiguous, in rows' memory
-        assert snapshots.shape == (size, 2 + 5 * n) and snapshots.flags.c_contiguous
+        assert snapshots.shape == (size, 2 + 6 * n) and snapshots.flags.c_contiguous
         self.snapshots, self.due = snapshots, np.zeros((size, 2))
         self._keep = (np.ascontiguousarray(lo, dtype=float), np.ascontiguousarray(hi, dtype=float), stats, rows)
         self._ctx = _Periods(block._ctx, cycle._ctx, cycle.cycle.ctypes.data_as(_DOUBLES), cycle.cycle_i.ctypes.data,

@@ -36,6 +36,9 @@ typedef struct {
     int fmi;                    /* 0: Exudyn; 2 or 3: a plant FMU of that FMI version, through: */
     void *comp, *step, *set, *get;        /* its instance and FMI functions */
     const unsigned *vr_x, *vr_v, *vr_tau; /* m angles (q, then θ where compliant), m rates, n torques */
+    int n_sliders;              /* its hysteresis sliders' outputs, and the joint of each */
+    const unsigned *vr_sliders;
+    const long *slider_at;
     const int *codes;           /* the activity codes of its doStep, set, get */
 } Loop;
 
@@ -199,19 +202,20 @@ typedef struct {
     int recorded, cycled;       /* out: the rows written, the cycles completed */
     Pending *pending;           /* ... and the periods finished, where a supervisor sees them */
     const double *due;          /* count × 2: whether /plant, /tf are due at each period's start */
-    double *snapshots;          /* count × (2 + 5n): those, then q, q̇, θ, θ̇ (θ = q when rigid) and the
-                                   torques held there (recording.snapshot_width) */
+    double *snapshots;          /* count × (2 + 6n): those, then q, q̇, θ, θ̇ (θ = q when rigid), the
+                                   torques held there and the sliders (recording.snapshot_width) */
 } Periods;
 
 static double maximum(double a, double b) { /* np.maximum: NaN wins */
     return a != a || a > b ? a : b;
 }
 
-/* The plant at the period start, as Plant.snapshot() has it where a record needs it (recording.py). */
-static void snapshot(const Periods *pp, int i) {
+/* The plant at the period start, as Plant.snapshot() has it where a record needs it (recording.py):
+ * 0, or the plant FMU's failure reading its sliders. */
+static int snapshot(const Periods *pp, int i) {
     const Loop *c = pp->loop;
-    int n = c->n, motor = c->m == 2 * n ? n : 0;
-    double *s = pp->snapshots + (size_t)i * (2 + 5 * n);
+    int k, n = c->n, motor = c->m == 2 * n ? n : 0;
+    double *s = pp->snapshots + (size_t)i * (2 + 6 * n), *sliders = s + 2 + 5 * n;
     s[0] = pp->due[2 * i];
     s[1] = pp->due[2 * i + 1];
     memcpy(s + 2, c->x, sizeof(double) * n);
@@ -219,9 +223,16 @@ static void snapshot(const Periods *pp, int i) {
     memcpy(s + 2 + 2 * n, c->x + motor, sizeof(double) * n);
     memcpy(s + 2 + 3 * n, c->v + motor, sizeof(double) * n);
     memcpy(s + 2 + 4 * n, c->applied, sizeof(double) * n);
+    for (k = 0; k < n; k++) sliders[k] = NAN;
+    if (c->n_sliders && (s[0] || s[1])) { /* a plant FMU's slider outputs, where a record is due */
+        double x[c->n_sliders];
+        if (fmu_get(c, c->vr_sliders, c->n_sliders, x)) return PLANT_FAILED(c, 2);
+        for (k = 0; k < c->n_sliders; k++) sliders[c->slider_at[k]] = x[k];
+    }
+    return 0;
 }
 
-/* The period start's record: its row, its snapshot, the monitor's statistics; 0 or diverged (a bound crossed). */
+/* The period start's record: its row, the monitor's statistics; 0 or diverged (a bound crossed). */
 static int record(const Periods *pp, int i) {
     const Loop *c = pp->loop;
     const Cycle *cc = pp->cycle;
@@ -246,7 +257,6 @@ static int record(const Periods *pp, int i) {
                   pp->lo[2 * n + k] <= e && e <= pp->hi[2 * n + k];
     }
     memcpy(row + 7 * n, cc->diag, sizeof(double) * n * nd);
-    snapshot(pp, i);
     return within ? 0 : -1;
 }
 
@@ -267,6 +277,7 @@ int vdcsim_periods(Periods *pp) {
         memcpy(pp->cycle_in, pp->inputs + i * cc->n_cycle, sizeof(double) * cc->n_cycle);
         memcpy(pp->cycle_in_i, (const char *)pp->inputs_i + i * cc->n_cycle_i * integer, cc->n_cycle_i * integer);
         if ((failed = vdcsim_cycle(cc)) >= 0) return VDCSIM_CYCLE_FAILED + failed;
+        if ((failed = snapshot(pp, i)) != 0) return failed;
         failed = record(pp, i);
         pp->recorded++;
         if (failed < 0) return -3;
