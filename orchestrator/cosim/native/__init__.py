@@ -179,8 +179,7 @@ class BlockTicks:
     def failed(self, code: int) -> None:
         """Raise for a tick's failed call, or the plant FMU's (numbered as a tick's of module n)."""
         k, what = divmod(code, 4)
-        if code >= 0 and k == len(self._applied):
-            self.plant.resume(self._t[0], self._applied)
+        if code >= 0 and k == len(self._applied):  # the plant already resumed where the C loop left it
             if what == 3:
                 raise self.plant.not_finite(np.concatenate([self._x, self._v]))
             self.fmu._failed(("doStep", "setReal", "getReal")[what])

@@ -211,7 +211,7 @@ static double maximum(double a, double b) { /* np.maximum: NaN wins */
 }
 
 /* The plant at the period start, as Plant.snapshot() has it where a record needs it (recording.py):
- * 0, or the plant FMU's failure reading its sliders. */
+ * -1, or the plant FMU's failure reading its sliders. */
 static int snapshot(const Periods *pp, int i) {
     const Loop *c = pp->loop;
     int k, n = c->n, motor = c->m == 2 * n ? n : 0;
@@ -229,7 +229,7 @@ static int snapshot(const Periods *pp, int i) {
         if (fmu_get(c, c->vr_sliders, c->n_sliders, x)) return PLANT_FAILED(c, 2);
         for (k = 0; k < c->n_sliders; k++) sliders[c->slider_at[k]] = x[k];
     }
-    return 0;
+    return -1;
 }
 
 /* The period start's record: its row, the monitor's statistics; 0 or diverged (a bound crossed). */
@@ -277,7 +277,7 @@ int vdcsim_periods(Periods *pp) {
         memcpy(pp->cycle_in, pp->inputs + i * cc->n_cycle, sizeof(double) * cc->n_cycle);
         memcpy(pp->cycle_in_i, (const char *)pp->inputs_i + i * cc->n_cycle_i * integer, cc->n_cycle_i * integer);
         if ((failed = vdcsim_cycle(cc)) >= 0) return VDCSIM_CYCLE_FAILED + failed;
-        if ((failed = snapshot(pp, i)) != 0) return failed;
+        if ((failed = snapshot(pp, i)) != -1) return failed;
         failed = record(pp, i);
         pp->recorded++;
         if (failed < 0) return -3;
