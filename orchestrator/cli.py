@@ -194,6 +194,7 @@ def cmd_run(args) -> int:
 
     timeout = [f"watchdog.timeout={args.timeout}"] if args.timeout is not None else []
     sc, robot = load_scenario(args.scenario, args.set + timeout)
+    engine = _engine(args, robot.n)
     if not args.quiet:
         warn(args.scenario, sc, robot)
     out = Path(args.output or Path("runs") / f"{sc.name}.mcap")
@@ -203,7 +204,7 @@ def cmd_run(args) -> int:
             show(completed=t, status=f"t = {t:.3f} s, ×{t / wall if wall else 0:.2f} real time")
 
         try:
-            summary = execute(sc, robot, out, None if args.quiet else progress)
+            summary = execute(sc, robot, out, None if args.quiet else progress, engine=engine)
         except RunFailed as exc:
             eprint(f"run failed: {exc}")
             try:  # the summary so far, unless its reader has gone (`| head`): the run failed either way
@@ -225,6 +226,60 @@ def cmd_run(args) -> int:
             con.print(part)
         con.print(f"log: {out}")
     return EXIT_OK
+
+
+def _engine(args, n: int):
+    """vdcsim run's --engine, --broker and --remote, checked (a broker that does not answer within
+    seconds is bad input, named with its address)."""
+    from orchestrator.supervision.run import Engine
+
+    if args.engine != "helics":
+        if args.broker or args.remote:
+            raise InputError([Problem("--broker" if args.broker else "--remote", None, "",
+                                      "only with --engine helics (a distributed run)")])
+        return Engine()
+    from orchestrator.federation.node import node_names
+
+    remote = tuple(x for x in (args.remote or "").split(",") if x)
+    wrong = [x for x in remote if x not in node_names(n)]
+    if wrong:
+        raise InputError([Problem("--remote", None, "", f"{wrong[0]!r}: expected nodes of this {n}-module run, "
+                                                        f"comma-separated: {', '.join(node_names(n))}")])
+    if remote and not args.broker:
+        raise InputError([Problem("--remote", None, "", "nodes started elsewhere join a broker you started: give "
+                                                        "its address with --broker tcp://HOST:PORT")])
+    if args.broker:
+        _broker_answers(args.broker)
+    return Engine("helics", args.broker, remote)
+
+
+def _broker_answers(address: str) -> None:
+    from orchestrator.federation.helics_core import reachable
+
+    try:
+        why = reachable(address)
+    except ValueError as exc:
+        raise InputError([Problem("--broker", None, "", str(exc))]) from None
+    if why is not None:
+        raise InputError([Problem("--broker", None, "", f"no HELICS broker answers at {address}: {why}")])
+
+
+def cmd_federate(args) -> int:
+    """One node of a distributed run, joining the broker at --broker."""
+    with interrupts.deferred():
+        from orchestrator.federation.node import node_names, serve
+        from orchestrator.fmi.fmu import FMUError
+        from orchestrator.scenario.load import load_scenario
+
+    sc, robot = load_scenario(args.scenario, args.set)
+    if args.node not in node_names(robot.n):
+        raise InputError([Problem("--node", None, "", f"{args.node!r}: expected one of {', '.join(node_names(robot.n))}")])
+    _broker_answers(args.broker)
+    try:
+        return serve(sc, robot, args.node, args.broker, args.fmu_dir)
+    except (FMUError, ConnectionError, ValueError) as exc:
+        eprint(f"vdcsim federate {args.node}: {exc}")
+        return EXIT_FAILED
 
 
 def _contents(path: Path):
@@ -467,7 +522,21 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     p.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors (no progress bar, no table)")
     p.add_argument("--timeout", type=str, metavar="SECONDS",
                    help="end the run when its loop makes no progress this long (watchdog.timeout, default 30)")
+    p.add_argument("--engine", choices=("inprocess", "helics"), default="inprocess",
+                   help="inprocess (default): every unit in the run's own process; helics: the master, each module "
+                        "and the plant a HELICS federate of its own (docs/distributed.md)")
+    p.add_argument("--broker", metavar="tcp://HOST:PORT", help="with --engine helics: join this broker (default: "
+                                                               "start one on this machine)")
+    p.add_argument("--remote", metavar="NODE,...", help="with --broker: nodes started elsewhere with 'vdcsim federate' "
+                                                        "(master, module:K, plant); the others start here")
     p.set_defaults(func=cmd_run)
+    p = sub.add_parser("federate", help="one node of a distributed run (--engine helics), joining its broker")
+    p.add_argument("scenario", help="scenario YAML (the same as the run's)")
+    p.add_argument("--node", required=True, help="master, module:K or plant")
+    p.add_argument("--broker", required=True, metavar="tcp://HOST:PORT", help="the run's HELICS broker")
+    p.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE", help="override a scenario key")
+    p.add_argument("--fmu-dir", help="where vdcsim's own FMUs are built and cached (default: fmus/build)")
+    p.set_defaults(func=cmd_federate)
     p = sub.add_parser("validate", help="check a scenario without running it")
     p.add_argument("scenario", help="scenario YAML")
     p.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE", help="override a scenario key")

@@ -40,11 +40,14 @@ class CoSimulation:
     announces its FMU calls and finds a stop request (shared with a supervisor; else its own);
     scratch: where the FMUs are unpacked (ControllerNetwork). record: write the records (False: a
     supervised run without a file, whose log hands over the statistics alone). shared: where a
-    block of periods in C keeps its rows (handover.attach: shared with a supervisor; else its own)."""
+    block of periods in C keeps its rows (handover.attach: shared with a supervisor; else its own).
+    federation: the units on nodes of a distributed run (federation.hub.Hub: proxies of the plant and
+    the FMUs; the Python tick and event handlers, the same run)."""
 
     def __init__(self, sc: Scenario, robot: Robot, log=None, fmu_dir=None, compiled: bool = True,
-                 activity: Activity | None = None, scratch=None, record: bool = True, shared=None):
-        self.sc, self.robot = sc, robot
+                 activity: Activity | None = None, scratch=None, record: bool = True, shared=None, federation=None):
+        self.sc, self.robot, self.federation = sc, robot, federation
+        compiled = compiled and federation is None
         self.activity = activity if activity is not None else Activity()
         self._start = None  # the loop's start on the wall clock
         n = self.n = robot.n
@@ -52,7 +55,8 @@ class CoSimulation:
         trajectory = desired(sc, n)
         self.timeline = Timeline(sc.T, int(round(sc.rates.slave / sc.rates.master)), sc.duration, trajectory)
         qd0, qd_dot0, _ = trajectory(0.0)
-        self.plant = FMUPlant(robot, sc.plant) if sc.plant.fmu else Plant(robot, sc.plant, q0=qd0, qdot0=qd_dot0)
+        self.plant = (federation.plant(robot, sc.plant) if federation else FMUPlant(robot, sc.plant) if sc.plant.fmu
+                      else Plant(robot, sc.plant, q0=qd0, qdot0=qd_dot0))
         try:  # a plant FMU is freed where what follows fails
             self.chain = self.plant.chain
             self.fmu_files = fmu_paths(sc, n, fmu_dir)
@@ -64,10 +68,12 @@ class CoSimulation:
                 log.state = self.state
             # the log's header, before the FMUs; record=False: the log carries the statistics alone
             self.recorder = Recorder(log, self) if log is not None and record else None
-            if isinstance(self.plant, FMUPlant):
+            if federation:
+                self.plant.open()
+            elif isinstance(self.plant, FMUPlant):
                 self.plant.open(self.activity, n + 1, scratch and Path(scratch) / "plant")
-            self.nodes = ControllerNetwork(sc, robot, self.settings, self.fmu_files, self.activity, fmu_dir, compiled,
-                                           scratch)
+            network = federation.network if federation else ControllerNetwork
+            self.nodes = network(sc, robot, self.settings, self.fmu_files, self.activity, fmu_dir, compiled, scratch)
         except BaseException:
             self._close_plant()
             raise
@@ -184,5 +190,5 @@ class CoSimulation:
             self._close_plant()
 
     def _close_plant(self) -> None:
-        if isinstance(self.plant, FMUPlant):
+        if isinstance(self.plant, FMUPlant) or self.federation:
             self.plant.close()

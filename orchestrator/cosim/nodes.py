@@ -74,9 +74,10 @@ class ControllerNetwork:
     module controllers' own times; activity the record where every FMU call is announced."""
 
     def __init__(self, sc, robot: Robot, settings, paths: dict, activity: Activity, fmu_dir=None,
-                 compiled: bool = True, scratch: Path | None = None):
+                 compiled: bool = True, scratch: Path | None = None, instance=FMUInstance):
         """scratch: where the FMUs are unpacked, a folder per instance (its owner removes it);
-        default: each instance its own temporary folder, removed when it is closed."""
+        default: each instance its own temporary folder, removed when it is closed. instance: what
+        makes an FMU instance (FMUInstance's arguments; a distributed run's proxies)."""
         n = self.n = robot.n
         self.activity = activity
         cache = Path(fmu_dir) if fmu_dir else DEFAULT_OUT
@@ -90,13 +91,13 @@ class ControllerNetwork:
             return None if scratch is None else Path(scratch) / name
 
         try:
-            self.master = FMUInstance(files[0][1], "master", into("master"), activity=activity, index=0)
+            self.master = instance(files[0][1], "master", into("master"), activity=activity, index=0)
             self.master.initialize(dict(foreign.parameters) if foreign else master_parameters(robot, sc.controller.lambda_))
             own = {port: port for port in port_table("module", n)}
             for k, s in enumerate(settings):
                 spec = sc.fmus.modules.get(k + 1)
-                fmu = FMUInstance(files[k + 1][1], files[k + 1][0], into(files[k + 1][0]), activity=activity,
-                                  index=k + 1)
+                fmu = instance(files[k + 1][1], files[k + 1][0], into(files[k + 1][0]), activity=activity,
+                               index=k + 1)
                 self.modules.append(fmu)
                 if spec:  # a foreign controller: its own parameters, our ports through its mapping
                     resolved = resolve(spec.path, "module", n, spec.mapping)[0]
@@ -159,9 +160,14 @@ class ControllerNetwork:
         for k, node in enumerate(self.ports):
             self.advance(k, t)
             node.put(node.sensors, self.sensors[k])
+        self.inputs_given()
+        for k, node in enumerate(self.ports):
             self.tau[k] = node.torque()
             if not math.isfinite(self.tau[k]):  # as tick.c does
                 self.modules[k].non_finite("torque", self.tau[k])
+
+    def inputs_given(self) -> None:
+        """Between a tick's inputs and its outputs (a distributed network sends them here)."""
 
     def advance(self, k: int, t: float) -> None:
         h = t - self.times[k]

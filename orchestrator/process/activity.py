@@ -38,5 +38,7 @@ def describe(code: int, fmus: list[tuple[str, str, bool]]) -> str:
     if code <= 0:
         return "outside any FMU call (in the plant or vdcsim itself)"
     index, function = divmod(code, 16)
+    if index > len(fmus):  # a distributed run's Exudyn plant, on its node
+        return "in the plant"
     name, file, fmi3 = fmus[index - 1]
     return f"in FMU '{name}' ({file}), {FUNCTIONS[function][int(fmi3)]}"

@@ -17,7 +17,6 @@ why it stopped, naming the FMU call in progress (activity.py) and the simulated 
 """
 from __future__ import annotations
 
-import ctypes
 import fcntl
 import json
 import mmap
@@ -41,6 +40,7 @@ from orchestrator.cosim.monitor import Monitor, RunFailed, Summary, empty_state,
 from orchestrator.log.runlog import LogWriterFailed, RunLog
 from orchestrator.process import interrupts
 from orchestrator.process.activity import Activity, describe
+from orchestrator.process.lifetime import die_with_parent
 
 GRACE = 0.5  # s a stop request gives the loop to finish its period
 EXIT_GRACE = 2.0  # s from the pipe's end to the loop's exit before it counts as alive without its pipe
@@ -73,14 +73,6 @@ def _first_for_the_oom_killer() -> None:
             f.write("1000")
     except OSError:
         pass
-
-
-def _die_with_parent() -> None:
-    """The loop gets SIGKILL when the process that started it ends (Linux; elsewhere the loop ends
-    at its next batch, which finds no reader)."""
-    if sys.platform.startswith("linux"):
-        PR_SET_PDEATHSIG = 1
-        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0)
 
 
 class Uplink:
@@ -140,25 +132,32 @@ class Downlink:
         raise EOFError
 
 
-def _loop(sc, robot, fmu_dir, out: Path, scratch: str, uplink: Uplink, activity: Activity, shared) -> None:
-    """The child process: the co-simulation, its log handed over batch by batch, then its outcome."""
+def _loop(sc, robot, fmu_dir, out: Path, scratch: str, plan, uplink: Uplink, activity: Activity, shared) -> None:
+    """The child process: the co-simulation, its log handed over batch by batch, then its outcome.
+    plan: where a distributed run's federation meets (federation.hub.Plan; this process is its
+    network federate), or None."""
     from orchestrator.cosim.loop import CoSimulation
     from orchestrator.fmi.fmu import FMUError
 
     for sig in interrupts.SIGNALS:
         signal.signal(sig, signal.SIG_IGN)
-    _die_with_parent()
+    die_with_parent()
     _first_for_the_oom_killer()
     log = RunLog(out, sc.logging.flush_interval, uplink=uplink)
-    sim, outcome, message = None, FAILED, ""
+    sim, hub, outcome, message = None, None, FAILED, ""
     try:
+        if plan is not None:
+            from orchestrator.federation.hub import Hub
+
+            hub = Hub(plan, sc, robot, activity, fmu_dir)
+            log.metadata("federation", hub.metadata())
         sim = CoSimulation(sc, robot, log=log, fmu_dir=fmu_dir, activity=activity, scratch=scratch,
-                           record=out is not None, shared=shared)
+                           record=out is not None, shared=shared, federation=hub)
         sim.run()
         outcome = DONE
     except KeyboardInterrupt:  # the supervisor's stop request, at the end of a period
         outcome = INTERRUPTED
-    except (FMUError, RunFailed, ValueError) as exc:
+    except (FMUError, RunFailed, ValueError, ConnectionError) as exc:
         message = str(exc)
     except LogWriterFailed:
         return  # the supervisor is gone: nobody to tell
@@ -170,6 +169,9 @@ def _loop(sc, robot, fmu_dir, out: Path, scratch: str, uplink: Uplink, activity:
     summary = getattr(sim, "summary", None)
     if sim is not None:
         sim.close()  # the FMUs' terminate and free: foreign code too, still watched
+    if hub is not None:
+        log.metadata("federation_timing", hub.timing())
+        hub.close()
     log.close()
     uplink.send_bytes(pickle.dumps((END, outcome, message, summary), protocol=pickle.HIGHEST_PROTOCOL))
 
@@ -328,7 +330,7 @@ def _serve(sock: socket.socket) -> None:
         if os.fork() == 0:  # the reaper
             sock.close()
             signal.signal(signal.SIGCHLD, signal.SIG_DFL)
-            _die_with_parent()
+            die_with_parent()
             pid = _fork_loop(args, uplink, shared, close=(reply,))
             os.close(uplink)  # the loop holds the only writing end
             os.close(shared)
@@ -384,10 +386,12 @@ class Supervisor:
     another. fmus: (instance name, file) of every FMU by its index (nodes.instances); log: where
     the records go (None: a run without a file, whose loop hands over its statistics alone)."""
 
-    def __init__(self, sc, robot, log: RunLog, fmus: list[tuple[str, Path]], fmu_dir=None, progress=None):
+    def __init__(self, sc, robot, log: RunLog, fmus: list[tuple[str, Path]], fmu_dir=None, progress=None,
+                 federation=None):
         from orchestrator.fmi.portmap import fmi_version
 
         self.sc, self.robot, self.log, self.fmu_dir = sc, robot, log, fmu_dir
+        self.federation = federation  # a distributed run's processes here (federation.launch.Federation)
         self.progress, self.timeout = progress, sc.watchdog.timeout
         # what a failure's message names, read now: an FMU file may be gone by then
         self.named = [(name, path.name, fmi_version(path).startswith("3")) for name, path in fmus]
@@ -414,7 +418,8 @@ class Supervisor:
             self.proc = None
             try:
                 out = self.log.path if self.log is not None else None
-                self.proc = _start((self.sc, self.robot, self.fmu_dir, out, scratch), w, shared.fileno())
+                plan = self.federation.plan if self.federation else None
+                self.proc = _start((self.sc, self.robot, self.fmu_dir, out, scratch, plan), w, shared.fileno())
                 os.close(w)  # the loop holds the only writing end: its death is this end's EOF
                 w = None
                 outcome, message, summary = self._watch(Downlink(r))
@@ -482,6 +487,8 @@ class Supervisor:
             now = time.monotonic()
             if self.proc.poll() is not None and not reader.poll(0):
                 return self._died()
+            if self.federation and (why := self.federation.dead()):
+                return self._end(why)
             if (mark := (self.activity.t, self.activity.call)) != seen:  # a tick or an FMU call further:
                 seen, last = mark, now  # live, however long a block of periods in C takes to hand over
             if stop_by is not None and now > stop_by:
@@ -504,7 +511,9 @@ class Supervisor:
                          "own?) and did not end: it was ended")
 
     def _where(self) -> str:
-        return f"{describe(self.activity.call, self.named)}, at t = {self.activity.t:.6g} s"
+        code = self.activity.call
+        node = self.federation.labels.get(code // 16 - 1) if self.federation and code > 0 else None
+        return f"{describe(code, self.named)}{f' on {node}' if node else ''}, at t = {self.activity.t:.6g} s"
 
     def _end(self, why: str) -> tuple[str, str, None]:
         where = self._where()
