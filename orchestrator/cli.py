@@ -275,8 +275,13 @@ def cmd_federate(args) -> int:
     if args.node not in node_names(robot.n):
         raise InputError([Problem("--node", None, "", f"{args.node!r}: expected one of {', '.join(node_names(robot.n))}")])
     _broker_answers(args.broker)
+    activity = None
+    if args.activity:
+        from orchestrator.process.activity import shared
+
+        activity, _ = shared(args.activity)
     try:
-        return serve(sc, robot, args.node, args.broker, args.fmu_dir)
+        return serve(sc, robot, args.node, args.broker, args.fmu_dir, activity)
     except (FMUError, ConnectionError, ValueError) as exc:
         eprint(f"vdcsim federate {args.node}: {exc}")
         return EXIT_FAILED
@@ -536,6 +541,8 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     p.add_argument("--broker", required=True, metavar="tcp://HOST:PORT", help="the run's HELICS broker")
     p.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE", help="override a scenario key")
     p.add_argument("--fmu-dir", help="where vdcsim's own FMUs are built and cached (default: fmus/build)")
+    p.add_argument("--activity", metavar="FILE", help="announce the node's FMU calls in this file (what a run that "
+                                                     "started the node reads to name a call that hangs)")
     p.set_defaults(func=cmd_federate)
     p = sub.add_parser("validate", help="check a scenario without running it")
     p.add_argument("scenario", help="scenario YAML")

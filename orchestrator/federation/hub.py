@@ -62,8 +62,11 @@ class Link:
         self.after = []  # (call's place, callback) for reads made ahead
 
     def call(self, name: str, *args, function: int = act.GET) -> int:
+        """name(*args) queued; function: the FMI function it stands for, named while the node is
+        awaited (a batch's step, where it has one: what can take long)."""
+        if not self.queue or self.code != act.call_code(self.at, act.DO_STEP):
+            self.code = act.call_code(self.at, function)
         self.queue.append([name, list(args)])
-        self.code = act.call_code(self.at, function)
         return len(self.queue) - 1
 
     def ask(self, name: str, *args, function: int = act.GET):

@@ -19,7 +19,8 @@ import yaml
 
 from orchestrator.federation.helics_core import free_port, reachable
 from orchestrator.federation.hub import Plan
-from orchestrator.federation.node import index, node_names
+from orchestrator.federation.node import federate_name, index, node_names
+from orchestrator.process.activity import shared
 from orchestrator.process.lifetime import die_with_parent
 from orchestrator.scenario.model import resolved
 
@@ -46,7 +47,9 @@ class Federation:
         self.folder = Path(tempfile.mkdtemp(prefix="vdcsim-federation-"))
         try:
             scenario = self.folder / "scenario.yaml"  # the scenario as it runs: extends and --set applied
-            scenario.write_text(yaml.safe_dump(resolved(sc, robot), sort_keys=False, allow_unicode=True))
+            data = resolved(sc, robot)
+            data["fmus"]["modules"] = {int(k): v for k, v in data["fmus"]["modules"].items()}  # JSON's keys: text
+            scenario.write_text(yaml.safe_dump(data, sort_keys=False, allow_unicode=True))
             broker_pid = None
             if broker is None:
                 port = free_port()
@@ -54,10 +57,13 @@ class Federation:
                 self._start("broker", broker_command(port, len(self.nodes) + 1))
                 broker_pid = self.procs["broker"].pid
                 self._listening(broker)
+            self.activities = {}  # node → (its activity record, the mapping), of the nodes started here
             for node in self.nodes:
                 if node not in remote:
+                    record = self.folder / f"{federate_name(node)}.activity"
+                    self.activities[node] = shared(record)
                     cmd = [sys.executable, "-m", "orchestrator.cli", "federate", str(scenario), "--node", node,
-                           "--broker", broker]
+                           "--broker", broker, "--activity", str(record)]
                     self._start(node, cmd + (["--fmu-dir", str(fmu_dir)] if fmu_dir else []))
             self.plan = Plan(broker, self.nodes, broker_pid, {k: p.pid for k, p in self.procs.items() if k != "broker"})
             self.labels = {index(node, n): f"node '{node}'" + (f" (pid {self.procs[node].pid})" if node in self.procs
@@ -78,6 +84,14 @@ class Federation:
     def _start(self, name: str, cmd: list[str]) -> None:
         self.procs[name] = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, process_group=0,
                                             preexec_fn=die_with_parent)
+
+    def busy(self) -> tuple[str, int] | None:
+        """A node started here that is inside an FMU call, and the call's code (activity.py), if any:
+        where a federation that makes no progress is stuck (one node stuck holds every other's time)."""
+        for node, (record, _) in self.activities.items():
+            if record.call:
+                return node, record.call
+        return None
 
     def dead(self) -> str | None:
         """What ended a started process before the run's end (None: all live, or ended cleanly)."""

@@ -61,14 +61,15 @@ def scenario_digest(sc, robot) -> str:
 
 
 class FMUNode:
-    """The master or a module controller: an FMUInstance and its ports, made by the network's calls."""
+    """The master or a module controller: an FMUInstance and its ports, made by the network's calls;
+    activity: where its FMU calls are announced."""
 
-    def __init__(self, name: str, path: Path, at: int):
-        self.name, self.path, self.at = name, path, at
+    def __init__(self, name: str, path: Path, at: int, activity: Activity):
+        self.name, self.path, self.at, self.activity = name, path, at, activity
         self.fmu, self.ports, self.staged = None, {}, {}
 
     def open(self):
-        self.fmu = FMUInstance(self.path, self.name, activity=Activity(), index=self.at)
+        self.fmu = FMUInstance(self.path, self.name, activity=self.activity, index=self.at)
 
     def vrs(self, names):
         return self.fmu.vrs(names)
@@ -105,10 +106,10 @@ class PlantNode:
     """The plant: the Exudyn arm, built at the node's start as a run builds it, or a plant FMU, opened
     when the network says (after the log's header)."""
 
-    def __init__(self, sc, robot, at: int):
+    def __init__(self, sc, robot, at: int, activity: Activity):
         from plant_exudyn.plant import Plant
 
-        self.at = at
+        self.at, self.activity = at, activity
         if sc.plant.fmu:
             self.plant = FMUPlant(robot, sc.plant)
         else:
@@ -121,7 +122,7 @@ class PlantNode:
 
     def open(self):
         if isinstance(self.plant, FMUPlant):
-            self.plant.open(Activity(), self.at)
+            self.plant.open(self.activity, self.at)
 
     def advance(self, t):
         self.plant.advance(t)
@@ -152,14 +153,14 @@ CALLS = {FMUNode: {"open", "vrs", "port", "stage", "initialize", "write", "read"
          PlantNode: {"open", "advance", "set_torque", "sense", "state", "snapshot", "link_accelerations", "close"}}
 
 
-def unit_of(sc, robot, node: str, fmu_dir=None):
+def unit_of(sc, robot, node: str, fmu_dir=None, activity: Activity | None = None):
     """The unit node serves, and the file it is made from (None: vdcsim's Exudyn plant)."""
-    n = robot.n
+    n, activity = robot.n, activity if activity is not None else Activity()
     at = index(node, n)
     if node == PLANT:
-        return PlantNode(sc, robot, at), (Path(sc.plant.fmu.path) if sc.plant.fmu else None)
+        return PlantNode(sc, robot, at, activity), (Path(sc.plant.fmu.path) if sc.plant.fmu else None)
     name, path = instances(sc, n, fmu_paths(sc, n, fmu_dir))[at]
-    return FMUNode(name, path, at), path
+    return FMUNode(name, path, at, activity), path
 
 
 def hello(sc, robot, node: str, unit, path: Path | None) -> dict:
@@ -188,10 +189,11 @@ def run_batch(unit, calls) -> dict:
         return {"error": f"internal error on the node: {type(exc).__name__}: {exc}", "kind": "internal"}
 
 
-def serve(sc, robot, node: str, address: str, fmu_dir=None) -> int:
+def serve(sc, robot, node: str, address: str, fmu_dir=None, activity: Activity | None = None) -> int:
     """Join the federation at address as node, serve its unit until the network says bye (0), or
-    the federation ends without it (1)."""
-    unit, path = unit_of(sc, robot, node, fmu_dir)
+    the federation ends without it (1). activity: where the unit's FMU calls are announced (a
+    supervisor on this machine reads it)."""
+    unit, path = unit_of(sc, robot, node, fmu_dir, activity)
     fed = Federate(federate_name(node), address, [NETWORK])
     try:
         fed.start()

@@ -18,6 +18,18 @@ class Activity(ctypes.Structure):
                 ("t", ctypes.c_double)]  # the slave tick in progress, s
 
 
+def shared(path) -> tuple["Activity", object]:
+    """An activity record in the file at path (made the record's size), mapped: what one process
+    writes another reads, even after the writer died. Returns (the record, its mapping)."""
+    import mmap
+
+    size = ctypes.sizeof(Activity)
+    with open(path, "a+b") as f:
+        f.truncate(size)
+        memory = mmap.mmap(f.fileno(), size)
+    return Activity.from_buffer(memory), memory
+
+
 # the FMI functions a run calls, by the number a call's code carries (FMI 2 name, FMI 3 name)
 FUNCTIONS = (("loading its binary",) * 2, ("fmi2Instantiate", "fmi3InstantiateCoSimulation"),
              ("fmi2SetupExperiment", "fmi3EnterInitializationMode"),

@@ -512,6 +512,8 @@ class Supervisor:
 
     def _where(self) -> str:
         code = self.activity.call
+        if self.federation and (busy := self.federation.busy()):  # the node stuck in its FMU, not the one awaited
+            code = busy[1]
         node = self.federation.labels.get(code // 16 - 1) if self.federation and code > 0 else None
         return f"{describe(code, self.named)}{f' on {node}' if node else ''}, at t = {self.activity.t:.6g} s"
 
