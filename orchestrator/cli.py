@@ -498,6 +498,26 @@ ELSEWHERE = {"build-fmus": ("fmus.build", "build the controller FMUs (FMI 2.0 an
                                                             "emulated run against the host, cycle budget")}
 
 
+def _distributed_parsers(sub, run) -> None:
+    """vdcsim run's engine options, and vdcsim federate: a run across processes and machines."""
+    run.add_argument("--engine", choices=("inprocess", "helics"), default="inprocess",
+                     help="inprocess (default): every unit in the run's own process; helics: the master, each module "
+                          "and the plant a HELICS federate of its own (docs/distributed.md)")
+    run.add_argument("--broker", metavar="tcp://HOST:PORT", help="with --engine helics: join this broker (default: "
+                                                                 "start one on this machine)")
+    run.add_argument("--remote", metavar="NODE,...", help="with --broker: nodes started elsewhere with 'vdcsim "
+                                                          "federate' (master, module:K, plant); the others start here")
+    p = sub.add_parser("federate", help="one node of a distributed run (--engine helics), joining its broker")
+    p.add_argument("scenario", help="scenario YAML (the same as the run's)")
+    p.add_argument("--node", required=True, help="master, module:K or plant")
+    p.add_argument("--broker", required=True, metavar="tcp://HOST:PORT", help="the run's HELICS broker")
+    p.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE", help="override a scenario key")
+    p.add_argument("--fmu-dir", help="where vdcsim's own FMUs are built and cached (default: fmus/build)")
+    p.add_argument("--activity", metavar="FILE", help="announce the node's FMU calls in this file (what a run that "
+                                                     "started the node reads to name a call that hangs)")
+    p.set_defaults(func=cmd_federate)
+
+
 def _export_parsers(sub) -> None:
     """export-ssp and export-plant: a scenario's units for other tools."""
     p = sub.add_parser("export-ssp", help="write the controller network (FMUs, parameters, A–D) as SSP 1.0")
@@ -527,23 +547,8 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     p.add_argument("-q", "--quiet", action="store_true", help="print nothing but errors (no progress bar, no table)")
     p.add_argument("--timeout", type=str, metavar="SECONDS",
                    help="end the run when its loop makes no progress this long (watchdog.timeout, default 30)")
-    p.add_argument("--engine", choices=("inprocess", "helics"), default="inprocess",
-                   help="inprocess (default): every unit in the run's own process; helics: the master, each module "
-                        "and the plant a HELICS federate of its own (docs/distributed.md)")
-    p.add_argument("--broker", metavar="tcp://HOST:PORT", help="with --engine helics: join this broker (default: "
-                                                               "start one on this machine)")
-    p.add_argument("--remote", metavar="NODE,...", help="with --broker: nodes started elsewhere with 'vdcsim federate' "
-                                                        "(master, module:K, plant); the others start here")
     p.set_defaults(func=cmd_run)
-    p = sub.add_parser("federate", help="one node of a distributed run (--engine helics), joining its broker")
-    p.add_argument("scenario", help="scenario YAML (the same as the run's)")
-    p.add_argument("--node", required=True, help="master, module:K or plant")
-    p.add_argument("--broker", required=True, metavar="tcp://HOST:PORT", help="the run's HELICS broker")
-    p.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE", help="override a scenario key")
-    p.add_argument("--fmu-dir", help="where vdcsim's own FMUs are built and cached (default: fmus/build)")
-    p.add_argument("--activity", metavar="FILE", help="announce the node's FMU calls in this file (what a run that "
-                                                     "started the node reads to name a call that hangs)")
-    p.set_defaults(func=cmd_federate)
+    _distributed_parsers(sub, p)
     p = sub.add_parser("validate", help="check a scenario without running it")
     p.add_argument("scenario", help="scenario YAML")
     p.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE", help="override a scenario key")
