@@ -10,6 +10,7 @@ time, to be woken by it, were seen to miss it (HELICS 3.6.1: no grant, the feder
 from __future__ import annotations
 
 import socket
+import time
 from urllib.parse import urlsplit
 
 NETWORK = "network"  # the network federate's name and endpoint
@@ -72,7 +73,7 @@ class Federate:
         h.helicsFederateInfoSetCoreTypeFromString(info, "tcp")
         h.helicsFederateInfoSetCoreInitString(
             info, f"--federates=1 --broker_address={host} --brokerport={port} --timeout={CONNECT:g}s "
-                  "--loglevel=no_print")
+                  "--useosport --loglevel=no_print")  # ports of its own: runs side by side do not meet
         h.helicsFederateInfoSetTimeProperty(info, h.HELICS_PROPERTY_TIME_DELTA, STEP)
         try:
             self.fed = h.helicsCreateMessageFederate(name, info)
@@ -87,8 +88,21 @@ class Federate:
             h.helicsEndpointAddSourceTarget(self.endpoint, peer)
         self.granted = 0  # the step, in ns of HELICS time
 
-    def start(self) -> None:
-        self.h.helicsFederateEnterExecutingMode(self.fed)
+    def start(self, waiting=None, within: float | None = None) -> None:
+        """Into executing mode: back once every federate the broker waits for has joined.
+        waiting(): called while they join (a few times a second); within: s to give up after."""
+        h = self.h
+        if waiting is None:
+            h.helicsFederateEnterExecutingMode(self.fed)
+            return
+        end = None if within is None else time.monotonic() + within
+        h.helicsFederateEnterExecutingModeAsync(self.fed)
+        while not h.helicsFederateIsAsyncOperationCompleted(self.fed):
+            if end is not None and time.monotonic() > end:
+                raise ConnectionError(f"not every federate joined the broker within {within:g} s")
+            waiting()
+            time.sleep(0.05)
+        h.helicsFederateEnterExecutingModeComplete(self.fed)
 
     def send(self, to: str, data: bytes) -> None:
         """data to federate `to`, read there in the next step."""

@@ -14,7 +14,7 @@ from __future__ import annotations
 import os
 import socket
 import time as wallclock
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -50,7 +50,6 @@ class Plan:
     address: str
     nodes: list[str]
     broker_pid: int | None = None  # a broker this run started
-    started: dict[str, int] = field(default_factory=dict)  # node → pid, of the nodes this run started
 
 
 class Link:
@@ -85,14 +84,18 @@ class Hub:
         self.waited = 0.0  # wall s in HELICS time requests, waiting for answers
         self.fed = Federate(NETWORK, plan.address, [federate_name(node) for node in plan.nodes])
         self.links = {node: Link(self, node, index(node, self.n)) for node in plan.nodes}
-        self.fed.start()
+        self.fed.start(self._joining, JOIN)
         self.about = {}
         while len(self.about) < len(plan.nodes):
             arrived = self._wait()
             for src, data in arrived:
                 self.about[self._node(src)] = unpack(data)
-        nodes = node_names(self.n)
-        self._check(sc, robot, {nodes[k]: path for k, (_, path) in enumerate(instances(sc, self.n, fmu_paths(sc, self.n, fmu_dir)))})
+        files = instances(sc, self.n, fmu_paths(sc, self.n, fmu_dir))
+        self._check(sc, robot, {node: path for node, (_, path) in zip(node_names(self.n), files)})
+
+    def _joining(self) -> None:
+        """While the nodes start and join: the run is alive (its activity moves), JOIN bounds it."""
+        self.activity.t = -wallclock.monotonic()
 
     def _node(self, src: str) -> str:
         name = src.split("/")[-1]
@@ -120,8 +123,8 @@ class Hub:
         return arrived
 
     def exchange(self, links: list[Link]) -> None:
-        """Each link's queued calls as batches at the run's time (one, where it fits in a HELICS
-        message); back when every node has answered them all."""
+        """Each link's queued calls as batches (one, where it fits in a HELICS message), each read in
+        the federation's next step; back when every node has answered them all."""
         parts = {link.to: (link, _batches(link.queue)) for link in links if link.queue}
         results = {to: [] for to in parts}
         errors = []
@@ -196,6 +199,7 @@ class Hub:
 
 
 PARAMETERS_PER_CALL = 40
+JOIN = 300.0  # s the nodes get to start and join (their imports, a build of vdcsim's FMUs)
 
 
 class RemotePort:

@@ -65,7 +65,7 @@ class Federation:
                     cmd = [sys.executable, "-m", "orchestrator.cli", "federate", str(scenario), "--node", node,
                            "--broker", broker, "--activity", str(record)]
                     self._start(node, cmd + (["--fmu-dir", str(fmu_dir)] if fmu_dir else []))
-            self.plan = Plan(broker, self.nodes, broker_pid, {k: p.pid for k, p in self.procs.items() if k != "broker"})
+            self.plan = Plan(broker, self.nodes, broker_pid)
             self.labels = {index(node, n): f"node '{node}'" + (f" (pid {self.procs[node].pid})" if node in self.procs
                                                                  else " (started elsewhere)") for node in self.nodes}
         except BaseException:
