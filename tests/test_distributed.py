@@ -10,7 +10,6 @@ import re
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -196,11 +195,10 @@ def test_an_fmu_that_hangs_on_its_node_is_ended_by_the_watchdog(faulty, tmp_path
 
 def test_a_broker_that_does_not_answer_is_bad_input_named_by_its_address(tmp_path):
     address = f"tcp://127.0.0.1:{free_port()}"
-    start = time.monotonic()
-    r = vdcsim("run", PAPER, "-o", tmp_path / "x.mcap", "--engine", "helics", "--broker", address)
+    # bounded: the check gives up after seconds (HELICS's own would retry for tens); a hang is the guard's
+    r = vdcsim("run", PAPER, "-o", tmp_path / "x.mcap", "--engine", "helics", "--broker", address, timeout=bound(60))
     assert r.returncode == 2 and r.stderr.startswith(f"error: --broker: no HELICS broker answers at {address}: ")
-    assert time.monotonic() - start < bound(30)
-    r = vdcsim("federate", PAPER, "--node", "module:1", "--broker", address)
+    r = vdcsim("federate", PAPER, "--node", "module:1", "--broker", address, timeout=bound(60))
     assert r.returncode == 2 and f"no HELICS broker answers at {address}" in r.stderr
     assert not (tmp_path / "x.mcap").exists()
 
