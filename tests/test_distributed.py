@@ -61,6 +61,16 @@ def in_session(leader: int, name: str) -> list[int]:
     return out
 
 
+def end(*procs) -> None:
+    """Processes a test started, with what they started (helics_broker's program under its wrapper)."""
+    for p in procs:
+        try:
+            os.killpg(p.pid, signal.SIGKILL) if os.getpgid(p.pid) == p.pid else p.kill()
+        except ProcessLookupError:
+            pass
+        p.wait()
+
+
 @pytest.fixture(scope="module")
 def faulty(tmp_path_factory):
     return faulty_pd_scenarios(tmp_path_factory.mktemp("faulty"), FAULTS, 0.3)
@@ -113,8 +123,7 @@ def test_federates_started_by_hand_join_through_the_brokers_tcp_address(tmp_path
     address = f"tcp://127.0.0.1:{port}"
     broker = subprocess.Popen(broker_command(port, 6), start_new_session=True)
     nodes = [subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "federate", str(PAPER), *SHORT, "--node", node,
-                               "--broker", address], stderr=subprocess.PIPE, text=True)
-             for node in ("module:2", "plant")]
+                               "--broker", address], start_new_session=True) for node in ("module:2", "plant")]
     try:
         local, joined = tmp_path / "local.mcap", tmp_path / "joined.mcap"
         assert vdcsim("run", PAPER, *SHORT, "-o", local, "-q").returncode == 0
@@ -127,9 +136,7 @@ def test_federates_started_by_hand_join_through_the_brokers_tcp_address(tmp_path
             f"pid {nodes[1].pid} ")
         assert [node.wait(timeout=bound(30)) for node in nodes] == [0, 0]  # told bye, they left
     finally:
-        for p in [broker, *nodes]:
-            p.kill()
-            p.wait()
+        end(broker, *nodes)
 
 
 def test_a_node_that_runs_another_scenario_is_refused(tmp_path):
@@ -137,7 +144,7 @@ def test_a_node_that_runs_another_scenario_is_refused(tmp_path):
     address = f"tcp://127.0.0.1:{port}"
     broker = subprocess.Popen(broker_command(port, 6), start_new_session=True)
     node = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "federate", str(PAPER), *SHORT, "--set",
-                             "controller.lambda=40", "--node", "master", "--broker", address])
+                             "controller.lambda=40", "--node", "master", "--broker", address], start_new_session=True)
     try:
         r = vdcsim("run", PAPER, *SHORT, "-o", tmp_path / "x.mcap", "-q", "--engine", "helics", "--broker", address,
                    "--remote", "master")
@@ -145,9 +152,7 @@ def test_a_node_that_runs_another_scenario_is_refused(tmp_path):
         assert r.stderr.splitlines()[0].startswith(f"run failed: node 'master' (pid {node.pid} on "), r.stderr
         assert "runs another scenario than this one" in r.stderr
     finally:
-        for p in (broker, node):
-            p.kill()
-            p.wait()
+        end(broker, node)
 
 
 def test_a_killed_node_ends_the_run_naming_it_with_the_log_finished(tmp_path):

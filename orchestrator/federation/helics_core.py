@@ -18,6 +18,7 @@ STEP = 1e-9  # s, HELICS's time resolution and each exchange's step
 MESSAGE_LIMIT = 4000  # bytes: HELICS's default buffer is 4096 a message (a larger one, or a larger buffer,
 # was seen to break its TCP cores' connection or time grants)
 CONNECT = 10.0  # s a federate waits for the broker before it gives up
+LOOPBACK = ("127.0.0.1", "localhost", "::1")
 _helics = None
 
 
@@ -69,11 +70,13 @@ class Federate:
     def __init__(self, name: str, address: str, peers: list[str]):
         h = lib()
         host, port = split(address)
+        # a broker elsewhere reaches this core on an outside interface (HELICS's default: loopback)
+        outside = "" if host in LOOPBACK else " --ipv4"
         info = h.helicsCreateFederateInfo()
         h.helicsFederateInfoSetCoreTypeFromString(info, "tcp")
         h.helicsFederateInfoSetCoreInitString(
             info, f"--federates=1 --broker_address={host} --brokerport={port} --timeout={CONNECT:g}s "
-                  "--useosport --loglevel=no_print")  # ports of its own: runs side by side do not meet
+                  f"--useosport{outside} --loglevel=no_print")  # ports of its own: runs side by side do not meet
         h.helicsFederateInfoSetTimeProperty(info, h.HELICS_PROPERTY_TIME_DELTA, STEP)
         try:
             self.fed = h.helicsCreateMessageFederate(name, info)
