@@ -324,8 +324,11 @@ def cmd_inspect(args) -> int:
     span = (times[1] - times[0]) / 1e9 if sum(counts.values()) else 0.0
     run = json.loads(meta["summary"]["json"]) if "summary" in meta else None
     if args.json:
+        federation = {"federation": {**meta["federation"], **meta.get("federation_timing", {})}} \
+            if "federation" in meta else {}
         print(json.dumps({"file": str(path), "messages": sum(counts.values()), "span_s": span, "topics": topics,
-                          "versions": meta.get("versions", {}), "summary": run}, indent=2, ensure_ascii=False))
+                          "versions": meta.get("versions", {}), **federation, "summary": run}, indent=2,
+                         ensure_ascii=False))
         return EXIT_OK
     con = console()
     con.print(f"{path}: {sum(counts.values())} messages on {len(topics)} topics over {span:.3f} s")
@@ -333,9 +336,11 @@ def cmd_inspect(args) -> int:
     for t in topics:
         table.add_row(t["topic"], t["schema"], t["encoding"], str(t["messages"]))
     con.print(table)
-    con.print("versions:")
-    for name, value in meta.get("versions", {}).items():
-        con.print(f"  {name}: {value}", highlight=False)
+    for section in ("versions", "federation", "federation_timing"):  # a distributed run: where each node ran
+        if section in meta:
+            con.print(f"{section.replace('_', ' ')}:")
+            for name, value in meta[section].items():
+                con.print(f"  {name}: {value}", highlight=False)
     if run is None:
         con.print("summary: none (not a vdcsim run, or a run that did not end normally)")
         return EXIT_OK

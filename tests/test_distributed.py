@@ -5,6 +5,7 @@ The oracle is the in-process run of the same scenario: the logs must be equal, r
 for an ideal network, a constant latency and random latencies with loss (the same draws). Faults
 of a node — killed, crashed in its FMU, hung — end the run with exit 1 naming the node, the log
 finished, and no broker or node process left behind."""
+import json
 import os
 import re
 import signal
@@ -114,6 +115,9 @@ def test_every_node_ran_in_its_own_process_beside_a_helics_broker(tmp_path):
     assert sorted(pids) == ["node.master", "node.module:1", "node.module:2", "node.module:3", "node.plant"]
     assert len(set(pids.values()) | {network, proc.pid}) == 7  # seven processes, none the command's own
     assert int(fed["broker_process"].split()[2].rstrip(",")) in brokers
+    shown = vdcsim("inspect", out).stdout  # where each node ran, for the user too
+    assert "federation:" in shown and all(f"  {key}: {value}" in shown for key, value in fed.items())
+    assert json.loads(vdcsim("inspect", out, "--json").stdout)["federation"]["node.plant"] == fed["node.plant"]
     assert left_in_session(proc.pid) == []
 
 
