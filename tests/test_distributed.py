@@ -38,15 +38,16 @@ FAULTS = {"segv": (STEP, "if (t > 0.05) { volatile int *p = 0; *p = 1; }"),
           "hang": (STEP, "if (t > 0.05) { volatile int spin = 1; while (spin) { } }")}
 
 
-def run(args, out, timeout=None):
-    """vdcsim run in a session of its own; (the process, its stderr)."""
+def run(args, out):
+    """vdcsim run in a session of its own, started."""
     proc = subprocess.Popen([sys.executable, "-m", "orchestrator.cli", "run", *map(str, args), "-o", str(out), "-q"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     return proc
 
 
-def finish(proc, timeout=None):
-    _, err = proc.communicate(timeout=bound(180) if timeout is None else timeout)
+def finish(proc):
+    """Its stderr, once it has ended."""
+    _, err = proc.communicate(timeout=bound(180))
     return err
 
 

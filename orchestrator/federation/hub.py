@@ -3,9 +3,8 @@ in-process run), its units reached through proxies whose calls travel to their n
 
 A proxy queues what needs no answer (a step, a written input) and sends it with the next call that
 does (a read), as one batch (its calls carry their simulated times); the slave tick asks all modules
-at once.
-What a read returned is kept until that FMU is written or stepped again, so a period's A and
-diagnostics come with its first tick's torques. Every FMU sees the calls, values and step sizes of
+at once. What a read returned is kept until that FMU is written or stepped again, so a period's A
+and diagnostics come with its first tick's torques. Every FMU sees the calls, values and step sizes of
 the in-process run, in the same order; the network model draws in the same order from the same
 generator: the same run.
 """
@@ -94,7 +93,8 @@ class Hub:
         self._check(sc, robot, {node: path for node, (_, path) in zip(node_names(self.n), files)})
 
     def _joining(self) -> None:
-        """While the nodes start and join: the run is alive (its activity moves), JOIN bounds it."""
+        """While the nodes start and join: the run is alive (its activity's time moves, below 0 until
+        the run's first tick), JOIN bounds it."""
         self.activity.t = -wallclock.monotonic()
 
     def _node(self, src: str) -> str:
@@ -203,10 +203,10 @@ JOIN = 300.0  # s the nodes get to start and join (their imports, a build of vdc
 
 
 class RemotePort:
-    __slots__ = ("key", "n")
+    __slots__ = ("key",)
 
-    def __init__(self, key: int, n: int):
-        self.key, self.n = key, n
+    def __init__(self, key: int):
+        self.key = key
 
 
 class RemoteFMU:
@@ -215,7 +215,6 @@ class RemoteFMU:
     def __init__(self, link: Link, path, name: str):
         self.link, self.path, self.name = link, Path(path), name
         self.fmi3 = fmi_version(self.path).startswith("3")
-        self.clock, self.time = None, 0.0
         self._ports, self._read = 0, {}
         link.ask("open", function=act.INSTANTIATE)
 
@@ -225,7 +224,7 @@ class RemoteFMU:
     def port(self, names_or_vrs) -> RemotePort:
         self._ports += 1
         self.link.call("port", self._ports, [x if isinstance(x, str) else int(x) for x in names_or_vrs])
-        return RemotePort(self._ports, len(names_or_vrs))
+        return RemotePort(self._ports)
 
     def initialize(self, parameters: dict, start_time: float = 0.0) -> None:
         self._read.clear()
@@ -241,7 +240,6 @@ class RemoteFMU:
     def step(self, t: float, h: float) -> None:
         self._read.clear()
         self.link.call("step", t, h, function=act.DO_STEP)
-        self.time = t + h
 
     def read(self, port: RemotePort) -> np.ndarray:
         if port.key not in self._read:
@@ -265,7 +263,7 @@ class RemotePlant:
     instant is kept until it is advanced."""
 
     def __init__(self, link: Link, about: dict, robot, settings):
-        self.link, self.robot, self.t = link, robot, 0.0
+        self.link, self.t = link, 0.0
         self.gives_accelerations, self.snapshot_is_state = about["gives_accelerations"], about["snapshot_is_state"]
         self.outputs_model = OutputsModel(robot, VARIANTS[settings.variant](robot, settings.friction))
         self.chain = self.outputs_model.chain

@@ -42,7 +42,7 @@ class Federation:
 
     def __init__(self, sc, robot, broker: str | None = None, remote: tuple[str, ...] = (), fmu_dir=None):
         n = robot.n
-        self.nodes = node_names(n)
+        nodes = node_names(n)
         self.procs: dict[str, subprocess.Popen] = {}
         self.folder = Path(tempfile.mkdtemp(prefix="vdcsim-federation-"))
         try:
@@ -54,20 +54,20 @@ class Federation:
             if broker is None:
                 port = free_port()
                 broker = f"tcp://127.0.0.1:{port}"
-                self._start("broker", broker_command(port, len(self.nodes) + 1))
+                self._start("broker", broker_command(port, len(nodes) + 1))
                 broker_pid = self.procs["broker"].pid
                 self._listening(broker)
             self.activities = {}  # node → (its activity record, the mapping), of the nodes started here
-            for node in self.nodes:
+            for node in nodes:
                 if node not in remote:
                     record = self.folder / f"{federate_name(node)}.activity"
                     self.activities[node] = shared(record)
                     cmd = [sys.executable, "-m", "orchestrator.cli", "federate", str(scenario), "--node", node,
                            "--broker", broker, "--activity", str(record)]
                     self._start(node, cmd + (["--fmu-dir", str(fmu_dir)] if fmu_dir else []))
-            self.plan = Plan(broker, self.nodes, broker_pid)
+            self.plan = Plan(broker, nodes, broker_pid)
             self.labels = {index(node, n): f"node '{node}'" + (f" (pid {self.procs[node].pid})" if node in self.procs
-                                                                 else " (started elsewhere)") for node in self.nodes}
+                                                                 else " (started elsewhere)") for node in nodes}
         except BaseException:
             self.close(at_once=True)
             raise

@@ -515,7 +515,8 @@ class Supervisor:
         if self.federation and (busy := self.federation.busy()):  # the node stuck in its FMU, not the one awaited
             code = busy[1]
         node = self.federation.labels.get(code // 16 - 1) if self.federation and code > 0 else None
-        return f"{describe(code, self.named)}{f' on {node}' if node else ''}, at t = {self.activity.t:.6g} s"
+        t = max(self.activity.t, 0.0)  # below 0: a distributed run's nodes still joining, before its first tick
+        return f"{describe(code, self.named)}{f' on {node}' if node else ''}, at t = {t:.6g} s"
 
     def _end(self, why: str) -> tuple[str, str, None]:
         where = self._where()
