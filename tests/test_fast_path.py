@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from tests.support.checks import assert_same_logs
+from tests.support.checks import assert_same_logs, assert_same_records
 from tests.support.scenarios import scenario, write
 
 from orchestrator.cosim.exchange import InstantCycle, Messages
@@ -48,19 +48,24 @@ def test_the_compiled_ideal_cycle_logs_the_same_run_as_the_event_handlers(tmp_pa
     assert_same_logs(logs[True], logs[False])
 
 
-def test_without_a_log_the_compiled_cycle_gives_the_event_handlers_summary(tmp_path):
-    sc, robot = load_scenario(write(tmp_path, scenario(duration=0.1)))
+@pytest.mark.parametrize("network", [{}, {"latency": {"type": "uniform", "low": 5e-5, "high": 1.5e-4}, "loss": 0.01}])
+def test_without_a_log_the_compiled_cycle_gives_the_event_handlers_summary(tmp_path, network):
+    """A sweep's run (no log, no diagnostics read): whole periods in C, on the ideal cycle or on a
+    lossy network's messages, and the Python path give the same statistics."""
+    sc, robot = load_scenario(write(tmp_path, scenario(duration=0.1, network=network)))
     summaries = {}
     for compiled in (True, False):
         sim = CoSimulation(sc, robot, fmu_dir=tmp_path / "fmus", compiled=compiled)
-        assert isinstance(sim.exchange, InstantCycle) == compiled  # no diagnostics read: no log to feed
+        assert isinstance(sim.exchange, InstantCycle) == (compiled and not network)
+        assert (sim.periods is not None) == compiled
         summaries[compiled] = sim.run()
         sim.close()
     for field in ("max_error", "rms_error", "peak_torque"):
         assert np.array_equal(getattr(summaries[True], field), getattr(summaries[False], field)), field
     assert summaries[True].max_error.max() > 0
     assert summaries[True].messages == summaries[False].messages
-    assert summaries[True].messages["D"]["delivered"] == 100 * 3  # 0.1 s of 1 kHz periods, 3 modules
+    assert sum(summaries[True].messages["D"].values()) == 100 * 3  # 0.1 s of 1 kHz periods, 3 modules
+    assert (summaries[True].messages["D"]["delivered"] == 100 * 3) == (not network)
 
 
 def test_a_supervised_run_logs_what_the_loop_logs_in_this_process(tmp_path):
@@ -227,49 +232,59 @@ def test_a_c_loop_whose_self_test_fails_is_left_out_with_a_notice(tmp_path, monk
 
 
 def test_the_period_block_is_left_out_where_python_is_needed_between_ticks(tmp_path):
-    """A per-tick log, a differenced velocity (the encoders' history): no ticks in C; a non-ideal
-    network: no whole periods in C (its messages are Python's), the ticks after them in C."""
+    """A per-tick log, a differenced velocity (the encoders' history): no ticks in C, on an ideal
+    network or on one with losses."""
     for changes in ({"logging": {"sensors": True}}, {"plant": {"variant": "rigid", "step": 1e-4,
-                                                              "encoder": {"velocity": "difference"}}},
-                    {"network": {"loss": 0.01}}):
-        sc, robot = load_scenario(write(tmp_path, scenario(**changes)))
-        sim = CoSimulation(sc, robot, log=RunLog(tmp_path / "x.mcap", 0.1), fmu_dir=tmp_path / "fmus")
-        assert sim.periods is None and (sim.block is not None) == ("network" in changes), changes
-        sim.close()
-        sim.log.close()
+                                                              "encoder": {"velocity": "difference"}}}):
+        for network in ({}, {"network": {"loss": 0.01}}):
+            sc, robot = load_scenario(write(tmp_path, scenario(**changes, **network)))
+            sim = CoSimulation(sc, robot, log=RunLog(tmp_path / "x.mcap", 0.1), fmu_dir=tmp_path / "fmus")
+            assert sim.periods is None and sim.block is None, (changes, network)
+            sim.close()
+            sim.log.close()
 
 
 @pytest.mark.parametrize("name,overrides", [
     ("paper_3module_bus", []),
+    ("paper_3module_bus", ["network.loss=0.05", "network.policy=skip", "fmus.fmi_version=3",
+                           "network.latency.jitter={type: normal, mean: 1.0e-5, std: 5.0e-6}"]),
     ("paper_3module", ["network.loss=0.02", "network.latency={type: uniform, low: 5.0e-5, high: 1.5e-4}"]),
-    ("paper_3module", ["network.loss=0.05", "network.policy=skip", "network.latency={type: normal, mean: 1.0e-4, "
-                       "std: 5.0e-5}"]),
+    ("paper_3module", ["network.loss=0.05", "network.policy=skip", "network.deadline=0.9",
+                       "network.latency={type: normal, mean: 1.0e-4, std: 5.0e-5}"]),
     ("paper_3module_compliant_dual", ["network.latency={type: fixed, value: 2.0e-4}",
+                                      "network.compute_slave={type: uniform, low: 1.0e-6, high: 2.0e-5}",
                                       "plant.encoder.link_counts_per_rev=65536"]),
 ])
-def test_on_a_network_the_ticks_after_the_last_message_in_c_log_the_python_loops_run(tmp_path, name, overrides):
-    """The messages in Python, the period's ticks after the last one due in one C call: the same
-    log, record for record, as every tick in Python (lost, late, skipped cycles and the bus too)."""
+def test_on_a_network_whole_periods_in_c_log_the_python_loops_run_record_for_record(tmp_path, name, overrides):
+    """The event path in C (network.c: the queue, the draws from the run's generator, lost, late and
+    skipped messages, the bus), the messages in Python with a period's ticks after the last one due
+    in one C call, and the Python loop: the same log, every record in the file's order at its log
+    time, and the same statistics."""
     sc, robot = load_scenario(Path(__file__).resolve().parents[1] / "scenarios" / f"{name}.yaml",
                               ["duration=0.1", *overrides])
-    logs, calls = {}, {}
-    for in_c in (True, False):
-        out = tmp_path / f"{in_c}.mcap"
-        log = RunLog(out, 0.1)
-        sim = CoSimulation(sc, robot, log=log, fmu_dir=tmp_path / "fmus")
-        assert isinstance(sim.exchange, Messages) and sim.periods is None and sim.block is not None
-        if in_c:
-            block, calls[in_c] = sim.block, []
-            sim.block = lambda times: calls[in_c].append(len(times)) or block(times)
-        else:
-            sim.block = None
-        summary = sim.run()
+    summaries, calls = {}, []
+    for mode in MODES:
+        log = RunLog(tmp_path / f"{mode}.mcap", 0.1)
+        sim = in_mode(CoSimulation(sc, robot, log=log, fmu_dir=tmp_path / "fmus"), mode)
+        assert isinstance(sim.exchange, Messages)
+        if mode == "block":
+            block = sim.block
+            sim.block = lambda times: calls.append(len(times)) or block(times)
+        summaries[mode] = sim.run()
         sim.close()
         log.close()
-        logs[in_c] = read_topics(out)
-    assert_same_logs(logs[True], logs[False])
-    assert len(calls[True]) > 0.5 * 100 and sum(calls[True]) > 100  # most periods end in C
-    assert summary.messages["D"]["delivered"] > 0
+    for mode in ("periods", "block"):
+        assert_same_records(tmp_path / f"{mode}.mcap", tmp_path / "python.mcap")
+        assert summaries[mode].messages == summaries["python"].messages
+        for field in ("max_error", "rms_error", "peak_torque"):
+            assert np.array_equal(getattr(summaries[mode], field), getattr(summaries["python"], field)), field
+    assert len(calls) > 0.5 * 100 and sum(calls) >= 100  # most periods end in C
+    messages = summaries["python"].messages
+    assert messages["D"]["delivered"] > 0
+    if sc.network.loss:
+        assert sum(messages[kind]["lost"] for kind in "ABCD") > 0
+        if sc.network.policy == "skip":
+            assert messages["D"]["not sent"] > 0
 
 
 def test_a_block_of_periods_puts_every_number_of_its_rows_where_the_topics_name_it(tmp_path):

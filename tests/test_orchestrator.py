@@ -35,7 +35,8 @@ def test_timeline_messages_reach_the_fmus_at_their_arrival_and_tau_changes_at_D(
     sc, robot = load(tmp_path, duration=0.005, network={"latency": {"type": "fixed", "value": L},
                                                         "compute_master": {"type": "fixed", "value": cm},
                                                         "compute_slave": {"type": "fixed", "value": cs}})
-    sim = CoSimulation(sc, robot, fmu_dir=fmu_cache)
+    # the Python event path, whose calls a spy sees (the C one logs what it logs: test_fast_path.py)
+    sim = CoSimulation(sc, robot, fmu_dir=fmu_cache, compiled=False)
     seen = []  # (who, message, FMU time) at every set of a message's variables
     nodes = sim.nodes
     for who, fmu in [("master", nodes.master), *[(k, m) for k, m in enumerate(nodes.modules)]]:

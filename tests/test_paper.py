@@ -49,6 +49,8 @@ def test_rigid_ideal_network_tracks_within_the_papers_1e_4_rad(run):
 PUBLISHED = {
     "paper_3module": {"max_error": [1.746, 38.28, 18.50], "rms_error": [0.6127, 4.391, 2.325],
                       "peak_torque": [1.318, 8.398, 1.338]},
+    "paper_3module_lossy": {"max_error": [4.023, 41.71, 19.63], "rms_error": [0.833, 5.346, 2.758],
+                            "peak_torque": [2.617, 8.967, 1.457]},
     "paper_3module_compliant": {"max_error": [43.78, 475.3, 187.4], "rms_error": [22.09, 446.1, 157.7],
                                 "peak_torque": [1.321, 7.966, 1.352]},
     "paper_3module network.coupling=jacobi": {"max_error": [9.75, 42.26, 44.75]},  # README, Exchanging

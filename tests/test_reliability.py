@@ -18,6 +18,7 @@ from tests.support.scenarios import scenario, write
 from fmus import variables
 from fmus.build import HERE, build_all, build_fmu
 from orchestrator.cosim.loop import RunFailed
+from orchestrator.cosim.network import FATES
 from orchestrator.log.runlog import read_metadata, read_topics, recover, summary_of
 from orchestrator.scenario.load import load_scenario
 from orchestrator.supervision.run import execute
@@ -256,20 +257,25 @@ def test_a_requested_stop_ends_the_run_after_the_current_period(tmp_path):
     assert len(d["/sensors"]["t"]) == 380
 
 
-@pytest.mark.parametrize("fault, at, periods", [("segv", 0.0455, 45), ("hang", 0.0455, 45), ("segv", 0.0505, 50)])
-def test_a_module_that_crashes_or_hangs_inside_a_block_of_periods_in_c_costs_the_log_none_it_finished(tmp_path,
-                                                                                                     fault, at, periods):
+LOSSY = {"latency": {"type": "uniform", "low": 5e-5, "high": 1.5e-4}, "loss": 0.05}
+
+
+@pytest.mark.parametrize("fault, at, periods, network", [("segv", 0.0455, 45, {}), ("hang", 0.0455, 45, {}),
+                                                         ("segv", 0.0505, 50, {}), ("segv", 0.0455, 45, LOSSY)])
+def test_a_module_that_crashes_or_hangs_inside_a_block_of_periods_in_c_costs_the_log_none_it_finished(
+        tmp_path, fault, at, periods, network):
     """vdcsim's own module FMU, faulted from t = at: its periods run as blocks in C (handover.py).
     In period 45 the block of periods 41–49 is in flight, and the supervisor takes periods 41–44 from
     the shared memory; period 50 starts in Python (a derived record is due), the block before it
     handed over, and nothing is taken twice. The log holds every period before the fault's exactly,
-    and the summary their statistics."""
+    and the summary their statistics; on a lossy network their messages too, each counted by its
+    fate as the log has it."""
     injected = {"segv": "if (m->time >= AT) { volatile int *p = 0; *p = 1; }",
                 "hang": "if (m->time >= AT) { volatile int spin = 1; while (spin) { } }"}[fault].replace("AT", str(at))
     fmu = faulty_module(tmp_path, fault, "int model_step(ModelData *m, double h, char *msg, size_t len) {", injected)
     timeout = round(bound(1.0), 1)  # a live loop's set-up on a busy machine must not look stuck
     sc, robot = load_scenario(write(tmp_path, scenario(duration=0.2, fmus={"module": str(fmu)},
-                                                       watchdog={"timeout": timeout})))
+                                                       watchdog={"timeout": timeout}, network=network)))
     out = tmp_path / "run.mcap"
     with pytest.raises(RunFailed) as info:
         execute(sc, robot, out)
@@ -281,4 +287,8 @@ def test_a_module_that_crashes_or_hangs_inside_a_block_of_periods_in_c_costs_the
     assert np.array_equal(np.abs(d["/joints"]["error"]).max(axis=0), summary["max_error"])
     assert np.array_equal(np.abs(d["/torques"]["tau"]).max(axis=0), summary["peak_torque"])
     assert np.allclose(np.sqrt((d["/joints"]["error"] ** 2).sum(axis=0) / periods), summary["rms_error"], rtol=1e-14)
-    assert sum(summary["messages"]["D"].values()) == summary["messages"]["D"]["delivered"] == periods * 3
+    fates = {kind: {fate: int(((d["/network"]["kind"] == i) & (d["/network"]["fate"] == f)).sum())
+                    for f, fate in FATES.items()} for i, kind in enumerate("ABCD")}
+    assert summary["messages"] == fates
+    assert sum(summary["messages"]["D"].values()) == periods * 3
+    assert (summary["messages"]["D"]["delivered"] == periods * 3) == (not network)

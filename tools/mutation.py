@@ -5,7 +5,7 @@ and the tests that cover that code run for each; a mistake no test notices is a 
   of them per package (--sample; --sample 0 runs all of them, hours), with the operators that
   only make type errors on floats left out (a bit shift of a float, `x is 0.5`: any test kills
   them, so they would only flatter the ratio).
-- C (the FMUs' model.c, their spatial algebra, orchestrator/cosim/native/tick.c): the hand mutants
+- C (the FMUs' model.c, their spatial algebra, orchestrator/cosim/native/tick.c and network.c): the hand mutants
   below, each a mistake a person could make, and the mistakes made in the C and the Python
   reference alike (the ones a comparison of the two cannot see).
 
@@ -64,6 +64,7 @@ EXCLUDED_OPERATORS = [
 
 MODULE_C, MASTER_C, SPATIAL_C, TICK_C = ("fmus/module/model.c", "fmus/master/model.c", "fmus/common/spatial.c",
                                          "orchestrator/cosim/native/tick.c")
+NETWORK_C = "orchestrator/cosim/native/network.c"
 # (name, [(file, text, replacement), ...]); each text occurs once in its file.
 HAND = [
     ("P function: κ = 0 at the lower bound for s ≥ 0", [(MODULE_C, "(theta_hat <= lo && s <= 0)", "(theta_hat <= lo && s >= 0)")]),
@@ -108,6 +109,13 @@ HAND = [
     ("tick: module time not advanced", [(TICK_C, "            c->times[k] = t;\n", "")]),
     ("cycle: every module gets module 1's D", [(TICK_C, "c->vr_D, 1, c->D + k)", "c->vr_D, 1, c->D)")]),
     ("cycle: every A from module 1", [(TICK_C, "c->vr_A, 2, c->A + 2 * k)", "c->vr_A, 2, c->A)")]),
+    ("network: a message lost unless the draw is below the loss", [(NETWORK_C, "random_standard_uniform(net->rng) < net->loss",
+                                                                    "random_standard_uniform(net->rng) > net->loss")]),
+    ("network: hold steps no module on a lost B", [(NETWORK_C, "if (e->fate == DELIVERED || !s->net->skip) {",
+                                                    "if (e->fate == DELIVERED) {")]),
+    ("network: the bus never busy", [(NETWORK_C, "            *net->bus_free = arrival;\n", "")]),
+    ("network: broadcast one hop short", [(NETWORK_C, "arrivals[k] = end + (k + 1) * net->hop_delay;",
+                                           "arrivals[k] = end + k * net->hop_delay;")]),
     # the same mistake in the C and in the Python reference: only an independent oracle sees it
     ("C and Python: frame-rate term with q̇_r", [
         (MASTER_C, "vdc_joint_velocity_rate(m->q[k], m->qdot[k], C_Vr, w);", "vdc_joint_velocity_rate(m->q[k], qdot_r, C_Vr, w);"),

@@ -6,7 +6,8 @@ when the run is built (choose()).
   and answers C; the master runs step 6 when the last C is in and broadcasts D; at D's arrival the
   slave's torque τ_k = τ*_k + τ_ak changes and is held. Messages have latencies and may be lost;
   one that arrives after the deadline is late; a lost or late message is handled by the scenario's
-  policy (hold the last value, or skip the rest of the cycle).
+  policy (hold the last value, or skip the rest of the cycle). Where the FMUs' calls can be made
+  from C, whole periods of it run in C (native/network.c, periods()): the same run, bit for bit.
 - InstantCycle: an ideal network, where all of it happens at t0, as one C call; its messages go
   to the log through the network model like the others.
 - Jacobi: a fixed-step FMI master's coupling (libcosim's, fmpy's): every connection carries, into
@@ -63,6 +64,36 @@ class Exchange:
 
     def start(self, p: int, t0: float) -> None:
         raise NotImplementedError
+
+    def periods(self, first: int, count: int) -> int:
+        """Periods from first, up to count of them, whole in one C call (native.PeriodBlock), where no
+        record due in them needs Python (Recorder.due): what tick() and start() and the events do for
+        each, the plant's snapshot kept where /plant or /tf is due. Returns those done (fewer on a stop
+        request); a crossed bound or a failed FMU call raises, the periods before it logged."""
+        sim = self.sim
+        tl, rec, monitor, block = sim.timeline, self.recorder, sim.monitor, sim.periods
+        outcome = None
+        periods = range(first, first + count)
+        due = rec.snapshots_due([tl.time(p, 0) for p in periods]) if rec else np.zeros((count, 2))
+        try:
+            outcome = block(first, [tl.desired_at(p) for p in periods], due)
+        finally:  # what was done, also where Exudyn raised
+            recorded, cycled = block.done
+            monitor.periods += recorded
+            self.counted(cycled)
+            if rec:
+                rec.periods(first, block.rows[:recorded], cycled, block.snapshots[:recorded], block.messages)
+        if outcome == DIVERGED:
+            row, at = block.rows[recorded - 1], PeriodRow(self.n).at
+            q, qd = row[at["q"]], row[at["qd"]]
+            monitor.check(tl.time(first + recorded - 1, 0), q, row[at["qdot"]], qd - q)
+            raise AssertionError("the C block and the monitor disagree on a bound")  # check() raised
+        block.failed(outcome)
+        return cycled
+
+    def counted(self, cycled: int) -> None:
+        """The messages of cycled periods a block in C completed into the network's table (a network's
+        block counts its own)."""
 
     def _delivered(self, t: float, k: int, kind: str, values) -> None:
         if self.recorder:
@@ -184,6 +215,9 @@ class InstantCycle(Exchange):
         super().__init__(sim)
         self.cycle, self.timeline = cycle, sim.timeline
 
+    def counted(self, cycled: int) -> None:
+        self.net.instant_cycles(cycled)
+
     def start(self, p: int, t0: float) -> None:
         cc, desired = self.cycle, self.timeline.desired_at(p)
         cc(p, t0, *desired)
@@ -201,31 +235,6 @@ class InstantCycle(Exchange):
                     rec.delivered(t0, k, kind, values[k])
         self.nodes.tau[:] = cc.tau
         self.plant.set_torque(self.nodes.tau)
-
-    def periods(self, first: int, count: int) -> int:
-        """Periods from first, up to count of them, whole in one C call (native.PeriodBlock), where no
-        record due in them needs Python (Recorder.due): what tick() and start() do for each, the plant's
-        snapshot kept where /plant or /tf is due. Returns those done (fewer
-        on a stop request); a crossed bound or a failed FMU call raises, the periods before it logged."""
-        tl, rec, monitor, block = self.timeline, self.recorder, self.sim.monitor, self.sim.periods
-        outcome = None
-        periods = range(first, first + count)
-        due = rec.snapshots_due([tl.time(p, 0) for p in periods]) if rec else np.zeros((count, 2))
-        try:
-            outcome = block(first, [tl.desired_at(p) for p in periods], due)
-        finally:  # what was done, also where Exudyn raised
-            recorded, cycled = block.done
-            monitor.periods += recorded
-            self.net.instant_cycles(cycled)
-            if rec:
-                rec.periods(first, block.rows[:recorded], cycled, block.snapshots[:recorded])
-        if outcome == DIVERGED:
-            row, at = block.rows[recorded - 1], PeriodRow(self.n).at
-            q, qd = row[at["q"]], row[at["qd"]]
-            monitor.check(tl.time(first + recorded - 1, 0), q, row[at["qdot"]], qd - q)
-            raise AssertionError("the C block and the monitor disagree on a bound")  # check() raised
-        block.failed(outcome)
-        return cycled
 
 
 class Jacobi(Exchange):

@@ -98,15 +98,22 @@ class CoSimulation:
             return None
 
     def _periods(self, shared) -> PeriodBlock | None:
-        """Whole periods as one C call where the period block runs on the ideal cycle; else None."""
-        if self.block is None or not isinstance(self.exchange, InstantCycle):
+        """Whole periods as one C call where the period block runs: on the ideal cycle, or on a network's
+        messages where the cycle's FMI calls can be made from C (compiled_cycle); else None."""
+        if self.block is None:
             return None
-        m, cycle = self.monitor, self.exchange.cycle
+        if isinstance(self.exchange, InstantCycle):
+            cycle, network = self.exchange.cycle, None
+        else:
+            cycle, network = self.nodes.compiled_cycle(diagnostics=self.recorder is not None), self.net
+            if cycle is None:
+                return None
+        m = self.monitor
         try:
             return PeriodBlock(self.block, cycle, self.T, self.timeline.ticks, m.stats, m.lo, m.hi, *shared,
-                               self.nodes.cache)
+                               self.nodes.cache, network)
         except OSError as exc:
-            notice("whole periods in one call (loop.c)", exc)
+            notice("whole periods in one call (loop.c, network.c)", exc)
             return None
 
     def _ordinary(self, p: int) -> int:

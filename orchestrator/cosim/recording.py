@@ -158,14 +158,16 @@ class Recorder:
         plant, display = copy.copy(self.plant_due), copy.copy(self.display_due)
         return np.array([(plant(t), display(t)) for t in ts], dtype=float).reshape(len(ts), 2)
 
-    def periods(self, first: int, rows: np.ndarray, cycled: int, snapshots: np.ndarray) -> None:
+    def periods(self, first: int, rows: np.ndarray, cycled: int, snapshots: np.ndarray,
+                messages: np.ndarray | None = None) -> None:
         """Periods from first whose rows (PeriodRow, one each) and snapshots (snapshot_width) a block in
-        C recorded; the first cycled of them completed their ideal network's cycle, each of those a
-        /network record after its own."""
+        C recorded; the first cycled of them completed their cycle, each of those a /network record
+        after its own: its messages (a network's: cycled × network.RECORD × 4n), or its ideal network's."""
         ts = (first + np.arange(len(rows))) * self.sim.T
         for t in ts:
             self.plant_due(t), self.display_due(t)
-        self.log.call("rec", "periods", ts, rows.tobytes(), first, cycled, snapshots.tobytes())
+        self.log.call("rec", "periods", ts, rows.tobytes(), first, cycled, snapshots.tobytes(),
+                      b"" if messages is None else messages[:cycled].tobytes())
 
     def power_flows(self, t: float, *motion) -> None:
         """The virtual power flows (41), (42) at step 6 from the cycle's A and C and the true motion."""
@@ -253,11 +255,13 @@ class RecordWriter:
                                                      ("values", ports.words("B"))], "vdcsim/msg/Delivery")
                            if sim.sc.logging.sensors else None)
 
-    def periods(self, log: RunLog, ts, raw: bytes, first: int = 0, cycled: int = 0, snapshots: bytes = b"") -> None:
+    def periods(self, log: RunLog, ts, raw: bytes, first: int = 0, cycled: int = 0, snapshots: bytes = b"",
+                messages: bytes = b"") -> None:
         """The records of periods starting at ts from their rows (PeriodRow) in raw, period by period;
         after a period's own, /plant and /tf where its snapshot (snapshot_width) says so; the first
-        cycled of them (numbered from first) then their /network record, their ideal network's cycle
-        (its messages delivered at the period's start)."""
+        cycled of them (numbered from first) then their /network record: their messages (network.RECORD
+        × 4n each, a network's), logged at each period's end as the event path logs them, or without
+        messages their ideal network's cycle (its messages delivered at the period's start)."""
         ts = np.asarray(ts, dtype=float)
         at, P = self.row.at, len(ts)
         row = np.frombuffer(raw).reshape(P, -1)
@@ -273,21 +277,30 @@ class RecordWriter:
         records = [(topic, ext[:, take[topic.channel]]) for topic in self._period_topics]
         net = []
         if cycled:
-            block = self.instant
             net = np.empty((cycled, self.network_topic.size))
-            net[:, 0], net[:, 1], net[:, 2:] = ts[:cycled], first + np.arange(cycled), block.ravel()
-            m = block.shape[1]
-            net[:, 2 + 2 * m:2 + 4 * m] = ts[:cycled, None]  # t_send, t_arrival: the period's start
-            net = [(self.network_topic, net)]
+            net[:, 0], net[:, 1] = ts[:cycled], first + np.arange(cycled)
+            if messages:
+                net[:, 2:] = np.frombuffer(messages).reshape(cycled, -1)
+                net = [(self.network_topic, net, ts[:cycled] + self.T)]
+            else:
+                block = self.instant
+                net[:, 2:] = block.ravel()
+                m = block.shape[1]
+                net[:, 2 + 2 * m:2 + 4 * m] = ts[:cycled, None]  # t_send, t_arrival: the period's start
+                net = [(self.network_topic, net)]
         snaps = np.frombuffer(snapshots).reshape(P, -1) if snapshots else np.zeros((P, 2))
+
+        def rows(lo, hi, of):
+            return [(topic, values[lo:hi], *(times[lo:hi] for times in own)) for topic, values, *own in of]
+
         lo = 0
         for i in np.flatnonzero(snaps[:, :2].any(axis=1)):  # each such period: its own, the plant, its /network
-            log.write_rows(ts[lo:i], [(topic, values[lo:i]) for topic, values in records + net])
-            log.write_rows(ts[i:i + 1], [(topic, values[i:i + 1]) for topic, values in records])
+            log.write_rows(ts[lo:i], rows(lo, i, records + net))
+            log.write_rows(ts[i:i + 1], rows(i, i + 1, records))
             self.plant(log, ts[i], self._snapshot(ts[i], snaps[i]), bool(snaps[i, 0]), bool(snaps[i, 1]))
-            log.write_rows(ts[i:i + 1], [(topic, values[i:i + 1]) for topic, values in net])
+            log.write_rows(ts[i:i + 1], rows(i, i + 1, net))
             lo = i + 1
-        log.write_rows(ts[lo:], [(topic, values[lo:]) for topic, values in records + net])
+        log.write_rows(ts[lo:], rows(lo, P, records + net))
 
     def _snapshot(self, t: float, snap: np.ndarray) -> Snapshot:
         n = self.n

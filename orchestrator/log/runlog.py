@@ -172,23 +172,25 @@ class RunLog:
         else:
             self._batch.append((WRITE, topic.channel, stamp, payload))
 
-    def write_rows(self, ts: np.ndarray, records: list[tuple[Topic, np.ndarray]]) -> None:
+    def write_rows(self, ts: np.ndarray, records: list[tuple]) -> None:
         """Records of several instants at once, instant by instant in the order given: row i of each
-        topic's values (rows × topic.size) at ts[i], for the rows it has (the writer's records)."""
+        topic's values (rows × topic.size) at ts[i], or at the topic's own times where a record is
+        (topic, values, times), for the rows it has (the writer's records)."""
         stamps = np.rint(ts * NS).astype(np.int64).tolist()  # ns(), at once
         header = np.frombuffer(CDR_HEADER, dtype=np.uint8)
         payloads = []
-        for topic, values in records:
+        for topic, values, *times in records:
             assert values.shape[1] == topic.size, (topic.fields, values.shape)
             rows = np.empty((len(values), len(header) + 8 * topic.size), dtype=np.uint8)
             rows[:, :len(header)] = header
             rows[:, len(header):] = np.ascontiguousarray(values, dtype="<f8").view(np.uint8)
-            payloads.append((topic.channel, [r.tobytes() for r in rows]))
+            own = np.rint(times[0] * NS).astype(np.int64).tolist() if times else None
+            payloads.append((topic.channel, [r.tobytes() for r in rows], own))
         message = self._sink.message
         for i, stamp in enumerate(stamps):
-            for channel, data in payloads:
+            for channel, data, own in payloads:
                 if i < len(data):
-                    message(channel, stamp, data[i])
+                    message(channel, stamp if own is None else own[i], data[i])
 
     def write_text(self, name: str, t: float, text: str) -> None:
         """One std_msgs/msg/String record (ROS 2's CDR: a uint32 length with the NUL, the UTF-8

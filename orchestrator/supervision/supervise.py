@@ -408,7 +408,7 @@ class Supervisor:
                 scratch:
             shared.truncate(handover.size(n))
             memory = mmap.mmap(shared.fileno(), handover.size(n))
-            self.activity, pending, rows, snapshots = handover.attach(memory, n)
+            self.activity, pending, rows, snapshots, messages = handover.attach(memory, n)
             r, w = os.pipe()
             if hasattr(fcntl, "F_SETPIPE_SZ"):
                 try:
@@ -427,8 +427,8 @@ class Supervisor:
                     self.proc.kill()  # read once it can write no more
                     self.proc.wait()
                     monitor = Monitor(self.robot, self.sc.divergence.max_error, self.sc.T)
-                    self.state = handover.salvage(pending, rows, snapshots, self.state, monitor, n, self.sc.T,
-                                                  self.log)
+                    self.state = handover.salvage(pending, rows, snapshots, messages, self.state, monitor, n,
+                                                  self.sc.T, self.log)
             finally:
                 if self.proc is not None:
                     self.proc.kill()  # the loop, if still there, and whatever it left in its group
@@ -436,7 +436,7 @@ class Supervisor:
                 for fd in (r, w):
                     if fd is not None:
                         os.close(fd)
-                del self.activity, pending, rows, snapshots
+                del self.activity, pending, rows, snapshots, messages
                 memory.close()
         if summary is None:
             summary = summary_of(self.state, self.sc.T, None)

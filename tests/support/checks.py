@@ -1,4 +1,5 @@
-"""Checks the tests share: relative errors, two runs' logs compared bit for bit, an FMU state restored."""
+"""Checks the tests share: relative errors, two runs' logs compared bit for bit (their numbers, or
+every record as the file holds it), an FMU state restored."""
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +20,21 @@ def assert_same_logs(a: dict, b: dict) -> None:
     for topic, fields in a.items():
         for name, values in fields.items():
             assert np.array_equal(values, b[topic][name], equal_nan=True), (topic, name)
+
+
+def assert_same_records(a: Path, b: Path) -> None:
+    """Two MCAP logs hold the same records in the same order: topic, log and publish time, bytes."""
+    from mcap.reader import make_reader
+
+    def records(path):
+        with open(path, "rb") as f:
+            return [(channel.topic, m.log_time, m.publish_time, m.data)
+                    for _, channel, m in make_reader(f).iter_messages(log_time_order=False)]
+
+    ra, rb = records(a), records(b)
+    assert len(ra) == len(rb) and len(ra) > 0, (len(ra), len(rb))
+    for i, (x, y) in enumerate(zip(ra, rb)):
+        assert x == y, (i, x[:3], y[:3])
 
 
 def assert_state_restores(fmu, go_on) -> None:

@@ -22,22 +22,26 @@ HERE = Path(__file__).resolve().parent
 
 
 def _library(cache: Path, python: bool = False) -> ctypes.CDLL | None:
-    """tick.c (with python, and loop.c, which calls Python: loaded keeping the GIL) compiled into
-    cache, once per source version; None without a C compiler (or Python's headers)."""
-    sources = [HERE / "tick.c"] + ([HERE / "loop.c"] if python else [])
-    digest = hashlib.sha256(b"".join(f.read_bytes() for f in [*sources, HERE / "tick.h"]))
-    if python:  # the interpreter's headers and ABI are part of the build
-        digest.update(f"{sysconfig.get_paths()['include']} {sys.version}".encode())
+    """tick.c (with python, and loop.c and network.c, which call Python: loaded keeping the GIL)
+    compiled into cache, once per source version; None without a C compiler (or Python's headers, or
+    NumPy's random library, whose Generator network.c draws from)."""
+    sources = [HERE / "tick.c"] + ([HERE / "loop.c", HERE / "network.c"] if python else [])
+    digest = hashlib.sha256(b"".join(f.read_bytes() for f in [*sources, HERE / "tick.h", HERE / "loop.h"]))
+    if python:  # the interpreter's headers and ABI, and NumPy's, are part of the build
+        digest.update(f"{sysconfig.get_paths()['include']} {sys.version} {np.__version__}".encode())
     lib = cache / f"vdcsim_{'loop' if python else 'tick'}_{digest.hexdigest()[:12]}.so"
     if not lib.exists():
         cc = shutil.which("cc") or shutil.which("gcc")
         if not cc:
             return None
-        include = [f"-I{sysconfig.get_paths()['include']}"] if python else []
+        # NumPy's C API for its Generator's distributions: its headers, and the static npyrandom library
+        random = Path(np.__file__).parent / "random" / "lib" / "libnpyrandom.a"
+        include, link = ([f"-I{sysconfig.get_paths()['include']}", f"-I{np.get_include()}"], [str(random), "-lm"]
+                         ) if python else ([], [])
         cache.mkdir(parents=True, exist_ok=True)
         staged = cache / f".{lib.name}.{uuid.uuid4().hex}"
         res = subprocess.run([cc, "-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra", "-Werror", *include,
-                              "-o", str(staged), *map(str, sources)], capture_output=True, text=True)
+                              "-o", str(staged), *map(str, sources), *link], capture_output=True, text=True)
         if res.returncode != 0:
             return None
         staged.replace(lib)
@@ -314,18 +318,47 @@ class _Periods(ctypes.Structure):
 DIVERGED, CYCLE = -3, 1 << 24  # (VDCSIM_CYCLE_FAILED of tick.h) vdcsim_periods' outcomes besides -1, -4 (stopped: the run loop asks) and a tick's failure
 
 
+class _Delay(ctypes.Structure):
+    _fields_ = [("type", ctypes.c_int), ("a", ctypes.c_double), ("b", ctypes.c_double)]
+
+
+class _Net(ctypes.Structure):
+    _fields_ = ([("rng", ctypes.c_void_p)] + [(name, _Delay) for name in ("latency", "jitter", "compute_master",
+                                                                          "compute_slave")]
+                + [("bus", ctypes.c_int)] + [(name, ctypes.c_double) for name in ("bit_rate", "hop_delay", "loss",
+                                                                                  "deadline")]
+                + [("skip", ctypes.c_int), ("bits_one", ctypes.c_int * 4), ("bits_all", ctypes.c_int * 4),
+                   ("bus_free", _DOUBLES), ("table", ctypes.POINTER(ctypes.c_int64)), ("messages", _DOUBLES)])
+
+
+def _delay(d) -> _Delay:
+    """A scenario's delay model (scenario.model: Fixed, Uniform, Normal) as network.c draws it."""
+    kind = type(d).__name__
+    if kind == "Fixed":
+        return _Delay(0, d.value, 0.0)
+    if kind == "Uniform":
+        return _Delay(1, d.low, d.high - d.low)  # as Generator.uniform hands them to its C function
+    if kind == "Normal":
+        return _Delay(2, d.mean, d.std)
+    raise TypeError(d)
+
+
 class PeriodBlock:
-    """Whole periods of an ideal network as one C call (loop.c, vdcsim_periods): per period the start's
-    tick, the A–D cycle, the log's row (recording.PeriodRow) with the monitor's statistics (updated in
-    place in stats) and bounds (lo, hi), the torques, the period's other ticks; it ends early at a
-    bound crossed, a failed FMU call or a stop request. At most rows.shape[0] periods a call; the rows,
-    the plant's snapshots (handover.py) and the periods finished (pending: a handover.Pending) where a
-    supervisor can read them."""
+    """Whole periods as one C call: of an ideal network (loop.c, vdcsim_periods), per period the
+    start's tick, the A–D cycle, the log's row (recording.PeriodRow) with the monitor's statistics
+    (updated in place in stats) and bounds (lo, hi), the torques, the period's other ticks; or, given
+    the network (a network.NetworkModel), of that network's event-driven exchange (network.c,
+    vdcsim_network_periods: its draws from the model's generator, its counts into its table, each
+    period's messages into messages). It ends early at a bound crossed, a failed FMU call or a stop
+    request. At most rows.shape[0] periods a call; the rows, the plant's snapshots, the messages
+    (handover.py) and the periods finished (pending: a handover.Pending) where a supervisor can read
+    them."""
 
     def __init__(self, block: BlockTicks, cycle: BatchCycle, T: float, ticks: int, stats: np.ndarray,
-                 lo: np.ndarray, hi: np.ndarray, pending, rows: np.ndarray, snapshots: np.ndarray, cache: Path):
-        fn = _function(cache, "vdcsim_periods", python=True)
-        fn.argtypes = [ctypes.POINTER(_Periods)]
+                 lo: np.ndarray, hi: np.ndarray, pending, rows: np.ndarray, snapshots: np.ndarray,
+                 messages: np.ndarray, cache: Path, network=None):
+        fn = _function(cache, "vdcsim_periods" if network is None else "vdcsim_network_periods", python=True)
+        fn.argtypes = [ctypes.POINTER(_Periods)] + ([] if network is None else [ctypes.POINTER(_Net)])
         n, size = cycle.n, rows.shape[0]
         assert stats.flags.c_contiguous and stats.dtype == float and lo.size == hi.size == 3 * n
         self.block, self.cycle, self.fn, self.n, self.T = block, cycle, fn, n, T
@@ -333,21 +366,37 @@ class PeriodBlock:
         self.inputs_i = np.zeros((size, cycle.cycle_i.size), dtype=cycle.cycle_i.dtype)
         self.desired = np.zeros((size, 2 * n))
         self.pending, width = pending, (7 + cycle.nd) * n
-        pending.width = width
+        pending.width, pending.messages = width, network is not None
         self.rows = rows.reshape(-1)[:size * width].reshape(size, width)  # C-contiguous, in rows' memory
         assert snapshots.shape == (size, 2 + 6 * n) and snapshots.flags.c_contiguous
+        assert messages.shape[0] == size and messages.flags.c_contiguous
         self.snapshots, self.due = snapshots, np.zeros((size, 2))
+        self.messages = messages if network is not None else None
         self._keep = (np.ascontiguousarray(lo, dtype=float), np.ascontiguousarray(hi, dtype=float), stats, rows)
         self._ctx = _Periods(block._ctx, cycle._ctx, cycle.cycle.ctypes.data_as(_DOUBLES), cycle.cycle_i.ctypes.data,
                              0, 0, ticks, T, T / ticks, self.inputs.ctypes.data_as(_DOUBLES), self.inputs_i.ctypes.data,
                              *(a.ctypes.data_as(_DOUBLES) for a in (self.desired, self.rows, stats, *self._keep[:2])),
                              0, 0, ctypes.addressof(pending), self.due.ctypes.data_as(_DOUBLES),
                              snapshots.ctypes.data_as(_DOUBLES))
+        self._net = None if network is None else self._network(network, messages)
+
+    def _network(self, model, messages: np.ndarray) -> _Net:
+        net, bus = model.net, model.bus
+        assert model.table.flags.c_contiguous and model.table.dtype == np.int64
+        self._model, self._bus_free, none = model, np.array([model.bus_free]), _Delay(0, 0.0, 0.0)
+        return _Net(model.rng.bit_generator.ctypes.bit_generator, none if bus else _delay(net.latency),
+                    _delay(bus.jitter) if bus else none, _delay(net.compute_master), _delay(net.compute_slave),
+                    bus is not None, bus.bit_rate if bus else 0.0, bus.hop_delay if bus else 0.0, net.loss,
+                    net.deadline, net.policy == "skip", (ctypes.c_int * 4)(*[model.bits(k, 1) for k in "ABCD"]),
+                    (ctypes.c_int * 4)(*[model.bits(k, self.n) for k in "ABCD"]),
+                    self._bus_free.ctypes.data_as(_DOUBLES), model.table.ctypes.data_as(ctypes.POINTER(ctypes.c_int64)),
+                    messages.ctypes.data_as(_DOUBLES))
 
     def __call__(self, first: int, desired: list, due: np.ndarray) -> int:
         """The periods from first, one per desired (q_d, q̇_d, q̈_d at its start) and due (whether /plant,
-        /tf are due there): vdcsim_periods' outcome; the rows in self.rows, the snapshots in
-        self.snapshots, the rows recorded and cycles completed in self.done, however it ended."""
+        /tf are due there): the C call's outcome; the rows in self.rows, the snapshots in self.snapshots,
+        a network's messages in self.messages, the rows recorded and cycles completed in self.done,
+        however it ended."""
         count, cycle, T, ctx = len(desired), self.cycle, self.T, self._ctx
         self.due[:count] = due
         for i, (qd, qd_dot, qd_ddot) in enumerate(desired):
@@ -357,7 +406,13 @@ class PeriodBlock:
         ctx.first, ctx.count = first, count
         self.pending.first, self.pending.finished = first, 0
         self.pending.seq += 1
-        return self.block.stepping(lambda: self.fn(ctypes.byref(ctx)))
+        if self._net is None:
+            return self.block.stepping(lambda: self.fn(ctypes.byref(ctx)))
+        self._bus_free[0] = self._model.bus_free  # the bus's state, handed to C and back
+        try:
+            return self.block.stepping(lambda: self.fn(ctypes.byref(ctx), ctypes.byref(self._net)))
+        finally:
+            self._model.bus_free = float(self._bus_free[0])
 
     @property
     def done(self) -> tuple[int, int]:

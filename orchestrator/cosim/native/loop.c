@@ -11,38 +11,9 @@
  * The plant's steps return -1 (done), -2 with a Python exception set (Exudyn raised), or a plant
  * FMU's failure numbered as a tick's of module n (tick.c): 4n + {0: doStep, 1: set, 2: get, 3: its
  * angles or rates not finite}. */
-#define PY_SSIZE_T_CLEAN
-#include <Python.h>
+#include "loop.h"
 
 #include <math.h>
-
-#include "tick.h"
-
-typedef struct {
-    const Tick *tick;
-    int n, m;                   /* modules, ODE2 coordinates */
-    PyObject *it, *end_time;    /* the solver's time integration settings, "endTime" */
-    PyObject *solve, *solve_args;         /* solver.SolveSteps, (mbs, simulationSettings) */
-    PyObject *coordinates, *rates;        /* systemData.GetODE2Coordinates, GetODE2Coordinates_t */
-    PyObject *set_parameter, *force_item, *force_name; /* mbs.SetObjectParameter and its first two arguments */
-    PyObject *load;             /* a list of n, the torques' third argument */
-    const long *angle, *rate, *link;      /* each module's encoder angle and rate, and link angle: coordinate indices */
-    const double *angle_resolution, *link_resolution; /* 0: exact */
-    const double *limit, *d;    /* torque limits (inf: none), the joints' disturbance torques */
-    double *sensors;            /* n × ns, as the tick reads them */
-    double *applied;            /* n: the torques the actuators got last */
-    double *t_plant;            /* the plant's time, advanced here */
-    double *x, *v;              /* m each: scratch */
-    int fmi;                    /* 0: Exudyn; 2 or 3: a plant FMU of that FMI version, through: */
-    void *comp, *step, *set, *get;        /* its instance and FMI functions */
-    const unsigned *vr_x, *vr_v, *vr_tau; /* m angles (q, then θ where compliant), m rates, n torques */
-    int n_sliders;              /* its hysteresis sliders' outputs, and the joint of each */
-    const unsigned *vr_sliders;
-    const long *slider_at;
-    const int *codes;           /* the activity codes of its doStep, set, get */
-} Loop;
-
-#define PLANT_FAILED(c, what) (4 * (c)->n + (what))
 
 static int read_vector(PyObject *method, double *out, Py_ssize_t m) {
     PyObject *array = PyObject_CallNoArgs(method);
@@ -85,7 +56,7 @@ static int fmu_advance(const Loop *c, double t) { /* FMUPlant.advance */
     return -1;
 }
 
-static int advance(const Loop *c, double t) { /* Plant.advance */
+int vdcsim_advance(const Loop *c, double t) { /* Plant.advance */
     PyObject *r, *end;
     int set;
     if (!(t > *c->t_plant)) return -1;
@@ -120,7 +91,7 @@ static int read_state(const Loop *c) {
     return -1;
 }
 
-static int read_sensors(const Loop *c) { /* Plant.read */
+int vdcsim_read_sensors(const Loop *c) { /* Plant.read */
     int k, ns = c->tick->ns, failed = read_state(c);
     if (failed != -1) return failed;
     for (k = 0; k < c->n; k++) {
@@ -131,7 +102,7 @@ static int read_sensors(const Loop *c) { /* Plant.read */
     return -1;
 }
 
-static int set_torque(const Loop *c) { /* Plant.set_torque: τ clipped to the limits, less the disturbance */
+int vdcsim_set_torque(const Loop *c) { /* Plant.set_torque: τ clipped to the limits, less the disturbance */
     PyObject *r;
     int k, s;
     for (k = 0; k < c->n; k++) {
@@ -156,17 +127,17 @@ static int set_torque(const Loop *c) { /* Plant.set_torque: τ clipped to the li
     return -1;
 }
 
-static int tick(const Loop *c, double t) { /* Exchange.tick less the period start */
+int vdcsim_plant_tick(const Loop *c, double t) { /* Exchange.tick less the period start */
     int failed;
-    if ((failed = advance(c, t)) != -1 || (failed = read_sensors(c)) != -1) return failed;
+    if ((failed = vdcsim_advance(c, t)) != -1 || (failed = vdcsim_read_sensors(c)) != -1) return failed;
     if ((failed = vdcsim_tick(c->tick, t)) >= 0) return failed;
-    return set_torque(c);
+    return vdcsim_set_torque(c);
 }
 
 /* The start-up self-test's part: the coordinates and rates read as a tick reads them (into x, v and
  * the sensors); -1, -2 with a Python exception set, or the plant FMU's failure. */
 int vdcsim_read(const Loop *c) {
-    return read_sensors(c);
+    return vdcsim_read_sensors(c);
 }
 
 /* Returns -1, -2 with a Python exception set (Exudyn raised), vdcsim_tick's failed call, or the
@@ -174,37 +145,9 @@ int vdcsim_read(const Loop *c) {
 int vdcsim_ticks(const Loop *c, const double *times, int count) {
     int i, failed;
     for (i = 0; i < count; i++)
-        if ((failed = tick(c, times[i])) != -1) return failed;
+        if ((failed = vdcsim_plant_tick(c, times[i])) != -1) return failed;
     return -1;
 }
-
-/* The block as a supervisor reads it (orchestrator/cosim/handover.py): its periods finished so far. */
-typedef struct {
-    int64_t seq, first;
-    int finished, width;
-} Pending;
-
-/* Whole periods [first, first + count) of an ideal network: what CoSimulation.run does for one
- * with InstantCycle where no derived record is due. */
-typedef struct {
-    const Loop *loop;
-    const Cycle *cycle;
-    double *cycle_in;           /* the Cycle's inputs (seq, t0, the trajectory): its Reals and Integers */
-    void *cycle_in_i;
-    int first, count, ticks;    /* periods, and the ticks of one */
-    double T, h;
-    const double *inputs;       /* count × cycle->n_cycle: each period's Real inputs */
-    const void *inputs_i;       /* count × cycle->n_cycle_i: its Integers (int, FMI 2, or int64_t) */
-    const double *desired;      /* count × 2n: q_d, q̇_d at each period's start */
-    double *rows;               /* count × (7 + nd) n: each period's PeriodRow (recording.py) */
-    double *stats;              /* 4 × n: Monitor.stats, updated */
-    const double *lo, *hi;      /* 3n: Monitor's bounds on (q, q̇, e) */
-    int recorded, cycled;       /* out: the rows written, the cycles completed */
-    Pending *pending;           /* ... and the periods finished, where a supervisor sees them */
-    const double *due;          /* count × 2: whether /plant, /tf are due at each period's start */
-    double *snapshots;          /* count × (2 + 6n): those, then q, q̇, θ, θ̇ (θ = q when rigid), the
-                                   torques held there and the sliders (recording.snapshot_width) */
-} Periods;
 
 static double maximum(double a, double b) { /* np.maximum: NaN wins */
     return a != a || a > b ? a : b;
@@ -212,7 +155,7 @@ static double maximum(double a, double b) { /* np.maximum: NaN wins */
 
 /* The plant at the period start, as Plant.snapshot() has it where a record needs it (recording.py):
  * -1, or the plant FMU's failure reading its sliders. */
-static int snapshot(const Periods *pp, int i) {
+int vdcsim_snapshot(const Periods *pp, int i) {
     const Loop *c = pp->loop;
     int k, n = c->n, motor = c->m == 2 * n ? n : 0;
     double *s = pp->snapshots + (size_t)i * (2 + 6 * n), *sliders = s + 2 + 5 * n;
@@ -233,7 +176,7 @@ static int snapshot(const Periods *pp, int i) {
 }
 
 /* The period start's record: its row, the monitor's statistics; 0 or diverged (a bound crossed). */
-static int record(const Periods *pp, int i) {
+int vdcsim_record(const Periods *pp, int i) {
     const Loop *c = pp->loop;
     const Cycle *cc = pp->cycle;
     int k, n = c->n, nd = cc->nd, within = 1;
@@ -272,20 +215,20 @@ int vdcsim_periods(Periods *pp) {
     for (i = 0; i < pp->count; i++) {
         double t0 = (pp->first + i) * pp->T;
         /* the period start's tick; its torques go to the plant after the cycle (no step between) */
-        if ((failed = advance(c, t0)) != -1 || (failed = read_sensors(c)) != -1) return failed;
+        if ((failed = vdcsim_advance(c, t0)) != -1 || (failed = vdcsim_read_sensors(c)) != -1) return failed;
         if ((failed = vdcsim_tick(c->tick, t0)) >= 0) return failed;
         memcpy(pp->cycle_in, pp->inputs + i * cc->n_cycle, sizeof(double) * cc->n_cycle);
         memcpy(pp->cycle_in_i, (const char *)pp->inputs_i + i * cc->n_cycle_i * integer, cc->n_cycle_i * integer);
         if ((failed = vdcsim_cycle(cc)) >= 0) return VDCSIM_CYCLE_FAILED + failed;
-        if ((failed = snapshot(pp, i)) != -1) return failed;
-        failed = record(pp, i);
+        if ((failed = vdcsim_snapshot(pp, i)) != -1) return failed;
+        failed = vdcsim_record(pp, i);
         pp->recorded++;
         if (failed < 0) return -3;
         memcpy(c->tick->tau, cc->tau, sizeof(double) * n);
-        if ((failed = set_torque(c)) != -1) return failed;
+        if ((failed = vdcsim_set_torque(c)) != -1) return failed;
         pp->cycled++;
         for (j = 1; j < pp->ticks; j++)
-            if ((failed = tick(c, t0 + j * pp->h)) != -1) return failed;
+            if ((failed = vdcsim_plant_tick(c, t0 + j * pp->h)) != -1) return failed;
         pp->pending->finished++;
         if (c->tick->activity->requested) return -4;
     }

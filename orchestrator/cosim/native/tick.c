@@ -63,12 +63,12 @@ int vdcsim_tick(const Tick *c, double t) {
  * 3 master set C, 4 master get D, 5 + 6k + {0: get A, 1: get diagnostics, 2: set B, 3: get C,
  * 4: set D, 5: get τ} of module k. */
 /* Element i of an Integer buffer of the cycle's FMI version. */
-static void *integer_at(const Cycle *c, void *buf, size_t i) {
+void *cycle_integer_at(const Cycle *c, void *buf, size_t i) {
     return (char *)buf + i * (c->fmi == 3 ? sizeof(int64_t) : sizeof(int));
 }
 
 /* Call number i of the cycle (numbered as vdcsim_cycle returns them): failed (non-zero) or not. */
-static int set_failed(const Cycle *c, int i, void *f, void *comp, const unsigned *vr, size_t n, const double *v) {
+int cycle_set_failed(const Cycle *c, int i, void *f, void *comp, const unsigned *vr, size_t n, const double *v) {
     int s;
     ANNOUNCE(c, i);
     s = c->fmi == 3 ? ((set_t)f)(comp, vr, n, v, n) : ((set2_t)f)(comp, vr, n, v);
@@ -76,7 +76,7 @@ static int set_failed(const Cycle *c, int i, void *f, void *comp, const unsigned
     return s > 1;
 }
 
-static int get_failed(const Cycle *c, int i, void *f, void *comp, const unsigned *vr, size_t n, double *v) {
+int cycle_get_failed(const Cycle *c, int i, void *f, void *comp, const unsigned *vr, size_t n, double *v) {
     int s;
     ANNOUNCE(c, i);
     s = c->fmi == 3 ? ((get_t)f)(comp, vr, n, v, n) : ((get2_t)f)(comp, vr, n, v);
@@ -84,7 +84,7 @@ static int get_failed(const Cycle *c, int i, void *f, void *comp, const unsigned
     return s > 1;
 }
 
-static int seti_failed(const Cycle *c, int i, void *f, void *comp, const unsigned *vr, size_t n, const void *v) {
+int cycle_seti_failed(const Cycle *c, int i, void *f, void *comp, const unsigned *vr, size_t n, const void *v) {
     int s;
     if (n == 0) return 0;
     ANNOUNCE(c, i);
@@ -93,7 +93,7 @@ static int seti_failed(const Cycle *c, int i, void *f, void *comp, const unsigne
     return s > 1;
 }
 
-static int geti_failed(const Cycle *c, int i, void *f, void *comp, const unsigned *vr, size_t n, void *v) {
+int cycle_geti_failed(const Cycle *c, int i, void *f, void *comp, const unsigned *vr, size_t n, void *v) {
     int s;
     if (n == 0) return 0;
     ANNOUNCE(c, i);
@@ -105,28 +105,28 @@ static int geti_failed(const Cycle *c, int i, void *f, void *comp, const unsigne
 int vdcsim_cycle(const Cycle *c) {
     int k, n = c->n, nB = c->nB, nC = c->nC, nd = c->nd;
     for (k = 0; k < n; k++) {
-        if (get_failed(c, 5 + 6 * k, c->get[k], c->comp[k], c->vr_A, 2, c->A + 2 * k)) return 5 + 6 * k;
-        if (nd > 0 && get_failed(c, 6 + 6 * k, c->get[k], c->comp[k], c->vr_diag, nd, c->diag + nd * k))
+        if (cycle_get_failed(c, 5 + 6 * k, c->get[k], c->comp[k], c->vr_A, 2, c->A + 2 * k)) return 5 + 6 * k;
+        if (nd > 0 && cycle_get_failed(c, 6 + 6 * k, c->get[k], c->comp[k], c->vr_diag, nd, c->diag + nd * k))
             return 6 + 6 * k;
     }
-    if (set_failed(c, 0, c->m_set, c->m_comp, c->m_vr_A, 2 * n, c->A)) return 0;
-    if (set_failed(c, 1, c->m_set, c->m_comp, c->m_vr_cycle, c->n_cycle, c->cycle) ||
-        seti_failed(c, 1, c->m_seti, c->m_comp, c->m_vr_cycle_i, c->n_cycle_i, c->cycle_i))
+    if (cycle_set_failed(c, 0, c->m_set, c->m_comp, c->m_vr_A, 2 * n, c->A)) return 0;
+    if (cycle_set_failed(c, 1, c->m_set, c->m_comp, c->m_vr_cycle, c->n_cycle, c->cycle) ||
+        cycle_seti_failed(c, 1, c->m_seti, c->m_comp, c->m_vr_cycle_i, c->n_cycle_i, c->cycle_i))
         return 1;
-    if (get_failed(c, 2, c->m_get, c->m_comp, c->m_vr_B, nB * n, c->B) ||
-        geti_failed(c, 2, c->m_geti, c->m_comp, c->m_vr_Bi, c->nBi * n, c->Bi))
+    if (cycle_get_failed(c, 2, c->m_get, c->m_comp, c->m_vr_B, nB * n, c->B) ||
+        cycle_geti_failed(c, 2, c->m_geti, c->m_comp, c->m_vr_Bi, c->nBi * n, c->Bi))
         return 2;
     for (k = 0; k < n; k++) {
-        if (set_failed(c, 7 + 6 * k, c->set[k], c->comp[k], c->vr_B, nB, c->B + nB * k) ||
-            seti_failed(c, 7 + 6 * k, c->seti[k], c->comp[k], c->vr_Bi, c->nBi, integer_at(c, c->Bi, c->nBi * k)))
+        if (cycle_set_failed(c, 7 + 6 * k, c->set[k], c->comp[k], c->vr_B, nB, c->B + nB * k) ||
+            cycle_seti_failed(c, 7 + 6 * k, c->seti[k], c->comp[k], c->vr_Bi, c->nBi, cycle_integer_at(c, c->Bi, c->nBi * k)))
             return 7 + 6 * k;
-        if (get_failed(c, 8 + 6 * k, c->get[k], c->comp[k], c->vr_C, nC, c->C + nC * k)) return 8 + 6 * k;
+        if (cycle_get_failed(c, 8 + 6 * k, c->get[k], c->comp[k], c->vr_C, nC, c->C + nC * k)) return 8 + 6 * k;
     }
-    if (set_failed(c, 3, c->m_set, c->m_comp, c->m_vr_C, nC * n, c->C)) return 3;
-    if (get_failed(c, 4, c->m_get, c->m_comp, c->m_vr_D, n, c->D)) return 4;
+    if (cycle_set_failed(c, 3, c->m_set, c->m_comp, c->m_vr_C, nC * n, c->C)) return 3;
+    if (cycle_get_failed(c, 4, c->m_get, c->m_comp, c->m_vr_D, n, c->D)) return 4;
     for (k = 0; k < n; k++) {
-        if (set_failed(c, 9 + 6 * k, c->set[k], c->comp[k], c->vr_D, 1, c->D + k)) return 9 + 6 * k;
-        if (get_failed(c, 10 + 6 * k, c->get[k], c->comp[k], c->vr_tau, 1, c->tau + k)) return 10 + 6 * k;
+        if (cycle_set_failed(c, 9 + 6 * k, c->set[k], c->comp[k], c->vr_D, 1, c->D + k)) return 9 + 6 * k;
+        if (cycle_get_failed(c, 10 + 6 * k, c->get[k], c->comp[k], c->vr_tau, 1, c->tau + k)) return 10 + 6 * k;
     }
     return -1;
 }

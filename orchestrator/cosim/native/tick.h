@@ -65,4 +65,13 @@ typedef struct {
 
 int vdcsim_cycle(const Cycle *c);
 
+/* The cycle's FMI calls one by one (network.c makes them message by message): each is announced as
+ * call i (vdcsim_cycle's numbering) and returns whether it failed; integer_at: element i of an
+ * Integer buffer of the cycle's FMI version. */
+void *cycle_integer_at(const Cycle *c, void *buf, size_t i);
+int cycle_set_failed(const Cycle *c, int i, void *f, void *comp, const unsigned *vr, size_t n, const double *v);
+int cycle_get_failed(const Cycle *c, int i, void *f, void *comp, const unsigned *vr, size_t n, double *v);
+int cycle_seti_failed(const Cycle *c, int i, void *f, void *comp, const unsigned *vr, size_t n, const void *v);
+int cycle_geti_failed(const Cycle *c, int i, void *f, void *comp, const unsigned *vr, size_t n, void *v);
+
 #endif
