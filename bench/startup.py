@@ -5,12 +5,15 @@ side (the commands alternate, so that the machine's drift hits them alike):
 
 Prints the median wall time of each, its ratio to `python -c "import numpy"`, and for `vdcsim run`
 of the paper scenario (2 s) the whole command against its loop's own time (the log's summary
-wall_time): what start-up, the supervisor's child, the FMU loads and the log's end add.
+wall_time): what start-up, the supervisor's child, the FMU loads and the log's end add; and where
+a run's time goes: the interpreter's start and exit, the imports, the scenario, the loop and what is
+around it.
 """
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -25,10 +28,42 @@ VDCSIM = [sys.executable, "-m", "orchestrator.cli"]
 PAPER = str(ROOT / "scenarios" / "paper_3module.yaml")
 
 
+# as a user's Python runs them: with the modules' bytecode cached (where the environment says not to
+# write it, vdcsim's own modules would be compiled from source by every command, ~0.15 s)
+ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+
+
 def timed(command: list[str]) -> float:
     start = time.perf_counter()
-    subprocess.run(command, check=True, capture_output=True)
+    subprocess.run(command, check=True, capture_output=True, env=ENV)
     return time.perf_counter() - start
+
+
+# what `vdcsim run -q` does, its steps timed: the process's own clock from the first line
+PHASES = """
+import time; t0 = time.perf_counter()
+import gc, json, sys
+import orchestrator.cli
+from orchestrator.scenario.load import load_scenario
+from orchestrator.supervision.run import execute
+t1 = time.perf_counter()
+sc, robot = load_scenario(sys.argv[1], [])
+t2 = time.perf_counter()
+loop = execute(sc, robot, sys.argv[2]).wall_time
+t3 = time.perf_counter()
+print(json.dumps({"imports": t1 - t0, "scenario": t2 - t1, "loop": loop, "around the loop": t3 - t2 - loop}))
+gc.freeze()
+"""
+
+
+def phases(log: Path) -> dict[str, float]:
+    """Where the time of a run goes: the steps PHASES times, and the interpreter's start and exit (the
+    whole process's wall time less theirs)."""
+    start = time.perf_counter()
+    out = subprocess.run([sys.executable, "-c", PHASES, PAPER, str(log)], check=True, capture_output=True,
+                         text=True, env=ENV).stdout
+    whole, parts = time.perf_counter() - start, json.loads(out)
+    return {"interpreter start and exit": whole - sum(parts.values()), **parts}
 
 
 def loop_time(log: Path) -> float:
@@ -47,19 +82,25 @@ def main() -> None:
                  "vdcsim --version": [*VDCSIM, "--version"],
                  "vdcsim validate (paper)": [*VDCSIM, "validate", PAPER],
                  "vdcsim run (paper, 2 s)": [*VDCSIM, "run", PAPER, "-o", str(log), "-q"]}
-        timed(cases["vdcsim run (paper, 2 s)"])  # FMU builds and the native loop cached, as for a user's second run
+        timed(cases["vdcsim run (paper, 2 s)"])  # FMU builds, the native loop and bytecode cached, as for a user's second run
         times = {name: [] for name in cases}
-        loops = []
+        loops, steps = [], []
         for _ in range(args.rounds):
             for name, command in cases.items():
                 times[name].append(timed(command))
             loops.append(loop_time(log))
+            steps.append(phases(log))
     base = statistics.median(times["python -c 'import numpy'"])
     print(f"{'command':<28} {'median s':>9} {'× numpy':>8}")
     for name, values in times.items():
         print(f"{name:<28} {statistics.median(values):>9.3f} {statistics.median(values) / base:>8.2f}")
     whole, loop = statistics.median(times["vdcsim run (paper, 2 s)"]), statistics.median(loops)
     print(f"vdcsim run: the whole command {whole:.3f} s, its loop {loop:.3f} s: {whole / loop:.2f}× the loop")
+    print("where a run's time goes (medians; the set-up, the loop's process's start and the log's end are "
+          "'around the loop'):")
+    for name in steps[0]:
+        value = statistics.median(s[name] for s in steps)
+        print(f"  {name:<28} {value:>6.3f} s  {value / base:>5.2f}× numpy")
 
 
 if __name__ == "__main__":

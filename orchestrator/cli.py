@@ -6,6 +6,7 @@ from orchestrator.process import interrupts
 interrupts.install()  # first: a signal during the imports below is counted, then an orderly "interrupted"
 
 import argparse  # noqa: E402
+import gc  # noqa: E402
 import importlib  # noqa: E402
 import json  # noqa: E402
 import os  # noqa: E402
@@ -15,7 +16,7 @@ from contextlib import nullcontext  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 from controllers.description.problems import InputError, Problem  # noqa: E402
-from orchestrator.apps.console import console, eprint, positive_int, steps  # noqa: E402
+from orchestrator.apps.console import console, discard_stdout, eprint, positive_int, steps  # noqa: E402
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 MAX_ROBOT_DURATION = 600.0  # s of the paper's trajectory `vdcsim robot` evaluates (1 kHz samples)
@@ -41,11 +42,10 @@ SPUN = {"validate": "checking", "build-fmus": "building the FMUs", "codegen": "g
 
 
 def spinner(args):
-    con = console()
-    what = SPUN.get(args.command) if con.is_terminal and not getattr(args, "quiet", False) else None
+    what = SPUN.get(args.command) if sys.stdout.isatty() and not getattr(args, "quiet", False) else None
     if what is None or (args.command == "embedded" and args.action != "build"):  # run, budget: bars of their own
         return nullcontext()
-    return con.status(f"{what}…")
+    return console().status(f"{what}…")
 
 
 def warn(path, sc, robot) -> None:
@@ -147,9 +147,9 @@ def cmd_validate(args) -> int:
     sc, robot = load_scenario(args.scenario, args.set)
     warn(args.scenario, sc, robot)
     plant = f"{sc.plant.variant} plant" + (f" FMU {Path(sc.plant.fmu.path).name}" if sc.plant.fmu else "")
-    console().print(f"{args.scenario}: valid — '{sc.name}', {robot.n} modules, {plant}, "
-                    f"{sc.duration:g} s at {sc.rates.master:g} Hz master / {sc.rates.slave:g} Hz slaves, "
-                    f"network {'ideal' if sc.network.ideal else sc.network.latency.type}")
+    print(f"{args.scenario}: valid — '{sc.name}', {robot.n} modules, {plant}, "
+          f"{sc.duration:g} s at {sc.rates.master:g} Hz master / {sc.rates.slave:g} Hz slaves, "
+          f"network {'ideal' if sc.network.ideal else sc.network.latency.type}", flush=True)
     return EXIT_OK
 
 
@@ -674,6 +674,7 @@ def main(argv=None) -> int:
         eprint("interrupted")
         return EXIT_FAILED
     except BrokenPipeError:  # the output went into `head` or a closed pager
+        discard_stdout()
         sys.stderr.close()
         return EXIT_OK
     except OSError as exc:  # a path the user gave that cannot be used (a folder, no permission, a full disk)
@@ -691,5 +692,13 @@ def main(argv=None) -> int:
         return EXIT_FAILED
 
 
+def entry() -> int:
+    """The `vdcsim` command: main, then an exit that skips the collector's passes over every object
+    the imports made (gc.freeze; ~0.1 s after a run). Not for a caller that goes on (a test calls main)."""
+    code = main()
+    gc.freeze()
+    return code
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(entry())

@@ -309,7 +309,7 @@ def test_cli_run_with_its_progress_bar_forks_its_loop_and_ends_at_the_summary(tm
                         lambda: started.append(count()) or started[-1])
     out = tmp_path / "bar.mcap"
     progress = []
-    monkeypatch.setattr("orchestrator.apps.console.Progress.update", lambda self, task, **kw: progress.append(kw))
+    monkeypatch.setattr("rich.progress.Progress.update", lambda self, task, **kw: progress.append(kw))
     assert cli.main(["run", str(write(tmp_path, scenario(duration=0.05))), "-o", str(out)]) == 0
     assert started == [1]
     assert progress and progress[-1]["completed"] == pytest.approx(0.05)  # the bar ends at the end

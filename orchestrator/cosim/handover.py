@@ -21,8 +21,10 @@ from orchestrator.log.runlog import CALL
 from orchestrator.process.activity import Activity
 
 # periods a block takes at most: the supervisor hears of the run (its progress, its statistics) at
-# least this often (the power flows at 20 Hz and the log's flushes end some blocks sooner; longer blocks measured no faster)
-BLOCK = 10
+# least this often (the power flows at 20 Hz and the log's flushes end some blocks sooner); a block's
+# Python around its C call is what a C plant's logged loop spends most in: 50 periods a block ran it
+# in half the time of 10 (bench/plant_fmu.py), the Exudyn arm's no slower
+BLOCK = 50
 
 
 class Pending(ctypes.Structure):
