@@ -15,6 +15,7 @@ import time as wallclock
 from pathlib import Path
 
 import numpy as np
+from numpy.random import default_rng  # with this module (numpy's is lazy): a forked loop inherits it
 
 from controllers.description.robot import Robot
 from controllers.settings import module_settings
@@ -61,7 +62,7 @@ class CoSimulation:
             self.chain = self.plant.chain
             self.fmu_files = fmu_paths(sc, n, fmu_dir)
             self.settings = module_settings(sc.controller, robot, sc.T, q0=qd0)
-            self.net = NetworkModel(sc.network, n, np.random.default_rng(sc.seed))
+            self.net = NetworkModel(sc.network, n, default_rng(sc.seed))
             self.monitor = Monitor(robot, sc.divergence.max_error, sc.T)
             self.log, self.periods = log, None  # periods: the PeriodBlock, once built
             if log is not None:
