@@ -168,3 +168,65 @@ def test_the_module_fmu_refuses_a_sub_step_count_a_long_cannot_hold(tmp_path):
             fmu.do_step(0.0, 1e-3)
     finally:
         fmu.close()
+
+
+def _writer(messages):
+    """A pipe, its reading end as the supervisor's Downlink, and a thread sending messages through its
+    Uplink a few ms apart, as a loop's blocks come (then closing it); it stays blocked while the pipe
+    is full."""
+    import os
+    import threading
+
+    from orchestrator.supervision.supervise import Downlink, Uplink
+
+    r, w = os.pipe()
+
+    def send():
+        for m in messages:
+            Uplink(w).send_bytes(m)
+            time.sleep(0.002)
+        os.close(w)
+
+    thread = threading.Thread(target=send, daemon=True)
+    thread.start()
+    return Downlink(r), thread, r
+
+
+def _received(down, count: int) -> list[bytes]:
+    got = []
+    while len(got) < count and down.poll(5.0) and down.ready:
+        got.append(down.recv_bytes())
+    return got
+
+
+def test_the_supervisor_takes_the_loops_batches_off_the_pipe_ahead_of_its_writer(monkeypatch):
+    """A loop faster than the log's writer does not wait on it once the pipe is full: each poll takes
+    what the pipe holds (up to BACKLOG bytes ahead), the messages then come in their order."""
+    import os
+
+    from orchestrator.supervision import supervise
+
+    messages = [bytes([i]) * 20_000 for i in range(40)]  # 800 kB: 12 times a pipe's default 64 KiB
+    down, thread, r = _writer(messages)
+    assert down.poll(5.0)
+    deadline = time.monotonic() + 10
+    while thread.is_alive() and time.monotonic() < deadline:  # polls only, nothing taken
+        down.poll(0)
+        time.sleep(0.005)
+    assert not thread.is_alive()  # the whole batch stream is the supervisor's
+    assert _received(down, len(messages)) == messages
+    assert down.poll(0) and down.backlog == 0
+    with pytest.raises(EOFError):
+        down.recv_bytes()
+    os.close(r)
+
+    monkeypatch.setattr(supervise, "BACKLOG", 100_000)  # bounded: the pipe holds back the rest
+    down, thread, r = _writer(messages)
+    end = time.monotonic() + 0.5  # the whole stream's sending takes ~0.1 s
+    while time.monotonic() < end:
+        down.poll(0)
+        time.sleep(0.005)
+    assert thread.is_alive() and down.backlog < 100_000 + (1 << 20)
+    assert _received(down, len(messages)) == messages
+    thread.join(5)
+    os.close(r)

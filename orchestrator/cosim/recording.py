@@ -290,17 +290,15 @@ class RecordWriter:
                 net = [(self.network_topic, net)]
         snaps = np.frombuffer(snapshots).reshape(P, -1) if snapshots else np.zeros((P, 2))
 
-        def rows(lo, hi, of):
-            return [(topic, values[lo:hi], *(times[lo:hi] for times in own)) for topic, values, *own in of]
-
+        own, network = log.payloads(ts, records), log.payloads(ts, net)  # made once for the whole block
         lo = 0
         for i in np.flatnonzero(snaps[:, :2].any(axis=1)):  # each such period: its own, the plant, its /network
-            log.write_rows(ts[lo:i], rows(lo, i, records + net))
-            log.write_rows(ts[i:i + 1], rows(i, i + 1, records))
+            log.write_payloads(own + network, lo, i)
+            log.write_payloads(own, i, i + 1)
             self.plant(log, ts[i], self._snapshot(ts[i], snaps[i]), bool(snaps[i, 0]), bool(snaps[i, 1]))
-            log.write_rows(ts[i:i + 1], rows(i, i + 1, net))
+            log.write_payloads(network, i, i + 1)
             lo = i + 1
-        log.write_rows(ts[lo:], rows(lo, P, records + net))
+        log.write_payloads(own + network, lo, P)
 
     def _snapshot(self, t: float, snap: np.ndarray) -> Snapshot:
         n = self.n

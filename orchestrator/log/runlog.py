@@ -172,25 +172,31 @@ class RunLog:
         else:
             self._batch.append((WRITE, topic.channel, stamp, payload))
 
-    def write_rows(self, ts: np.ndarray, records: list[tuple]) -> None:
-        """Records of several instants at once, instant by instant in the order given: row i of each
-        topic's values (rows × topic.size) at ts[i], or at the topic's own times where a record is
-        (topic, values, times), for the rows it has (the writer's records)."""
+    @staticmethod
+    def payloads(ts: np.ndarray, records: list[tuple]) -> list[tuple]:
+        """Records of several instants, made at once for write_payloads: row i of each topic's values
+        (rows × topic.size) at ts[i], or at the topic's own times where a record is (topic, values,
+        times), for the rows it has. Per topic: (channel, the payloads, their stamps)."""
         stamps = np.rint(ts * NS).astype(np.int64).tolist()  # ns(), at once
         header = np.frombuffer(CDR_HEADER, dtype=np.uint8)
-        payloads = []
+        out = []
         for topic, values, *times in records:
             assert values.shape[1] == topic.size, (topic.fields, values.shape)
             rows = np.empty((len(values), len(header) + 8 * topic.size), dtype=np.uint8)
             rows[:, :len(header)] = header
             rows[:, len(header):] = np.ascontiguousarray(values, dtype="<f8").view(np.uint8)
-            own = np.rint(times[0] * NS).astype(np.int64).tolist() if times else None
-            payloads.append((topic.channel, [r.tobytes() for r in rows], own))
+            own = np.rint(times[0] * NS).astype(np.int64).tolist() if times else stamps[:len(values)]
+            out.append((topic.channel, [r.tobytes() for r in rows], own))
+        return out
+
+    def write_payloads(self, payloads: list[tuple], lo: int, hi: int) -> None:
+        """The instants lo to hi of payloads (from payloads()), instant by instant in the order given
+        (the writer's records)."""
         message = self._sink.message
-        for i, stamp in enumerate(stamps):
-            for channel, data, own in payloads:
+        for i in range(lo, hi):
+            for channel, data, stamps in payloads:
                 if i < len(data):
-                    message(channel, stamp if own is None else own[i], data[i])
+                    message(channel, stamps[i], data[i])
 
     def write_text(self, name: str, t: float, text: str) -> None:
         """One std_msgs/msg/String record (ROS 2's CDR: a uint32 length with the NUL, the UTF-8

@@ -47,6 +47,9 @@ EXIT_GRACE = 2.0  # s from the pipe's end to the loop's exit before it counts as
 POLL = 0.05  # s between looks at the loop while it hands over nothing
 DRAIN = 0.002  # s between looks at the pipe (its buffer holds far more than the loop writes meanwhile)
 PIPE_SIZE = 1 << 20  # bytes of the pipe's buffer, where the system lets it be set (Linux)
+# bytes of the loop's batches the supervisor takes off the pipe ahead of the writer: a C plant's 2 s
+# paper run hands over 2.5 MB; what a killed supervisor loses of them stays near a second of writing
+BACKLOG = 16 << 20
 PROGRESS_INTERVAL = 0.2  # s of wall time between progress reports
 END = "end"  # the loop's last message: (END, outcome, message, summary)
 DONE, FAILED, INTERRUPTED = "done", "failed", "interrupted"
@@ -93,15 +96,17 @@ class Uplink:
 class Downlink:
     """The supervisor's end: poll(timeout) until a message is at hand, recv_bytes() (EOFError once
     the loop's end is closed). It looks at the pipe every DRAIN s and takes all it holds, rather
-    than waiting on it: a write that wakes a waiting reader costs the loop ~7 µs, every period."""
+    than waiting on it: a write that wakes a waiting reader costs the loop ~7 µs, every period. It
+    takes the pipe's batches at every poll, up to BACKLOG bytes ahead of the writer, so that a loop
+    faster than the writer (a C plant's) does not wait on it once the pipe's buffer is full."""
 
     def __init__(self, fd: int):
-        self.fd, self.ready, self.tail, self.eof = fd, deque(), b"", False
+        self.fd, self.ready, self.tail, self.eof, self.backlog = fd, deque(), b"", False, 0
         os.set_blocking(fd, False)
 
     def _drain(self) -> None:
         chunks = [self.tail]
-        while True:
+        while self.backlog + sum(map(len, chunks)) < BACKLOG:
             try:
                 chunk = os.read(self.fd, 1 << 20)
             except BlockingIOError:
@@ -113,12 +118,13 @@ class Downlink:
         data, at = b"".join(chunks), 0
         while len(data) - at >= 8 and len(data) - at - 8 >= (n := int.from_bytes(data[at:at + 8], "little")):
             self.ready.append(data[at + 8:at + 8 + n])
+            self.backlog += n
             at += 8 + n
         self.tail = data[at:]
 
     def poll(self, timeout: float) -> bool:
         deadline = time.monotonic() + timeout
-        while not self.ready and not self.eof:
+        while True:
             self._drain()
             left = deadline - time.monotonic()
             if self.ready or self.eof or left <= 0:
@@ -128,6 +134,7 @@ class Downlink:
 
     def recv_bytes(self) -> bytes:
         if self.ready:
+            self.backlog -= len(self.ready[0])
             return self.ready.popleft()
         raise EOFError
 
