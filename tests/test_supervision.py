@@ -170,33 +170,21 @@ def test_the_module_fmu_refuses_a_sub_step_count_a_long_cannot_hold(tmp_path):
         fmu.close()
 
 
-def _writer(messages):
-    """A pipe, its reading end as the supervisor's Downlink, and a thread sending messages through its
-    Uplink a few ms apart, as a loop's blocks come (then closing it); it stays blocked while the pipe
-    is full."""
+PIPE = 4096  # bytes the test's pipe holds (the smallest a pipe can be set to: one page)
+
+
+def _pipe():
+    """A pipe of PIPE bytes: its reading end as the supervisor's Downlink, its writing end as the
+    loop's Uplink, which raises BlockingIOError where a loop would wait (the pipe full)."""
+    import fcntl
     import os
-    import threading
 
     from orchestrator.supervision.supervise import Downlink, Uplink
 
     r, w = os.pipe()
-
-    def send():
-        for m in messages:
-            Uplink(w).send_bytes(m)
-            time.sleep(0.002)
-        os.close(w)
-
-    thread = threading.Thread(target=send, daemon=True)
-    thread.start()
-    return Downlink(r), thread, r
-
-
-def _received(down, count: int) -> list[bytes]:
-    got = []
-    while len(got) < count and down.poll(5.0) and down.ready:
-        got.append(down.recv_bytes())
-    return got
+    fcntl.fcntl(w, fcntl.F_SETPIPE_SZ, PIPE)
+    os.set_blocking(w, False)
+    return Downlink(r), Uplink(w), r, w
 
 
 def test_the_supervisor_takes_the_loops_batches_off_the_pipe_ahead_of_its_writer(monkeypatch):
@@ -206,27 +194,28 @@ def test_the_supervisor_takes_the_loops_batches_off_the_pipe_ahead_of_its_writer
 
     from orchestrator.supervision import supervise
 
-    messages = [bytes([i]) * 20_000 for i in range(40)]  # 800 kB: 12 times a pipe's default 64 KiB
-    down, thread, r = _writer(messages)
-    assert down.poll(5.0)
-    deadline = time.monotonic() + 10
-    while thread.is_alive() and time.monotonic() < deadline:  # polls only, nothing taken
-        down.poll(0)
-        time.sleep(0.005)
-    assert not thread.is_alive()  # the whole batch stream is the supervisor's
-    assert _received(down, len(messages)) == messages
-    assert down.poll(0) and down.backlog == 0
+    messages = [bytes([i]) * 1000 for i in range(40)]  # ten times the pipe, sent 3 at a time
+    batches = [messages[i:i + 3] for i in range(0, len(messages), 3)]
+    down, up, r, w = _pipe()
+    for batch in batches:  # the writer takes nothing meanwhile: a pipe read only when empty fills
+        for m in batch:
+            up.send_bytes(m)  # raises BlockingIOError where the loop would wait
+        assert down.poll(0)
+    os.close(w)
+    assert down.poll(0) and down.eof and list(down.ready) == messages
+    assert [down.recv_bytes() for _ in messages] == messages and down.backlog == 0
     with pytest.raises(EOFError):
         down.recv_bytes()
     os.close(r)
 
-    monkeypatch.setattr(supervise, "BACKLOG", 100_000)  # bounded: the pipe holds back the rest
-    down, thread, r = _writer(messages)
-    end = time.monotonic() + 0.5  # the whole stream's sending takes ~0.1 s
-    while time.monotonic() < end:
+    monkeypatch.setattr(supervise, "BACKLOG", 2500)  # bounded: the pipe holds back the rest
+    down, up, r, w = _pipe()
+    for batch in batches[:2]:
+        for m in batch:
+            up.send_bytes(m)
         down.poll(0)
-        time.sleep(0.005)
-    assert thread.is_alive() and down.backlog < 100_000 + (1 << 20)
-    assert _received(down, len(messages)) == messages
-    thread.join(5)
+    assert list(down.ready) == batches[0] and down.backlog == 3000  # the second batch left in the pipe
+    assert [down.recv_bytes() for _ in batches[0]] == batches[0]
+    assert down.poll(0) and list(down.ready) == batches[1]
+    os.close(w)
     os.close(r)
