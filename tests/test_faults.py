@@ -279,8 +279,9 @@ def test_inspect_reads_valid_mcap_files_of_other_tools(tmp_path, capsys):
 
 
 def test_a_slow_but_live_module_is_not_ended_by_the_watchdog(tmp_path):
-    """vdcsim's own module FMU, 10 ms a step: its periods run as blocks in C (10 periods, 100 ticks,
-    3 s), far longer than the watchdog's 1 s; every tick is progress, so the run finishes."""
+    """vdcsim's own module FMU, 10 ms a step: its periods run as a block in C (periods 1–19, 190
+    ticks of 3 modules, ~6 s), far longer than the watchdog's 1 s; every tick is progress, so the run
+    finishes."""
     from fmus import variables
     from fmus.build import HERE, build_fmu
     from orchestrator.scenario.load import load_scenario

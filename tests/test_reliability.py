@@ -265,7 +265,7 @@ LOSSY = {"latency": {"type": "uniform", "low": 5e-5, "high": 1.5e-4}, "loss": 0.
 def test_a_module_that_crashes_or_hangs_inside_a_block_of_periods_in_c_costs_the_log_none_it_finished(
         tmp_path, fault, at, periods, network):
     """vdcsim's own module FMU, faulted from t = at: its periods run as blocks in C (handover.py).
-    In period 45 the block of periods 41–49 is in flight, and the supervisor takes periods 41–44 from
+    In period 45 the block of periods 1–49 is in flight, and the supervisor takes periods 1–44 from
     the shared memory; period 50 starts in Python (a derived record is due), the block before it
     handed over, and nothing is taken twice. The log holds every period before the fault's exactly,
     and the summary their statistics; on a lossy network their messages too, each counted by its
