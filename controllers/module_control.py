@@ -90,14 +90,18 @@ class Compliance:
     omega_f: float = 30.0  # 1/s, the low-pass of the flexspline-torque estimate
     omega_c: float = 20.0  # 1/s, the complementary filter's crossover (dual)
     tau_s0: float = 0.0  # N m, τ̄_s at the start: the holding torque of the start pose
+    alpha: float = 0.0  # 1/s, the drive damping's gain (dual; 0: off)
+    omega_d: float = 3.0  # 1/s, the low-pass φ̄ of the measured wind-up (dual)
 
 
 @dataclass(frozen=True)
 class DriveEstimate:
-    """The state of the link-angle estimate: τ̄_s (N m) and the deflection correction δ̂ (rad)."""
+    """The state of the link-angle estimate: τ̄_s (N m), the deflection correction δ̂ (rad) and the
+    measured wind-up's low-pass φ̄ (rad)."""
 
     tau_s: float = 0.0
     delta: float = 0.0
+    phi_bar: float = 0.0
 
 
 def deflection_law(drive: Stiffness, tau):
@@ -124,23 +128,32 @@ def link_angle_estimate(theta, de: DriveEstimate, c: Compliance):
 
 def seeded_drive(de: DriveEstimate, theta, q_link, c: Compliance) -> DriveEstimate:
     """The estimate before the first step: dual starts δ̂ where its filter would settle on the first
-    reading, θ − Φ(τ̄_s) − q_link (so q̂ = q_link at the start), not at a stiffness model's error."""
+    reading, θ − Φ(τ̄_s) − q_link (so q̂ = q_link at the start), not at a stiffness model's error, and
+    φ̄ at the wind-up it reads, θ − q_link (no damping at the start)."""
     if c.mode != "dual":
         return de
-    return DriveEstimate(de.tau_s, theta - deflection_law(c.drive, de.tau_s) - q_link)
+    return DriveEstimate(de.tau_s, theta - deflection_law(c.drive, de.tau_s) - q_link, theta - q_link)
+
+
+def drive_damping(theta, q_link, de: DriveEstimate, c: Compliance) -> float:
+    """α(φ − φ̄): the rate the motor gives way by at the wind-up φ = θ − q_link the two encoders
+    measure, above its low-pass φ̄ (docs/drive-damping.md); 0 without a link encoder."""
+    return c.alpha * (theta - q_link - de.phi_bar) if c.mode == "dual" else 0.0
 
 
 def filter_drive(de: DriveEstimate, theta, q_link, tau_a, d_hat, c: Compliance, dt: float) -> DriveEstimate:
     """One step of the exact first-order holds: τ̄_s → τ̂_s = τ_ak + d̂ at ω_f (the flexspline carries
     what the link needs, τ_a, and what the joint loop has found missing, d̂); δ̂ → θ − Φ(τ̄_s) − q_link
-    at ω_c (dual: the link encoder corrects the stiffness model's error at low frequency)."""
+    at ω_c (dual: the link encoder corrects the stiffness model's error at low frequency); φ̄ → θ − q_link
+    at ω_d (dual)."""
     if c.mode == "none":
         return de
-    delta = de.delta
+    delta, phi_bar = de.delta, de.phi_bar
     if c.mode == "dual":
         delta += -np.expm1(-c.omega_c * dt) * (theta - deflection_law(c.drive, de.tau_s) - q_link - delta)
+        phi_bar += -np.expm1(-c.omega_d * dt) * (theta - q_link - phi_bar)
     tau_s = de.tau_s + -np.expm1(-c.omega_f * dt) * (tau_a + d_hat - de.tau_s)
-    return DriveEstimate(float(tau_s), float(delta))
+    return DriveEstimate(float(tau_s), float(delta), float(phi_bar))
 
 
 @dataclass(frozen=True)
@@ -219,12 +232,13 @@ def friction_compensation(qdot_r, fr: Friction):
     return fr.F_c * np.tanh(qdot_r / fr.eps) + fr.b * qdot_r
 
 
-def joint_command(q, qdot, qd, qd_dot, qd_ddot, est: Estimates, gains: Gains, fr: Friction):
-    """τ*_k = Î_mk q̈_kr + f_kr + k_k(q̇_kr − q̇_k) + d̂_k (29), with (1) evaluated locally.
+def joint_command(q, qdot, qd, qd_dot, qd_ddot, est: Estimates, gains: Gains, fr: Friction, give: float = 0.0):
+    """τ*_k = Î_mk q̈_kr + f_kr + k_k(q̇_kr − q̇_k) + d̂_k (29), with (1) evaluated locally, less the
+    rate the drive damping gives way by (drive_damping).
 
     Returns τ*_k, q̇_kr, q̈_kr.
     """
-    qdot_r = required_joint_velocity(qd, qd_dot, q, gains.lam)  # (1)
+    qdot_r = required_joint_velocity(qd, qd_dot, q, gains.lam) - give  # (1)
     qddot_r = required_joint_acceleration(qd_dot, qd_ddot, qdot, gains.lam)
     tau_star = est.I_m * qddot_r + friction_compensation(qdot_r, fr) + gains.k * (qdot_r - qdot) + est.d
     return tau_star, qdot_r, qddot_r

@@ -49,6 +49,13 @@ def inverse_dynamics(robot: Robot, q, qdot, qddot, chain: kin.Chain | None = Non
     return mc.joint_torque(np.array(tau_star), tau_a)
 
 
+def joint_inertia(robot: Robot, q) -> np.ndarray:
+    """M(q) + N²J_m of the rigid arm: the inverse dynamics' columns at unit accelerations, gravity off."""
+    n, zero = robot.n, np.zeros(robot.n)
+    bias = inverse_dynamics(robot, q, zero, zero)
+    return np.column_stack([inverse_dynamics(robot, q, zero, e) - bias for e in np.eye(n)])
+
+
 @dataclass(frozen=True)
 class ModuleSettings:
     """Everything a slave node is configured with (the module-controller FMU's parameters)."""
@@ -110,6 +117,9 @@ class ModuleNode:
     def q_hat(self) -> float:
         return mc.link_angle_estimate(self.q, self.drive, self.s.compliance)
 
+    def give(self) -> float:
+        return mc.drive_damping(self.q, self.q_link, self.drive, self.s.compliance)
+
     def _commit_sample(self) -> None:
         now = self._current_sample()
         if not self.samples or self.samples[-1] is not now:
@@ -135,7 +145,7 @@ class ModuleNode:
             self.link = mc.link_step(smp.q, smp.qdot, self.B, self.est, s.gains)
         q_hat = self.q_hat()
         tau_star, qdot_r, qddot_r = mc.joint_command(q_hat, self.qdot, *self._desired(self.time), self.est,
-                                                     s.gains, s.friction)
+                                                     s.gains, s.friction, self.give())
         zeros6, zeros13 = np.zeros(6), np.zeros(13)
         link = self.link
         A_Vr, A_V = (link.A_Vr, link.A_V) if link else (zeros6, zeros6)
@@ -149,7 +159,7 @@ class ModuleNode:
             "d_hat": self.est.d, "s_A": link.s_A if link else zeros13, "s_C": link.s_C if link else zeros13,
             "dV_A": dV_A, "dV_C": dV_C, "dqdot": qdot_r - self.qdot,
             "q_hat": q_hat, "tau_s_hat": self.drive.tau_s, "phi_hat": mc.deflection_estimate(self.drive, s.compliance),
-            "delta_hat": self.drive.delta,
+            "delta_hat": self.drive.delta, "drive_damping": self.give(),
         }
         if s.truth is not None:
             ad = s.adaptation
@@ -169,7 +179,7 @@ class ModuleNode:
         dt = h / n
         for i in range(n):  # every update from the values at the sub-step's start
             _, qdot_r, qddot_r = mc.joint_command(self.q_hat(), self.qdot, *self._desired(self.time + i * dt),
-                                                  self.est, self.s.gains, self.s.friction)
+                                                  self.est, self.s.gains, self.s.friction, self.give())
             d_hat = self.est.d
             self.est = mc.adapt_joint(self.est, qdot_r, self.qdot, qddot_r, self.s.adaptation, dt)
             if self.link is not None:

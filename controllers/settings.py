@@ -11,7 +11,7 @@ from . import module_control as mc
 from .description.rigid_body import mass_matrix
 from .description.robot import Robot
 from .description.schema import Finite, NonNegative, PerJoint, Positive, Strict, per_joint
-from .reference import ModuleSettings, inverse_dynamics
+from .reference import ModuleSettings, inverse_dynamics, joint_inertia
 
 
 class Adaptation(Strict):
@@ -41,6 +41,25 @@ class FrictionCompensation(Strict):
     eps: Positive = Field(1e-3, description="ε of tanh(q̇_r/ε), rad/s")
 
 
+class DriveDamping(Strict):
+    """The drive damping of dual (docs/drive-damping.md): the motor's required rate gives way by
+    α_k(φ − φ̄), φ the wind-up the two encoders measure and φ̄ its low-pass. α_k given per joint, or
+    from the robot's data: α_k = 2 ratio ω_k, ω_k = √(K1_k / J_k) the drive's frequency with its rotor
+    held, J_k the link-side inertia about the joint at the start pose — the ratio the link's mode would
+    have on a motor that followed its required rate exactly (the friction and the loops take some)."""
+
+    ratio: Optional[Positive] = Field(None, description="the damping ratio α_k = 2 ratio ω_k aims at")
+    gain: Optional[PerJoint] = Field(None, description="α_k itself, one value or one per joint, 1/s (≥ 0)")
+    corner: Positive = Field(3.0, description="ω_d, the low-pass φ̄ of the measured wind-up (the static wind-up "
+                                              "it leaves alone), 1/s")
+
+    @model_validator(mode="after")
+    def _one_gain(self):
+        if (self.ratio is None) == (self.gain is None):
+            raise ValueError("give ratio (α from the robot's data) or gain (α per joint, 1/s), not both or neither")
+        return self
+
+
 class Compliance(Strict):
     mode: Literal[mc.MODES] = Field(
         "none", description="none: the encoder's angle is the link's; deflection: q̂ = θ − Φ(τ̄_s) from the motor "
@@ -50,6 +69,15 @@ class Compliance(Strict):
                                                "the motor encoder above, 1/s")
     stiffness_scale: Positive = Field(1.0, description="the controller's K1, K2, K3 as a multiple of the robot's drive "
                                                        "data (1: an exact stiffness model)")
+    damping: Optional[DriveDamping] = Field(None, description="the drive damping (dual only: it reads the link "
+                                                              "encoder); none: off")
+
+    @model_validator(mode="after")
+    def _damping_reads_the_link_encoder(self):
+        if self.damping is not None and self.mode != "dual":
+            raise ValueError(f"damping needs mode: dual (it measures the wind-up with the link encoder); mode is "
+                             f"{self.mode}")
+        return self
 
 
 class Bandwidth(Strict):
@@ -92,16 +120,28 @@ def _bounds(truth, width, floor):
     return truth - width * np.abs(truth) - floor, truth + width * np.abs(truth) + floor
 
 
-def compliance(c: Compliance, robot: Robot, holding) -> list[mc.Compliance]:
+def damping_gains(d: DriveDamping, robot: Robot, q0) -> np.ndarray:
+    """α_k: given, or 2 ratio √(K1_k / J_k) with J_k = M_kk(q0) − N_k² J_mk, the link side's inertia about
+    joint k with every other joint held (the drive's catalog K1, not the controller's scaled model)."""
+    if d.gain is not None:
+        return per_joint(d.gain, robot.n)
+    J = np.diag(joint_inertia(robot, q0)) - [m.joint.I_m for m in robot.modules]
+    with np.errstate(divide="ignore"):  # a link without inertia: α = inf, which the scenario's checks refuse
+        return 2 * d.ratio * np.sqrt([m.harmonic_drive.K1 for m in robot.modules] / J)
+
+
+def compliance(c: Compliance, robot: Robot, holding, q0) -> list[mc.Compliance]:
     """Each module's link-angle estimate: its drive's law with K scaled by stiffness_scale, τ̄_s from
-    the holding torque."""
+    the holding torque; and its drive damping's gain."""
     if c.mode == "none":
         return [mc.Compliance()] * robot.n
+    alpha = damping_gains(c.damping, robot, q0) if c.damping is not None else np.zeros(robot.n)
+    omega_d = c.damping.corner if c.damping is not None else mc.Compliance.omega_d
     out = []
-    for mod, tau in zip(robot.modules, holding):
+    for mod, tau, a in zip(robot.modules, holding, alpha):
         hd, s = mod.harmonic_drive, c.stiffness_scale
         drive = mc.Stiffness(s * hd.K1, s * hd.K2, s * hd.K3, hd.T1, hd.T2)
-        out.append(mc.Compliance(c.mode, drive, c.omega_f, c.omega_c, float(tau)))
+        out.append(mc.Compliance(c.mode, drive, c.omega_f, c.omega_c, float(tau), float(a), omega_d))
     return out
 
 
@@ -115,7 +155,7 @@ def module_settings(c: Controller, robot: Robot, T: float, q0=None) -> list[Modu
     q0 = np.zeros(robot.n) if q0 is None else np.asarray(q0, dtype=float)
     zeros = np.zeros(robot.n)
     holding = inverse_dynamics(robot, q0, zeros, zeros) + [m.joint.disturbance for m in robot.modules]
-    drives = compliance(c.compliance, robot, holding)
+    drives = compliance(c.compliance, robot, holding, q0)
     I_m = np.array([m.joint.I_m for m in robot.modules])
     k_gain = per_joint(c.k, robot.n) if c.k is not None else c.k_ratio * I_m
     rho = np.full(13, ad.rho_link) if not isinstance(ad.rho_link, list) else np.array(ad.rho_link)

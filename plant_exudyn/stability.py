@@ -11,16 +11,9 @@ from __future__ import annotations
 import numpy as np
 
 from controllers.description.robot import Robot
-from controllers.reference import inverse_dynamics
+from controllers.reference import joint_inertia
 
 from .settings import PlantSettings
-
-
-def mass_matrix(robot: Robot, q) -> np.ndarray:
-    """M(q) + N²J_m of the rigid arm: the inverse dynamics' columns at unit accelerations, gravity off."""
-    n, zero = robot.n, np.zeros(robot.n)
-    bias = inverse_dynamics(robot, q, zero, zero)
-    return np.column_stack([inverse_dynamics(robot, q, zero, e) - bias for e in np.eye(n)])
 
 
 def coupling(robot: Robot, friction: bool) -> tuple[np.ndarray, np.ndarray]:
@@ -40,7 +33,7 @@ def max_stable_step(robot: Robot, settings: PlantSettings, q) -> float:
     """The largest RK44 step that keeps the arm, linearised at the link angles q, stable (inf: none)."""
     n, joints = robot.n, [m.joint for m in robot.modules]
     I_m = np.array([j.I_m for j in joints])
-    M = mass_matrix(robot, np.asarray(q, dtype=float))
+    M = joint_inertia(robot, np.asarray(q, dtype=float))
     if settings.variant == "compliant":
         M = np.block([[M - np.diag(I_m), np.zeros((n, n))], [np.zeros((n, n)), np.diag(I_m)]])
         K, C = coupling(robot, settings.friction)

@@ -96,10 +96,11 @@ def test_a_lossy_late_network_replays_exactly(policy):
     ("paper_3module_compliant_dual", "rv32imafdc", "double"),
     ("paper_3module_compliant_real_drives", "cortex-m7", "double"),
     ("paper_3module_compliant_dual", "cortex-m4f", "single"),
+    ("paper_3module_compliant_damped", "cortex-m4f", "single"),
 ])
 def test_compliant_runs_replay_on_the_part_as_on_the_host(scenario, target, precision):
     """The link-angle estimate (the stiffness law's segments, the flexspline-torque low-pass, the
-    dual filter) and the real drives' runs: the emulated part's every output at every tick against
+    dual filter, the drive damping) and the real drives' runs: the emulated part's every output at every tick against
     the host FMU's, relative to that output's size, and the host replay is the run."""
     sc, robot = load_scenario(ROOT / "scenarios" / f"{scenario}.yaml",
                               ["duration=0.15", "logging.sensors=true", "fmus.fmi_version=2", f"fmus.precision={precision}"])

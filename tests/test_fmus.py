@@ -73,7 +73,7 @@ def test_master_fmu_equals_reference(fmus, fmi):
 MODULE_OUT = ["A.q", "A.qdot", *names("C.A_Fstar_r", 6), *names("C.C_Fstar_r", 6), "tau", "tau_star", "qdot_r",
               "qddot_r", *names("theta_hat_A", 13), *names("theta_hat_C", 13), "I_m_hat", "d_hat",
               *names("s_A", 13), *names("s_C", 13), *names("dV_A", 6), *names("dV_C", 6), "dqdot",
-              "q_hat", "tau_s_hat", "phi_hat", "delta_hat", "nu_A", "nu_C", "nu_joint", "nu_m"]
+              "q_hat", "tau_s_hat", "phi_hat", "delta_hat", "drive_damping", "nu_A", "nu_C", "nu_joint", "nu_m"]
 B_IN = ["B.seq", "B.t0", "B.qdot_r", *names("B.C_V", 6), *names("B.C_Vr", 6), *names("B.dC_Vr", 6),
         *names("B.C_g", 3), "B.qd", "B.qd_dot", "B.qd_ddot"]
 
@@ -163,8 +163,8 @@ def test_module_fmu_equals_reference_with_adaptation(fmus, fmi, tight, mode):
     fmu.initialize(module_parameters(settings))
     worst = run_module(fmu, rng, settings)
     if mode != "none":  # the estimate moved across the drive law's segments, and δ̂ with dual
-        phi = fmu.get(["phi_hat", "delta_hat", "tau_s_hat"])
-        assert abs(phi[0]) > 1e-3 and (abs(phi[1]) > 1e-3) == (mode == "dual")
+        phi = fmu.get(["phi_hat", "delta_hat", "tau_s_hat", "drive_damping"])
+        assert abs(phi[0]) > 1e-3 and (abs(phi[1]) > 1e-3) == (mode == "dual") == (abs(phi[3]) > 1e-3)
     est = fmu.get(names("theta_hat_A", 13))
     assert np.any(np.abs(est - settings.initial.theta_A) > 1e-6), "adaptation never moved"
     if tight:  # some estimates sit on their bounds: the clipping path was taken

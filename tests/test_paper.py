@@ -5,6 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from orchestrator.apps.modes import modes
 from orchestrator.cosim.loop import RunFailed
 from orchestrator.log.runlog import read_topics
 from orchestrator.scenario.load import load_scenario
@@ -58,6 +59,8 @@ PUBLISHED = {
                                            "peak_torque": [1.325, 8.296, 1.339]},
     "paper_3module_compliant_dual": {"max_error": [22.98, 56.77, 37.73], "rms_error": [4.65, 5.53, 4.58],
                                      "peak_torque": [1.350, 8.204, 1.339]},
+    "paper_3module_compliant_damped": {"max_error": [37.53, 53.68, 44.97], "rms_error": [16.07, 6.24, 10.28],
+                                       "peak_torque": [1.320, 7.880, 1.360]},
     "paper_3module_compliant_real_drives": {"max_error": [201.45, 233.70, 310.44],
                                             "rms_error": [68.01, 78.91, 101.93], "peak_torque": [1.323, 8.258, 1.360]},
     "paper_3module_compliant_reversing": {"max_error": [623.85, 247.66, 358.41], "rms_error": [159.10, 104.72, 146.36],
@@ -210,6 +213,29 @@ def test_dual_holds_the_link_within_70_urad_with_the_stiffness_model_20_percent_
     assert np.all(summary.max_error <= 70e-6)
 
 
+def drive_modes(d, after=1.0):
+    """Each joint's two strongest modes of the wind-up once the arm is at rest (vdcsim modes' fit)."""
+    p = d["/plant"]
+    sel = p["t"] >= after
+    return [modes(p["t"][sel], p["deflection"][sel, k])[:2] for k in range(p["deflection"].shape[1])]
+
+
+@pytest.mark.parametrize("override", ["", "controller.compliance.stiffness_scale=0.8",
+                                      "controller.compliance.stiffness_scale=1.2",
+                                      "network={latency: {type: uniform, low: 5.0e-5, high: 1.5e-4}, loss: 0.01}"])
+def test_the_drive_damping_lifts_every_drive_mode_of_the_paper_arm_to_0_2(run, override):
+    """With the damping every joint's strongest modes at rest have ζ ≥ 0.2 (the stiffness model 20 % off, or a
+    lossy network, alike) and the link stays within 1e-4 rad; the same run without it rings at ζ < 0.1."""
+    damped, d, _, _ = run("paper_3module_compliant_damped", *filter(None, [override]))
+    found = drive_modes(d)
+    print(f"\n{override or 'as shipped'}: max |e| µrad", damped.max_error * 1e6,
+          " modes (Hz, ζ):", [[(round(m.frequency, 1), round(m.damping, 3)) for m in j] for j in found])
+    assert all(m.damping >= 0.2 for joint in found for m in joint)
+    assert np.all(damped.max_error <= 1e-4)
+    _, plain, _, _ = run("paper_3module_compliant_damped", *filter(None, [override]), "controller.compliance.damping=null")
+    assert drive_modes(plain)[0][0].damping < 0.1
+
+
 def test_deflections_settled_error_is_the_stiffness_models_error_by_the_catalog_law(run):
     """With K̂ = s·K (T1, T2 kept) the law gives φ̂ = Φ(τ̄_s)/s on every segment, and the loop holds
     q̂ = θ − φ̂ on target: at rest the link moves by Φ(τ̄_s)(1 − 1/s). At rest τ̄_s is what the motor
@@ -278,18 +304,21 @@ def test_the_hysteresis_slips_where_the_torques_reverse_and_not_on_the_papers_mo
     assert np.all(np.abs(paper["/plant"]["hysteresis_torque"][late]) < H)
 
 
-@pytest.mark.parametrize("mode", ["none", "deflection", "dual"])
-def test_on_harmonic_drives_each_mode_holds_to_225_us_latency_and_fails_alike_beyond(mode, tmp_path):
+@pytest.mark.parametrize("name, mode", [("paper_3module_compliant_dual", "none"),
+                                        ("paper_3module_compliant_dual", "deflection"),
+                                        ("paper_3module_compliant_dual", "dual"),
+                                        ("paper_3module_compliant_damped", "dual")])
+def test_on_harmonic_drives_each_mode_holds_to_225_us_latency_and_fails_alike_beyond(name, mode, tmp_path):
     """The compliant network study's edge (scenarios/network_study_compliant.yaml): with every message
-    N(225 µs, 25 µs) late each mode is stable, the link-angle estimates within 1e-4 rad; at N(250 µs,
-    25 µs) cycles stop fitting into the period and each mode diverges alike."""
+    N(225 µs, 25 µs) late each mode is stable, the link-angle estimates within 1e-4 rad (with the drive
+    damping too); at N(250 µs, 25 µs) cycles stop fitting into the period and each mode diverges alike."""
     base = [f"controller.compliance.mode={mode}", "seed=1"]
-    sc, robot = load_scenario(SCENARIOS / "paper_3module_compliant_dual.yaml",
+    sc, robot = load_scenario(SCENARIOS / f"{name}.yaml",
                               base + ["network.latency={type: normal, mean: 2.25e-4, std: 2.5e-5}"])
     held = execute(sc, robot, tmp_path / "held.mcap")
     assert held.stopped is None
     assert np.all(held.max_error <= 1e-4) if mode != "none" else held.max_error.max() > 4e-4
-    sc, robot = load_scenario(SCENARIOS / "paper_3module_compliant_dual.yaml",
+    sc, robot = load_scenario(SCENARIOS / f"{name}.yaml",
                               base + ["network.latency={type: normal, mean: 2.5e-4, std: 2.5e-5}"])
     with pytest.raises(RunFailed, match="diverged"):
         execute(sc, robot, tmp_path / "late.mcap")

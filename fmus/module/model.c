@@ -92,7 +92,11 @@ int model_check(const ModelData *m, char *msg, size_t len) {
         REQUIRE(0 < m->T1 && m->T1 < m->T2, "drive.T1 = %g and T2 = %g must satisfy 0 < T1 < T2", m->T1, m->T2);
         REQUIRE(m->omega_f > 0, "compliance.omega_f = %g must be > 0", m->omega_f);
         REQUIRE(m->omega_c > 0, "compliance.omega_c = %g must be > 0", m->omega_c);
+        REQUIRE(m->omega_d > 0, "compliance.omega_d = %g must be > 0", m->omega_d);
     }
+    REQUIRE(m->alpha >= 0, "compliance.alpha = %g must be >= 0", m->alpha);
+    REQUIRE(m->alpha == 0 || m->compliance_mode == 2,
+            "compliance.alpha = %g needs compliance.mode = 2 (dual): the damping reads the link encoder", m->alpha);
     if (check_bounds("theta_A", m->theta_A_lo, m->theta_A_hi, m->theta_A0, 13, msg, len) ||
         check_bounds("theta_C", m->theta_C_lo, m->theta_C_hi, m->theta_C0, 13, msg, len) ||
         check_bounds("I_m", &m->I_m_lo, &m->I_m_hi, &m->I_m0, 1, msg, len) ||
@@ -137,16 +141,28 @@ static vdc_real correction(const ModelData *m) {
     return m->state.delta;
 }
 
+/* φ̄; before the first step dual's is seeded at the wind-up the encoders read, θ − q_link */
+static vdc_real wind_up_low_pass(const ModelData *m) {
+    return m->state.started ? m->state.phi_bar : m->q - m->q_link;
+}
+
+/* α(φ − φ̄): the rate the motor gives way by at the measured wind-up φ = θ − q_link (dual) */
+static vdc_real drive_damping(const ModelData *m) {
+    return m->compliance_mode == 2 ? m->alpha * (m->q - m->q_link - wind_up_low_pass(m)) : 0;
+}
+
 /* q̂ = θ − φ̂ − δ̂ (δ̂ = 0 with deflection); none: the encoder's angle as it is */
 static vdc_real link_angle_estimate(const ModelData *m) {
     return m->compliance_mode == 0 ? m->q : m->q - deflection_estimate(m) - correction(m);
 }
 
-/* exact first-order holds: τ̄_s → τ_a + d̂ at ω_f; dual: δ̂ → θ − Φ(τ̄_s) − q_link at ω_c */
+/* exact first-order holds: τ̄_s → τ_a + d̂ at ω_f; dual: δ̂ → θ − Φ(τ̄_s) − q_link at ω_c, φ̄ → θ − q_link at ω_d */
 static void filter_drive(ModelData *m, vdc_real d_hat, vdc_real dt) {
     if (m->compliance_mode == 0) return;
-    if (m->compliance_mode == 2)
+    if (m->compliance_mode == 2) {
         m->state.delta += -vdc_expm1(-m->omega_c * dt) * (m->q - deflection_estimate(m) - m->q_link - m->state.delta);
+        m->state.phi_bar += -vdc_expm1(-m->omega_d * dt) * (m->q - m->q_link - m->state.phi_bar);
+    }
     m->tau_s_hat += -vdc_expm1(-m->omega_f * dt) * (m->D_tau_a + d_hat - m->tau_s_hat);
 }
 
@@ -247,7 +263,7 @@ static void desired(const ModelData *m, double t, vdc_real *qd, vdc_real *qd_dot
 static void required(const ModelData *m, double t, vdc_real *qdot_r, vdc_real *qddot_r) {
     vdc_real qd, qd_dot, qd_ddot;
     desired(m, t, &qd, &qd_dot, &qd_ddot);
-    *qdot_r = qd_dot + m->lambda_ * (qd - link_angle_estimate(m)); /* (1), local, on q̂ */
+    *qdot_r = qd_dot + m->lambda_ * (qd - link_angle_estimate(m)) - drive_damping(m); /* (1), local, on q̂ */
     *qddot_r = qd_ddot + m->lambda_ * (qd_dot - m->qdot);
 }
 
@@ -290,6 +306,7 @@ void model_evaluate(ModelData *m) {
     m->q_hat = link_angle_estimate(m);
     m->phi_hat = deflection_estimate(m);
     m->delta_hat = correction(m);
+    m->drive_damping = drive_damping(m);
     m->nu_A = nu_link(m->true_theta_A, m->theta_hat_A, m->rho_A, m->dV_A);
     m->nu_C = nu_link(m->true_theta_C, m->theta_hat_C, m->rho_C, m->dV_C);
     m->nu_joint = 0.5f * m->true_I_m * m->dqdot * m->dqdot + /* (39) */
@@ -311,6 +328,7 @@ int model_step(ModelData *m, double h, char *msg, size_t len) {
     n = (long)substeps;
     commit_sample(m);
     m->state.delta = correction(m);
+    m->state.phi_bar = wind_up_low_pass(m);
     m->state.started = 1;
     if (n < 1) n = 1;
     dt = (vdc_real)(h / n);

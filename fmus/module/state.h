@@ -20,6 +20,7 @@ typedef struct {
     int has_B;
     int started;  /* a step was taken: the link-angle estimate runs on its own state */
     vdc_real delta; /* δ̂ of dual, once started */
+    vdc_real phi_bar; /* φ̄ of dual, once started */
 } ModelState;
 
 #endif

@@ -12,7 +12,7 @@ import numpy as np
 from controllers.description.robot import Robot
 from controllers.description.schema import per_joint
 from controllers.description.yamlio import InputError, problem_at
-from controllers.settings import Bandwidth
+from controllers.settings import Bandwidth, damping_gains
 from plant_exudyn.stability import check_step
 
 from orchestrator.fmi.portmap import fmu_problem, modules_of_master, parameter_problems, resolve
@@ -40,6 +40,8 @@ def check_against_robot(sc: Scenario, robot: Robot, file: str, lines) -> None:
 def _length_problems(sc: Scenario, n: int, at) -> list:
     """Per-joint lists of another length than the robot's joints."""
     tj, lists = sc.trajectory, [(("controller", "k"), sc.controller.k)]
+    if (damping := sc.controller.compliance.damping) is not None:
+        lists.append((("controller", "compliance", "damping", "gain"), damping.gain))
     lists += [(("trajectory", f), getattr(tj, f)) for f in ("start", "end", "offset", "amplitude", "frequency", "phase")
               if hasattr(tj, f)]
     if isinstance(tj, Segments):
@@ -201,6 +203,13 @@ def _gain_problems(sc: Scenario, robot: Robot) -> list:
              (("controller", "k" if c.k is not None else "k_ratio"), k / I_m, "k / I_m")]
     rates += [(("controller", key, "bandwidth"), np.array([K.bandwidth]), f"the bandwidth of {key}")
               for key, K in (("K_A", c.K_A), ("K_C", c.K_C)) if isinstance(K, Bandwidth)]
+    if (damping := c.compliance.damping) is not None:
+        loc, alpha = ("controller", "compliance", "damping", "gain" if damping.gain is not None else "ratio"), \
+            damping_gains(damping, robot, np.zeros(robot.n))
+        if (bad := np.flatnonzero(~(alpha >= 0))).size:
+            out.append((loc, f"joint {bad[0] + 1}: α = {alpha[bad[0]]:g} 1/s; the drive damping's gain must be at "
+                             "least 0"))
+        rates.append((loc, alpha, "the drive damping's α"))
     for loc, rate, what in rates:
         if (bad := np.flatnonzero(~(rate <= fastest))).size:
             out.append((loc, f"{what} = {rate[bad[0]]:.4g} 1/s is above {GAIN_RATES:g} × the slave rate "

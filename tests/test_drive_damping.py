@@ -1,0 +1,53 @@
+"""The drive damping's gain rule and inputs (docs/drive-damping.md); what it does to the paper arm's
+drive modes is in tests/test_paper.py."""
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from controllers.description.robot import generated_robot
+from controllers.settings import DriveDamping, damping_gains, module_settings
+from orchestrator.scenario.load import load_scenario
+from tests.support.checks import ROOT
+from tests.support.cli import vdcsim
+from tests.support.pinocchio_model import build
+
+DAMPED = ROOT / "scenarios" / "paper_3module_compliant_damped.yaml"
+
+
+@pytest.mark.parametrize("n, seed", [(3, 4), (6, 2)])
+def test_the_gain_is_twice_the_ratio_times_the_drives_frequency_with_its_rotor_held(n, seed, rng):
+    """α_k = 2 ratio √(K1_k / J_k), J_k the link side's inertia about joint k with the others held:
+    Pinocchio's joint-space inertia (CRBA, no armature) at a random pose."""
+    robot = generated_robot(n, seed)
+    q0 = rng.uniform(-1, 1, n)
+    J = np.diag(pin.crba(build(robot), build(robot).createData(), q0))
+    K1 = np.array([m.harmonic_drive.K1 for m in robot.modules])
+    assert damping_gains(DriveDamping(ratio=0.4), robot, q0) == pytest.approx(0.8 * np.sqrt(K1 / J), rel=1e-9)
+    assert damping_gains(DriveDamping(gain=[10.0 * k for k in range(n)]), robot, q0) == pytest.approx(10.0 * np.arange(n))
+
+
+def test_the_scenario_gives_each_module_its_gain_and_corner():
+    sc, robot = load_scenario(DAMPED, [])
+    d = sc.controller.compliance.damping
+    got = [s.compliance for s in module_settings(sc.controller, robot, sc.T)]
+    assert [c.alpha for c in got] == pytest.approx(damping_gains(d, robot, np.zeros(robot.n)))
+    assert all(c.omega_d == d.corner == 3.0 and c.mode == "dual" for c in got)
+    off = [s.compliance for s in module_settings(load_scenario(DAMPED, ["controller.compliance.damping=null"])[0]
+                                                 .controller, robot, sc.T)]
+    assert all(c.alpha == 0.0 for c in off)
+
+
+@pytest.mark.parametrize("override, message", [
+    ("controller.compliance.mode=deflection", "controller.compliance: damping needs mode: dual"),
+    ("controller.compliance.damping.gain=100", "give ratio (α from the robot's data) or gain (α per joint, 1/s), "
+                                               "not both or neither"),
+    ("controller.compliance.damping={gain: [1, 2]}", "controller.compliance.damping.gain: 2 values given; the robot "
+                                                     "has 3 joints"),
+    ("controller.compliance.damping={gain: [1, -5, 2]}", "joint 2: α = -5 1/s; the drive damping's gain must be at "
+                                                         "least 0"),
+    ("controller.compliance.damping={ratio: 500}", "controller.compliance.damping.ratio: the drive damping's α = "),
+    ("controller.compliance.damping.corner=0", "controller.compliance.damping.corner: Input should be greater than 0"),
+])
+def test_bad_damping_is_refused_naming_the_key(override, message):
+    run = vdcsim("validate", DAMPED, "--set", override)
+    assert run.returncode == 2 and message in run.stderr and "Traceback" not in run.stderr, run.stderr
