@@ -318,7 +318,7 @@ def test_a_block_of_periods_puts_every_number_of_its_rows_where_the_topics_name_
     for field, name in (("nu_a", "nu_A"), ("nu_c", "nu_C"), ("nu_joint", "nu_joint"), ("nu_m", "nu_m")):
         assert np.array_equal(d["/stability"][field], diag(name)), field
     assert np.allclose(d["/stability"]["nu"], diag("nu_m").sum(axis=1), rtol=1e-15)
-    for field in ("tau_s_hat", "phi_hat", "delta_hat"):
+    for field in ("tau_s_hat", "phi_hat", "delta_hat", "drive_damping"):
         assert np.array_equal(d["/drive"][field], diag(field)), field
     for k in range(n):
         est = d[f"/module{k + 1}/estimates"]

@@ -10,7 +10,7 @@ from orchestrator.cosim.loop import RunFailed
 from orchestrator.log.runlog import read_topics
 from orchestrator.scenario.load import load_scenario
 from orchestrator.supervision.run import execute
-from controllers.settings import module_settings
+from controllers.settings import damping_gains, module_settings
 
 pytestmark = pytest.mark.slow  # closed-loop runs and subprocesses: pytest -m 'not slow' skips them
 
@@ -234,6 +234,26 @@ def test_the_drive_damping_lifts_every_drive_mode_of_the_paper_arm_to_0_2(run, o
     assert np.all(damped.max_error <= 1e-4)
     _, plain, _, _ = run("paper_3module_compliant_damped", *filter(None, [override]), "controller.compliance.damping=null")
     assert drive_modes(plain)[0][0].damping < 0.1
+    assert np.abs(d["/drive"]["drive_damping"]).max() > 1e-4 and not np.any(plain["/drive"]["drive_damping"])
+
+
+def test_the_logged_give_is_alpha_times_the_wind_up_above_its_low_pass(run):
+    """/drive's drive_damping against α(φ − φ̄) worked out from the plant's own wind-up (logged every period,
+    low-passed here at the corner by the exact hold of its 1 kHz samples): the same to the 1 % the
+    controller's 10 kHz filtering of its encoders' readings leaves."""
+    _, d, sc, robot = run("paper_3module_compliant_damped")
+    damping = sc.controller.compliance.damping
+    alpha = damping_gains(damping, robot, np.zeros(robot.n))
+    p, drive = d["/plant"], d["/drive"]
+    phi = p["deflection"]
+    phi_bar = np.empty_like(phi)
+    phi_bar[0] = phi[0]
+    decay = np.exp(-damping.corner * np.diff(p["t"]))
+    for i in range(1, len(phi)):
+        phi_bar[i] = phi[i - 1] + decay[i - 1] * (phi_bar[i - 1] - phi[i - 1])
+    at = np.searchsorted(drive["t"], p["t"])
+    want, got = alpha * (phi - phi_bar), drive["drive_damping"][at]
+    assert np.abs(got - want).max() <= 0.01 * np.abs(want).max()
 
 
 def test_deflections_settled_error_is_the_stiffness_models_error_by_the_catalog_law(run):

@@ -235,9 +235,10 @@ class RecordWriter:
                                      "vdcsim/msg/Estimates") for k in range(n)]
         self.stability = log.topic("/stability", [("t", 1), ("nu_a", n), ("nu_c", n), ("nu_joint", n), ("nu_m", n),
                                                   ("nu", 1)], "vdcsim/msg/Stability")
-        # the link-angle estimate (controller.compliance): τ̄_s, φ̂ = Φ(τ̄_s), δ̂; zeros without one
-        self.drive = log.topic("/drive", [("t", 1), ("tau_s_hat", n), ("phi_hat", n), ("delta_hat", n)],
-                               "vdcsim/msg/DriveEstimate")
+        # the link-angle estimate (controller.compliance): τ̄_s, φ̂ = Φ(τ̄_s), δ̂, and the drive damping's
+        # give α(φ − φ̄); zeros without them
+        self.drive = log.topic("/drive", [("t", 1), ("tau_s_hat", n), ("phi_hat", n), ("delta_hat", n),
+                                          ("drive_damping", n)], "vdcsim/msg/DriveEstimate")
         self.plant_topic = log.topic("/plant", [("t", 1), ("kinetic", 1), ("potential", 1), ("total", 1),
                                                 ("theta", n), ("deflection", n), ("spring_torque", n),
                                                 ("hysteresis_torque", n)],
@@ -326,7 +327,8 @@ class RecordWriter:
                 self.joints.channel: [0, *range(1 + at["qd"].start, 1 + at["qdot_A"].stop), *error],
                 self.torques.channel: [0, *col("tau"), *diag("tau_star"), *tau_a, *applied],
                 self.stability.channel: [0, *(c for x in ("nu_A", "nu_C", "nu_joint", "nu_m") for c in diag(x)), nu],
-                self.drive.channel: [0, *(c for x in ("tau_s_hat", "phi_hat", "delta_hat") for c in diag(x))]}
+                self.drive.channel: [0, *(c for x in ("tau_s_hat", "phi_hat", "delta_hat", "drive_damping")
+                                        for c in diag(x))]}
         for k, topic in enumerate(self.adaptation):
             take[topic.channel] = [0, *(1 + self.row.diag.start + k * nd + _AT[x] for x in ESTIMATES)]
         self._take = take
