@@ -314,6 +314,9 @@ def test_the_messages_are_declared_once_in_the_variable_tables():
     ({"compliance.mode": 1, "drive.T1": 3.0}, "drive.T1 = 3 and T2 = 2 must satisfy 0 < T1 < T2"),
     ({"compliance.mode": 2, "drive.K2": 0.0}, "drive.K1, K2, K3 = 10000, 0, 10000 must be > 0"),
     ({"compliance.mode": 2, "compliance.omega_c": -1.0}, "compliance.omega_c = -1 must be > 0"),
+    ({"compliance.mode": 2, "compliance.omega_d": 0.0}, "compliance.omega_d = 0 must be > 0"),
+    ({"compliance.mode": 1, "compliance.alpha": 5.0}, "compliance.alpha = 5 needs compliance.mode = 2 (dual)"),
+    ({"compliance.mode": 2, "compliance.alpha": -1.0}, "compliance.alpha = -1 must be >= 0"),
 ])
 def test_bad_module_parameters_are_refused_by_name(fmus, fmi, change, message):
     with FMUInstance(fmus[("vdc_module", fmi)], "bad") as fmu, \
