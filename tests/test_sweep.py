@@ -154,3 +154,14 @@ def test_ctrl_c_ends_a_sweep_with_one_line_keeping_its_finished_runs_and_no_proc
     rows = table.read_text().splitlines()
     assert 3 <= len(rows) < 41 and all(",ok," in r for r in rows[1:])
     assert left_in_session(proc.pid) == []  # the workers and what they started end with the cluster
+
+
+@pytest.mark.parametrize("name", sorted(p.name for p in (Path(__file__).resolve().parent.parent / "scenarios")
+                                        .glob("network_study*.yaml")))
+def test_every_run_of_a_shipped_sweep_is_a_valid_scenario(name):
+    path = Path(__file__).resolve().parent.parent / "scenarios" / name
+    sw = load_sweep(path)
+    runs = plan(sw)
+    assert len(runs) == len({run_id(o) for o in runs}) > 1
+    for overrides in runs:
+        load_scenario(path.parent / sw.base, [f"{k}={v}" for k, v in {**sw.set, **overrides}.items()])
