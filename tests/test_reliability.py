@@ -1,5 +1,6 @@
 """Reliability: faulty FMUs, interrupted and killed runs, reproducible builds and runs."""
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -18,6 +19,7 @@ from tests.support.scenarios import scenario, write
 from fmus import variables
 from fmus.build import HERE, build_all, build_fmu
 from orchestrator.cosim.loop import RunFailed
+from orchestrator.fmi.fmu_cache import default_fmu
 from orchestrator.cosim.network import FATES
 from orchestrator.log.runlog import read_metadata, read_topics, recover, summary_of
 from orchestrator.scenario.load import load_scenario
@@ -292,3 +294,20 @@ def test_a_module_that_crashes_or_hangs_inside_a_block_of_periods_in_c_costs_the
     assert summary["messages"] == fates
     assert sum(summary["messages"]["D"].values()) == periods * 3
     assert (summary["messages"]["D"]["delivered"] == periods * 3) == (not network)
+
+
+def test_a_first_runs_compiling_of_the_loops_helpers_is_not_timed_by_the_watchdog(tmp_path, monkeypatch):
+    """The loop's compiled helpers (orchestrator/cosim/native) are built on a run's first use, into the
+    run's FMU folder: the supervisor builds them before it starts the loop, so a slow compiler — here
+    one that waits three watchdog timeouts before it compiles — does not look like a stuck loop."""
+    timeout = round(bound(1.0), 1)
+    fmus = {"master": str(default_fmu("master", 3, 2)), "module": str(default_fmu("module", 3, 2))}  # built first
+    slow = tmp_path / "bin" / "cc"
+    slow.parent.mkdir()
+    slow.write_text(f"#!/bin/sh\nsleep {3 * timeout:g}\nexec {shutil.which('cc') or shutil.which('gcc')} \"$@\"\n")
+    slow.chmod(0o755)
+    monkeypatch.setenv("PATH", f"{slow.parent}{os.pathsep}{os.environ['PATH']}")
+    sc, robot = load_scenario(write(tmp_path, scenario(duration=0.05, fmus=fmus, watchdog={"timeout": timeout})))
+    summary = execute(sc, robot, tmp_path / "run.mcap", fmu_dir=tmp_path / "helpers")
+    assert summary.stopped is None and summary.duration == pytest.approx(0.05)
+    assert len(list((tmp_path / "helpers").glob("vdcsim_loop_*.so"))) == 1  # compiled by this run, slowly

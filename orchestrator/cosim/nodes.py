@@ -26,6 +26,11 @@ from orchestrator.fmi.portmap import port_table, resolve
 from orchestrator.process.activity import Activity
 
 
+def helpers_dir(fmu_dir) -> Path:
+    """Where a run's compiled helpers (native) are built: beside its FMUs."""
+    return Path(fmu_dir) if fmu_dir else DEFAULT_OUT
+
+
 def instances(sc, n: int, paths: dict) -> list[tuple[str, Path]]:
     """Every FMU of the run by its index (0 the master, k module k, n + 1 a plant FMU): its instance
     name and file."""
@@ -80,7 +85,7 @@ class ControllerNetwork:
         makes an FMU instance (FMUInstance's arguments; a distributed run's proxies)."""
         n = self.n = robot.n
         self.activity = activity
-        cache = Path(fmu_dir) if fmu_dir else DEFAULT_OUT
+        cache = helpers_dir(fmu_dir)
         foreign = sc.fmus.master_spec
         name_m = (resolve(foreign.path, "master", n, foreign.mapping)[0] if foreign
                   else {port: port for port in port_table("master", n)})

@@ -35,8 +35,9 @@ from pathlib import Path
 
 import numpy as np
 
-from orchestrator.cosim import handover
+from orchestrator.cosim import handover, native
 from orchestrator.cosim.monitor import Monitor, RunFailed, Summary, empty_state, summary_of
+from orchestrator.cosim.nodes import helpers_dir
 from orchestrator.log.runlog import LogWriterFailed, RunLog
 from orchestrator.process import interrupts
 from orchestrator.process.activity import Activity, describe
@@ -411,6 +412,7 @@ class Supervisor:
         # processes; the folder the loop unpacks its FMUs into, removed here however the loop ends
         n = self.robot.n
         _remove_stale_scratch()
+        native.build(helpers_dir(self.fmu_dir))  # before the watchdog times the loop's set-up
         with tempfile.TemporaryFile() as shared, tempfile.TemporaryDirectory(prefix=f"{SCRATCH}{os.getpid()}-") as \
                 scratch:
             shared.truncate(handover.size(n))

@@ -48,6 +48,14 @@ def _library(cache: Path, python: bool = False) -> ctypes.CDLL | None:
     return ctypes.PyDLL(str(lib)) if python else ctypes.CDLL(str(lib))
 
 
+def build(cache: Path) -> None:
+    """Both libraries compiled into cache where they are not yet (quietly: without a compiler the
+    loop notices it): a run's supervisor calls it before it starts the loop, so that a first run's
+    compiling is not the loop's set-up its watchdog times."""
+    _library(cache)
+    _library(cache, python=True)
+
+
 def _function(cache: Path, name: str, python: bool = False):
     """One entry point of tick.c (or loop.c), returning int (the failed call's index, or -1)."""
     lib = _library(cache, python)
