@@ -20,7 +20,8 @@ def test_the_gain_is_twice_the_ratio_times_the_drives_frequency_with_its_rotor_h
     Pinocchio's joint-space inertia (CRBA, no armature) at a random pose."""
     robot = generated_robot(n, seed)
     q0 = rng.uniform(-1, 1, n)
-    J = np.diag(pin.crba(build(robot), build(robot).createData(), q0))
+    model = build(robot)
+    J = np.diag(pin.crba(model, model.createData(), q0))
     K1 = np.array([m.harmonic_drive.K1 for m in robot.modules])
     assert damping_gains(DriveDamping(ratio=0.4), robot, q0) == pytest.approx(0.8 * np.sqrt(K1 / J), rel=1e-9)
     assert damping_gains(DriveDamping(gain=[10.0 * k for k in range(n)]), robot, q0) == pytest.approx(10.0 * np.arange(n))

@@ -14,6 +14,7 @@ import yaml
 from orchestrator.apps.sweep import plan, load_sweep, run_id
 from orchestrator.scenario.load import load_scenario
 from orchestrator.supervision.run import execute
+from tests.support.checks import ROOT
 from tests.support.pace import bound
 from tests.support.waiting import left_in_session, until
 from tests.support.scenarios import scenario, write
@@ -156,10 +157,9 @@ def test_ctrl_c_ends_a_sweep_with_one_line_keeping_its_finished_runs_and_no_proc
     assert left_in_session(proc.pid) == []  # the workers and what they started end with the cluster
 
 
-@pytest.mark.parametrize("name", sorted(p.name for p in (Path(__file__).resolve().parent.parent / "scenarios")
-                                        .glob("network_study*.yaml")))
+@pytest.mark.parametrize("name", sorted(p.name for p in (ROOT / "scenarios").glob("network_study*.yaml")))
 def test_every_run_of_a_shipped_sweep_is_a_valid_scenario(name):
-    path = Path(__file__).resolve().parent.parent / "scenarios" / name
+    path = ROOT / "scenarios" / name
     sw = load_sweep(path)
     runs = plan(sw)
     assert len(runs) == len({run_id(o) for o in runs}) > 1

@@ -204,8 +204,8 @@ def _gain_problems(sc: Scenario, robot: Robot) -> list:
     rates += [(("controller", key, "bandwidth"), np.array([K.bandwidth]), f"the bandwidth of {key}")
               for key, K in (("K_A", c.K_A), ("K_C", c.K_C)) if isinstance(K, Bandwidth)]
     if (damping := c.compliance.damping) is not None:
-        loc, alpha = ("controller", "compliance", "damping", "gain" if damping.gain is not None else "ratio"), \
-            damping_gains(damping, robot, np.zeros(robot.n))
+        loc = ("controller", "compliance", "damping", "gain" if damping.gain is not None else "ratio")
+        alpha = damping_gains(damping, robot, desired(sc, robot.n)(0.0)[0])  # at the pose the run starts in, as the run computes it
         if (bad := np.flatnonzero(~(alpha >= 0))).size:
             out.append((loc, f"joint {bad[0] + 1}: α = {alpha[bad[0]]:g} 1/s; the drive damping's gain must be at "
                              "least 0"))
