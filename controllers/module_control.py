@@ -91,17 +91,18 @@ class Compliance:
     omega_c: float = 20.0  # 1/s, the complementary filter's crossover (dual)
     tau_s0: float = 0.0  # N m, τ̄_s at the start: the holding torque of the start pose
     alpha: float = 0.0  # 1/s, the drive damping's gain (dual; 0: off)
-    omega_d: float = 3.0  # 1/s, the low-pass φ̄ of the measured wind-up (dual)
+    omega_d: float = 10.0  # 1/s, the corner of the measured wind-up's second-order high-pass (dual)
+    J: float = 0.0  # kg m², the link side's inertia: the wind-up J q̈_kd / K1 the desired motion needs is not damped
 
 
 @dataclass(frozen=True)
 class DriveEstimate:
     """The state of the link-angle estimate: τ̄_s (N m), the deflection correction δ̂ (rad) and the
-    measured wind-up's low-pass φ̄ (rad)."""
+    drive damping's two low-passes φ̄₁, φ̄₂ (rad) of its high-pass."""
 
     tau_s: float = 0.0
     delta: float = 0.0
-    phi_bar: float = 0.0
+    phi_bar: tuple[float, float] = (0.0, 0.0)
 
 
 def deflection_law(drive: Stiffness, tau):
@@ -126,34 +127,45 @@ def link_angle_estimate(theta, de: DriveEstimate, c: Compliance):
     return theta - deflection_estimate(de, c) - de.delta
 
 
-def seeded_drive(de: DriveEstimate, theta, q_link, c: Compliance) -> DriveEstimate:
+def wind_up(theta, q_link, qd_ddot, c: Compliance) -> float:
+    """φ_e = θ − q_link − J q̈_kd / K1: the wind-up the encoders measure less what the desired motion's
+    acceleration needs."""
+    return theta - q_link - c.J * qd_ddot / c.drive.K1
+
+
+def seeded_drive(de: DriveEstimate, theta, q_link, qd_ddot, c: Compliance) -> DriveEstimate:
     """The estimate before the first step: dual starts δ̂ where its filter would settle on the first
     reading, θ − Φ(τ̄_s) − q_link (so q̂ = q_link at the start), not at a stiffness model's error, and
-    φ̄ at the wind-up it reads, θ − q_link (no damping at the start)."""
+    the damping's high-pass at rest on the reading (φ̄₁ = φ_e, φ̄₂ = 0: no give at the start)."""
     if c.mode != "dual":
         return de
-    return DriveEstimate(de.tau_s, theta - deflection_law(c.drive, de.tau_s) - q_link, theta - q_link)
+    return DriveEstimate(de.tau_s, theta - deflection_law(c.drive, de.tau_s) - q_link,
+                         (wind_up(theta, q_link, qd_ddot, c), 0.0))
 
 
-def drive_damping(theta, q_link, de: DriveEstimate, c: Compliance) -> float:
-    """α(φ − φ̄): the rate the motor gives way by at the wind-up φ = θ − q_link the two encoders
-    measure, above its low-pass φ̄ (docs/drive-damping.md); 0 without a link encoder."""
-    return c.alpha * (theta - q_link - de.phi_bar) if c.mode == "dual" else 0.0
+def drive_damping(theta, q_link, qd_ddot, de: DriveEstimate, c: Compliance) -> float:
+    """α φ̃, φ̃ = φ_e − φ̄₁ − φ̄₂: φ_e through the second-order high-pass s²/(s + ω_d)², the rate the
+    joint gives way by — in its own loop and, sent up in A, in the master's (1) (docs/drive-damping.md);
+    0 without a link encoder."""
+    if c.mode != "dual":
+        return 0.0
+    return c.alpha * (wind_up(theta, q_link, qd_ddot, c) - de.phi_bar[0] - de.phi_bar[1])
 
 
-def filter_drive(de: DriveEstimate, theta, q_link, tau_a, d_hat, c: Compliance, dt: float) -> DriveEstimate:
+def filter_drive(de: DriveEstimate, theta, q_link, qd_ddot, tau_a, d_hat, c: Compliance, dt: float) -> DriveEstimate:
     """One step of the exact first-order holds: τ̄_s → τ̂_s = τ_ak + d̂ at ω_f (the flexspline carries
     what the link needs, τ_a, and what the joint loop has found missing, d̂); δ̂ → θ − Φ(τ̄_s) − q_link
-    at ω_c (dual: the link encoder corrects the stiffness model's error at low frequency); φ̄ → θ − q_link
-    at ω_d (dual)."""
+    at ω_c (dual: the link encoder corrects the stiffness model's error at low frequency); at ω_d
+    φ̄₁ → φ_e and φ̄₂ → φ_e − φ̄₁ (dual)."""
     if c.mode == "none":
         return de
     delta, phi_bar = de.delta, de.phi_bar
     if c.mode == "dual":
         delta += -np.expm1(-c.omega_c * dt) * (theta - deflection_law(c.drive, de.tau_s) - q_link - delta)
-        phi_bar += -np.expm1(-c.omega_d * dt) * (theta - q_link - phi_bar)
+        g, hp = -np.expm1(-c.omega_d * dt), wind_up(theta, q_link, qd_ddot, c) - phi_bar[0]
+        phi_bar = (float(phi_bar[0] + g * hp), float(phi_bar[1] + g * (hp - phi_bar[1])))
     tau_s = de.tau_s + -np.expm1(-c.omega_f * dt) * (tau_a + d_hat - de.tau_s)
-    return DriveEstimate(float(tau_s), float(delta), float(phi_bar))
+    return DriveEstimate(float(tau_s), float(delta), phi_bar)
 
 
 @dataclass(frozen=True)

@@ -13,9 +13,10 @@ from .stability import nu_joint, nu_link
 
 
 def communication_B(chain: kin.Chain, lam: float, q, qdot, qd, qd_dot, qd_ddot, seq: int = 0,
-                    t0: float = 0.0) -> list[mc.BMessage]:
-    """Step 2 after Communication A: (1)–(7), §5.1 and C_kR_I g, packed per slave (step 3)."""
-    qdot_r = kin.required_joint_velocity(qd, qd_dot, q, lam)  # (1)
+                    t0: float = 0.0, give=0.0) -> list[mc.BMessage]:
+    """Step 2 after Communication A: (1)–(7), §5.1 and C_kR_I g, packed per slave (step 3); give: the
+    rates the joints give way by (their drive damping), which A carries."""
+    qdot_r = kin.required_joint_velocity(qd, qd_dot, q, lam) - np.asarray(give)  # (1)
     qddot_r = kin.required_joint_acceleration(qd_dot, qd_ddot, qdot, lam)
     V = kin.velocities(chain, q, qdot)  # (2)–(4)
     Vr = kin.velocities(chain, q, qdot_r)  # (5)–(7)
@@ -76,6 +77,7 @@ class _Sample:
     t: float
     q: float
     qdot: float
+    give: float
 
 
 class ModuleNode:
@@ -108,17 +110,22 @@ class ModuleNode:
         p = int(np.floor(self.time / self.s.T + 1e-9))
         if self.samples and self.samples[-1].period == p:
             return self.samples[-1]
-        return _Sample(p, p * self.s.T, self.q_hat(), self.qdot)
+        return _Sample(p, p * self.s.T, self.q_hat(), self.qdot, self.give())
 
     @property
     def drive(self) -> mc.DriveEstimate:
-        return self._drive if self.started else mc.seeded_drive(self._drive, self.q, self.q_link, self.s.compliance)
+        return self._drive if self.started else mc.seeded_drive(self._drive, self.q, self.q_link, self._qd_ddot(),
+                                                                self.s.compliance)
 
     def q_hat(self) -> float:
         return mc.link_angle_estimate(self.q, self.drive, self.s.compliance)
 
     def give(self) -> float:
-        return mc.drive_damping(self.q, self.q_link, self.drive, self.s.compliance)
+        return mc.drive_damping(self.q, self.q_link, self._qd_ddot(), self.drive, self.s.compliance)
+
+    def _qd_ddot(self) -> float:
+        """q̈_kd as B carried it (0 before the first B)."""
+        return self.B.qd_ddot if self.link is not None else 0.0
 
     def _commit_sample(self) -> None:
         now = self._current_sample()
@@ -152,7 +159,7 @@ class ModuleNode:
         C_Vr, C_V = (self.B.C_Vr, self.B.C_V) if link else (zeros6, zeros6)
         dV_A, dV_C = A_Vr - A_V, C_Vr - C_V
         out = {
-            "A.q": self._current_sample().q, "A.qdot": self._current_sample().qdot,
+            "A.q": self._current_sample().q, "A.qdot": self._current_sample().qdot, "A.give": self._current_sample().give,
             "C.A_Fstar_r": link.A_Fstar_r if link else zeros6, "C.C_Fstar_r": link.C_Fstar_r if link else zeros6,
             "tau": mc.joint_torque(tau_star, self.tau_a), "tau_star": tau_star, "qdot_r": qdot_r, "qddot_r": qddot_r,
             "theta_hat_A": self.est.theta_A, "theta_hat_C": self.est.theta_C, "I_m_hat": self.est.I_m,
@@ -184,5 +191,6 @@ class ModuleNode:
             self.est = mc.adapt_joint(self.est, qdot_r, self.qdot, qddot_r, self.s.adaptation, dt)
             if self.link is not None:
                 self.est = mc.adapt_links(self.est, self.link, self.s.adaptation, dt)
-            self._drive = mc.filter_drive(self._drive, self.q, self.q_link, self.tau_a, d_hat, self.s.compliance, dt)
+            self._drive = mc.filter_drive(self._drive, self.q, self.q_link, self._qd_ddot(), self.tau_a, d_hat,
+                                          self.s.compliance, dt)
         self.time += h

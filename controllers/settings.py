@@ -42,16 +42,18 @@ class FrictionCompensation(Strict):
 
 
 class DriveDamping(Strict):
-    """The drive damping of dual (docs/drive-damping.md): the motor's required rate gives way by
-    α_k(φ − φ̄), φ the wind-up the two encoders measure and φ̄ its low-pass. α_k given per joint, or
-    from the robot's data: α_k = 2 ratio ω_k, ω_k = √(K1_k / J_k) the drive's frequency with its rotor
-    held, J_k the link-side inertia about the joint at the start pose — the ratio the link's mode would
-    have on a motor that followed its required rate exactly (the friction and the loops take some)."""
+    """The drive damping of dual (docs/drive-damping.md): each joint's required rate (1) — its own loop's
+    and the master's, which A carries it to — gives way by α_k φ̃_k, φ̃ the second-order high-pass at
+    ω_d of the wind-up the two encoders measure less J_k q̈_kd / K1_k, what the desired motion's
+    acceleration needs. α_k given per joint, or from the robot's data: α_k = 2 ratio ω_k, ω_k =
+    √(K1_k / J_k) the drive's frequency with its rotor held, J_k the link-side inertia about the joint
+    at the start pose — the ratio the link's mode would have on a motor that followed its required
+    rate exactly (the friction, the loops and the arm's other joints take some)."""
 
     ratio: Optional[Positive] = Field(None, description="the damping ratio α_k = 2 ratio ω_k aims at")
     gain: Optional[PerJoint] = Field(None, description="α_k itself, one value or one per joint, 1/s (≥ 0)")
-    corner: Positive = Field(3.0, description="ω_d, the low-pass φ̄ of the measured wind-up (the static wind-up "
-                                              "it leaves alone), 1/s")
+    corner: Positive = Field(10.0, description="ω_d, the corner of the wind-up's second-order high-pass (the "
+                                               "static wind-up and the motion's slow one it leaves alone), 1/s")
 
     @model_validator(mode="after")
     def _one_gain(self):
@@ -120,28 +122,33 @@ def _bounds(truth, width, floor):
     return truth - width * np.abs(truth) - floor, truth + width * np.abs(truth) + floor
 
 
+def link_inertia(robot: Robot, q0) -> np.ndarray:
+    """J_k = M_kk(q0) − N_k² J_mk: the link side's inertia about joint k with every other joint held."""
+    return np.diag(joint_inertia(robot, q0)) - [m.joint.I_m for m in robot.modules]
+
+
 def damping_gains(d: DriveDamping, robot: Robot, q0) -> np.ndarray:
-    """α_k: given, or 2 ratio √(K1_k / J_k) with J_k = M_kk(q0) − N_k² J_mk, the link side's inertia about
-    joint k with every other joint held (the drive's catalog K1, not the controller's scaled model)."""
+    """α_k: given, or 2 ratio √(K1_k / J_k) (link_inertia; the drive's catalog K1, not the controller's
+    scaled model)."""
     if d.gain is not None:
         return per_joint(d.gain, robot.n)
-    J = np.diag(joint_inertia(robot, q0)) - [m.joint.I_m for m in robot.modules]
     with np.errstate(divide="ignore"):  # a link without inertia: α = inf, which the scenario's checks refuse
-        return 2 * d.ratio * np.sqrt([m.harmonic_drive.K1 for m in robot.modules] / J)
+        return 2 * d.ratio * np.sqrt([m.harmonic_drive.K1 for m in robot.modules] / link_inertia(robot, q0))
 
 
 def compliance(c: Compliance, robot: Robot, holding, q0) -> list[mc.Compliance]:
     """Each module's link-angle estimate: its drive's law with K scaled by stiffness_scale, τ̄_s from
-    the holding torque; and its drive damping's gain."""
+    the holding torque; and its drive damping's gain and link-side inertia."""
     if c.mode == "none":
         return [mc.Compliance()] * robot.n
-    alpha = damping_gains(c.damping, robot, q0) if c.damping is not None else np.zeros(robot.n)
-    omega_d = c.damping.corner if c.damping is not None else mc.Compliance.omega_d
+    d = c.damping
+    alpha, J = (damping_gains(d, robot, q0), link_inertia(robot, q0)) if d else (np.zeros(robot.n), np.zeros(robot.n))
+    omega_d = d.corner if d else mc.Compliance.omega_d
     out = []
-    for mod, tau, a in zip(robot.modules, holding, alpha):
+    for mod, tau, a, j in zip(robot.modules, holding, alpha, J):
         hd, s = mod.harmonic_drive, c.stiffness_scale
         drive = mc.Stiffness(s * hd.K1, s * hd.K2, s * hd.K3, hd.T1, hd.T2)
-        out.append(mc.Compliance(c.mode, drive, c.omega_f, c.omega_c, float(tau), float(a), omega_d))
+        out.append(mc.Compliance(c.mode, drive, c.omega_f, c.omega_c, float(tau), float(a), omega_d, float(j)))
     return out
 
 

@@ -35,7 +35,7 @@ def close(a, b, rel=1e-12):
 
 
 # -- master ---------------------------------------------------------------------------------------
-MASTER_IN = (["seq", "t0"] + [f"A[{k}].{x}" for x in ("q", "qdot") for k in range(1, N + 1)]
+MASTER_IN = (["seq", "t0"] + [f"A[{k}].{x}" for x in ("q", "qdot", "give") for k in range(1, N + 1)]
              + [f"traj[{k}].{x}" for x in ("qd", "qd_dot", "qd_ddot") for k in range(1, N + 1)])
 MASTER_C = [f"C[{k}].{x}[{i}]" for k in range(1, N + 1) for x in ("A_Fstar_r", "C_Fstar_r") for i in range(1, 7)]
 
@@ -53,9 +53,9 @@ def test_master_fmu_equals_reference(fmus, fmi):
     out_D = [f"D[{k}].tau_a" for k in range(1, N + 1)]
     for step in range(200):
         t0 = step * 1e-3
-        q, qdot, qd, qd_dot, qd_ddot = (rng.uniform(-3, 3, N) for _ in range(5))
-        fmu.set(MASTER_IN, [step + 1, t0, *q, *qdot, *qd, *qd_dot, *qd_ddot])
-        B = communication_B(chain, 40.0, q, qdot, qd, qd_dot, qd_ddot)
+        q, qdot, give, qd, qd_dot, qd_ddot = (rng.uniform(-3, 3, N) for _ in range(6))
+        fmu.set(MASTER_IN, [step + 1, t0, *q, *qdot, *give, *qd, *qd_dot, *qd_ddot])
+        B = communication_B(chain, 40.0, q, qdot, qd, qd_dot, qd_ddot, give=give)
         got = fmu.get(out_B).reshape(N, 3)
         assert np.all(got[:, 0] == step + 1) and np.all(got[:, 1] == t0)
         assert close(got[:, 2], [b.qdot_r for b in B])
@@ -70,7 +70,7 @@ def test_master_fmu_equals_reference(fmus, fmi):
 
 
 # -- module controller -----------------------------------------------------------------------------
-MODULE_OUT = ["A.q", "A.qdot", *names("C.A_Fstar_r", 6), *names("C.C_Fstar_r", 6), "tau", "tau_star", "qdot_r",
+MODULE_OUT = ["A.q", "A.qdot", "A.give", *names("C.A_Fstar_r", 6), *names("C.C_Fstar_r", 6), "tau", "tau_star", "qdot_r",
               "qddot_r", *names("theta_hat_A", 13), *names("theta_hat_C", 13), "I_m_hat", "d_hat",
               *names("s_A", 13), *names("s_C", 13), *names("dV_A", 6), *names("dV_C", 6), "dqdot",
               "q_hat", "tau_s_hat", "phi_hat", "delta_hat", "drive_damping", "nu_A", "nu_C", "nu_joint", "nu_m"]
@@ -294,7 +294,8 @@ def test_the_messages_are_declared_once_in_the_variable_tables():
             assert set(ports.master_names(kind, k)) <= master, kind
         assert all(module[name].causality == ("output" if kind in "AC" else "input")
                    for name in ports.module_names(kind))
-    assert ports.SENSORS[:2] == ports.FIELDS["A"] == ["q", "qdot"] and module[ports.TORQUE].causality == "output"
+    assert ports.SENSORS[:2] == ports.FIELDS["A"][:2] == ["q", "qdot"] and module[ports.TORQUE].causality == "output"
+    assert ports.FIELDS["A"][2:] == [ports.GIVE] and ports.words("A", give=False) == 2
     assert ports.SENSORS == list(SENSORS)
     assert {name.split("[")[0] for name in ports.FIELDS["B"]} == {f.name for f in fields(mc.BMessage)}
     assert ports.DIAGNOSTICS[0] == "tau_star" and all(module[d].causality == "output" for d in ports.DIAGNOSTICS)
@@ -317,6 +318,7 @@ def test_the_messages_are_declared_once_in_the_variable_tables():
     ({"compliance.mode": 2, "compliance.omega_d": 0.0}, "compliance.omega_d = 0 must be > 0"),
     ({"compliance.mode": 1, "compliance.alpha": 5.0}, "compliance.alpha = 5 needs compliance.mode = 2 (dual)"),
     ({"compliance.mode": 2, "compliance.alpha": -1.0}, "compliance.alpha = -1 must be >= 0"),
+    ({"compliance.mode": 2, "compliance.J": -0.5}, "compliance.J = -0.5 must be >= 0"),
 ])
 def test_bad_module_parameters_are_refused_by_name(fmus, fmi, change, message):
     with FMUInstance(fmus[("vdc_module", fmi)], "bad") as fmu, \

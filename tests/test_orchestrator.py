@@ -99,10 +99,10 @@ def python_closed_loop(sc, robot):
                 node.q, node.qdot, node.q_link = q[k], qdot[k], q_link[k]
             if j == 0:
                 q_log.append(plant.outputs().q)
-                A = np.array([[nd.evaluate()["A.q"], nd.out["A.qdot"]] for nd in nodes])
+                A = np.array([[nd.evaluate()["A.q"], nd.out["A.qdot"], nd.out["A.give"]] for nd in nodes])
                 qd, qd_dot, qd_ddot = des(t0)
                 B = ref.communication_B(chain, sc.controller.lambda_, A[:, 0], A[:, 1], qd, qd_dot, qd_ddot,
-                                        p + 1, t0)
+                                        p + 1, t0, give=A[:, 2])
                 for node, b in zip(nodes, B):
                     node.B = b
                 C = [nd.evaluate() for nd in nodes]
@@ -119,10 +119,13 @@ RIGID, COMPLIANT = {"variant": "rigid"}, {"variant": "compliant", "encoder": {"s
 
 @pytest.mark.slow
 @pytest.mark.parametrize("slave_rate, plant, compliance", [
-    (1000, RIGID, "none"), (10000, RIGID, "none"), (10000, COMPLIANT, "deflection"), (10000, COMPLIANT, "dual")])
+    (1000, RIGID, "none"), (10000, RIGID, "none"), (10000, COMPLIANT, "deflection"), (10000, COMPLIANT, "dual"),
+    (10000, COMPLIANT, "damped")])
 def test_ideal_network_matches_an_all_python_run(tmp_path, fmu_cache, slave_rate, plant, compliance):
+    """damped: dual with the drive damping, whose give A carries into the master's (1)."""
+    mode = {"mode": "dual", "damping": {"ratio": 0.4}} if compliance == "damped" else {"mode": compliance}
     sc, robot = load(tmp_path, duration=0.3, rates={"master": 1000, "slave": slave_rate}, plant=plant,
-                     controller={"compliance": {"mode": compliance}})
+                     controller={"compliance": mode})
     out = tmp_path / "run.mcap"
     execute(sc, robot, out, fmu_dir=fmu_cache)
     q_cosim = read_topics(out)["/joints"]["q"]

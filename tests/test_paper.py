@@ -10,7 +10,8 @@ from orchestrator.cosim.loop import RunFailed
 from orchestrator.log.runlog import read_topics
 from orchestrator.scenario.load import load_scenario
 from orchestrator.supervision.run import execute
-from controllers.settings import damping_gains, module_settings
+from controllers.settings import module_settings
+from orchestrator.scenario.model import desired
 
 pytestmark = pytest.mark.slow  # closed-loop runs and subprocesses: pytest -m 'not slow' skips them
 
@@ -59,14 +60,16 @@ PUBLISHED = {
                                            "peak_torque": [1.325, 8.296, 1.339]},
     "paper_3module_compliant_dual": {"max_error": [22.98, 56.77, 37.73], "rms_error": [4.65, 5.53, 4.58],
                                      "peak_torque": [1.350, 8.204, 1.339]},
-    "paper_3module_compliant_damped": {"max_error": [37.53, 53.68, 44.97], "rms_error": [16.07, 6.24, 10.28],
-                                       "peak_torque": [1.320, 7.880, 1.360]},
+    "paper_3module_compliant_damped": {"max_error": [23.95, 46.99, 38.54], "rms_error": [6.26, 5.25, 14.92],
+                                       "peak_torque": [1.312, 7.947, 1.338]},
     "paper_3module_compliant_real_drives": {"max_error": [201.45, 233.70, 310.44],
                                             "rms_error": [68.01, 78.91, 101.93], "peak_torque": [1.323, 8.258, 1.360]},
     "paper_3module_compliant_reversing": {"max_error": [623.85, 247.66, 358.41], "rms_error": [159.10, 104.72, 146.36],
                                           "peak_torque": [8.187, 8.258, 1.525]},
     "arm_5module_twisted_dual": {"max_error": [870.46, 395.56, 303.82, 59.58, 109.28]},
     "arm_6module_twisted_dual": {"max_error": [56.84, 66.95, 33.97, 156.47, 31.70, 2.63]},
+    "arm_5module_twisted_damped": {"max_error": [96.11, 52.13, 77.95, 34.42, 11.13]},
+    "arm_6module_twisted_damped": {"max_error": [78.46, 52.65, 26.01, 127.16, 33.49, 5.75]},
     "arm_5module": {"max_error": [2.285, 77.06, 63.79, 55.61, 2.330], "rms_error": [0.8747, 12.14, 8.570, 7.043, 0.4094],
                     "peak_torque": [2.589, 36.32, 13.31, 3.489, 0.9079]},
 }
@@ -237,22 +240,46 @@ def test_the_drive_damping_lifts_every_drive_mode_of_the_paper_arm_to_0_2(run, o
     assert np.abs(d["/drive"]["drive_damping"]).max() > 1e-4 and not np.any(plain["/drive"]["drive_damping"])
 
 
-def test_the_logged_give_is_alpha_times_the_wind_up_above_its_low_pass(run):
-    """/drive's drive_damping against α(φ − φ̄) worked out from the plant's own wind-up (logged every period,
-    low-passed here at the corner by the exact hold of its 1 kHz samples): the same to the 1 % the
-    controller's 10 kHz filtering of its encoders' readings leaves."""
+@pytest.mark.parametrize("n", [5, 6])
+@pytest.mark.parametrize("scale", [0.8, 1.0, 1.2])
+def test_the_drive_damping_lifts_the_twisted_arms_shared_drive_modes_to_0_2(run, n, scale):
+    """The arms nobody tuned for: their drive modes are the whole arm's (every joint at one frequency),
+    which the gives damp together through the master's required velocities. Every joint's two strongest
+    modes at rest ζ ≥ 0.2 with the stiffness model 20 % off either way, and the link closer than without
+    the damping (without it, at the same ω_f, the modes ring at ζ < 0.1)."""
+    damped, d, sc, _ = run(f"arm_{n}module_twisted_damped", f"controller.compliance.stiffness_scale={scale}")
+    plain, p, _, _ = run(f"arm_{n}module_twisted_damped", f"controller.compliance.stiffness_scale={scale}",
+                         "controller.compliance.damping=null")
+    found, rings = (drive_modes(x, after=sc.trajectory.duration) for x in (d, p))
+    print(f"\n{n} modules, stiffness ×{scale}: max |e| µrad", damped.max_error * 1e6, "without:",
+          plain.max_error * 1e6, " modes (Hz, ζ):", [[(round(m.frequency, 1), round(m.damping, 3)) for m in j]
+                                                     for j in found], "without:", [round(j[0].damping, 3) for j in rings])
+    assert all(m.damping >= 0.2 for joint in found for m in joint)
+    assert min(j[0].damping for j in rings) < 0.1
+    assert damped.max_error.max() < plain.max_error.max()
+
+
+def test_the_logged_give_is_alpha_times_the_high_passed_wind_up(run):
+    """/drive's drive_damping against α φ̃ worked out from the plant's own wind-up (logged every period):
+    φ − J q̈_d / K1 (q̈_d the trajectory's at each period start, as B carries it; K1 the controller's),
+    through the two first-order high-passes at the corner by the exact hold of its 1 kHz samples — the
+    same to the 1 % the controller's 10 kHz filtering of its encoders' readings leaves."""
     _, d, sc, robot = run("paper_3module_compliant_damped")
     damping = sc.controller.compliance.damping
-    alpha = damping_gains(damping, robot, np.zeros(robot.n))
+    settings = [s.compliance for s in module_settings(sc.controller, robot, sc.T)]
+    alpha, J, K1 = (np.array([getattr(c, x) if x != "K1" else c.drive.K1 for c in settings]) for x in ("alpha", "J", "K1"))
     p, drive = d["/plant"], d["/drive"]
-    phi = p["deflection"]
-    phi_bar = np.empty_like(phi)
-    phi_bar[0] = phi[0]
-    decay = np.exp(-damping.corner * np.diff(p["t"]))
+    qd_ddot = np.array([desired(sc, robot.n)(t)[2] for t in p["t"]])
+    phi = p["deflection"] - J * qd_ddot / K1
+    decay = np.exp(-damping.corner * np.diff(p["t"]))[:, None]
+    lp = np.zeros((2,) + phi.shape)
+    lp[0, 0] = phi[0]
     for i in range(1, len(phi)):
-        phi_bar[i] = phi[i - 1] + decay[i - 1] * (phi_bar[i - 1] - phi[i - 1])
+        hp = phi[i - 1] - lp[0, i - 1]
+        lp[0, i] = lp[0, i - 1] + (1 - decay[i - 1]) * hp
+        lp[1, i] = lp[1, i - 1] + (1 - decay[i - 1]) * (hp - lp[1, i - 1])
     at = np.searchsorted(drive["t"], p["t"])
-    want, got = alpha * (phi - phi_bar), drive["drive_damping"][at]
+    want, got = alpha * (phi - lp[0] - lp[1]), drive["drive_damping"][at]
     assert np.abs(got - want).max() <= 0.01 * np.abs(want).max()
 
 

@@ -425,7 +425,7 @@ def test_libcosim_runs_the_closed_loop_ssp_as_vdcsims_jacobi_coupling_does(name,
     res = vdcsim("export-ssp", SCENARIOS / f"{name}.yaml", "--with-plant", "-o", ssp, *sum((["--set", s] for s in sets), []))
     assert res.returncode == 0, res.stderr
     ssd = read_ssd(str(ssp), validate=True)
-    assert [e.name for e in ssd.system.elements][-1] == "plant" and len(ssd.system.connections) == 126 + 12
+    assert [e.name for e in ssd.system.elements][-1] == "plant" and len(ssd.system.connections) == 129 + 12
     plant_fmu = tmp_path / "plant.fmu"
     plant_fmu.write_bytes(zipfile.ZipFile(ssp).read(f"resources/{name}_plant.fmu"))
     sc, robot = load_scenario(with_plant(tmp_path, name, plant_fmu), sets)

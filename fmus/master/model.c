@@ -47,7 +47,7 @@ void model_evaluate(ModelData *m) {
     memcpy(R_IB, m->base_R, sizeof(R_IB));
     for (k = 0; k < N_MODULES; k++) {
         double C_V[6], C_Vr[6], dC_Vr[6], A_V[6], A_Vr[6], dA_Vr[6], w[6], T_V[6], T_Vr[6], dT_Vr[6];
-        double qdot_r = m->qd_dot[k] + m->lambda_ * (m->qd[k] - m->q[k]);      /* (1) */
+        double qdot_r = m->qd_dot[k] + m->lambda_ * (m->qd[k] - m->q[k]) - m->give[k]; /* (1), less the drive damping's give */
         double qddot_r = m->qd_ddot[k] + m->lambda_ * (m->qd_dot[k] - m->qdot[k]); /* spec §5.1 */
         vdc_velocity_to_child(m->BC_R[k], m->BC_p[k], B_V, C_V);   /* (2) */
         vdc_velocity_to_child(m->BC_R[k], m->BC_p[k], B_Vr, C_Vr); /* (5) */

@@ -95,6 +95,7 @@ int model_check(const ModelData *m, char *msg, size_t len) {
         REQUIRE(m->omega_d > 0, "compliance.omega_d = %g must be > 0", m->omega_d);
     }
     REQUIRE(m->alpha >= 0, "compliance.alpha = %g must be >= 0", m->alpha);
+    REQUIRE(m->J_link >= 0, "compliance.J = %g must be >= 0", m->J_link);
     REQUIRE(m->alpha == 0 || m->compliance_mode == 2,
             "compliance.alpha = %g needs compliance.mode = 2 (dual): the damping reads the link encoder", m->alpha);
     if (check_bounds("theta_A", m->theta_A_lo, m->theta_A_hi, m->theta_A0, 13, msg, len) ||
@@ -141,14 +142,21 @@ static vdc_real correction(const ModelData *m) {
     return m->state.delta;
 }
 
-/* φ̄; before the first step dual's is seeded at the wind-up the encoders read, θ − q_link */
-static vdc_real wind_up_low_pass(const ModelData *m) {
-    return m->state.started ? m->state.phi_bar : m->q - m->q_link;
+/* φ_e = θ − q_link − J q̈_kd / K1: the wind-up the encoders measure less what the desired motion's
+ * acceleration needs (dual) */
+static vdc_real wind_up(const ModelData *m) {
+    return m->q - m->q_link - m->J_link * (m->state.has_B ? m->B_qd_ddot : 0) / m->K1;
 }
 
-/* α(φ − φ̄): the rate the motor gives way by at the measured wind-up φ = θ − q_link (dual) */
+/* the high-pass's two low-pass states; before the first step seeded at the reading, φ̄₁ = φ_e and
+ * φ̄₂ = 0 (no give at the start) */
+static vdc_real wind_up_low_pass(const ModelData *m, int i) {
+    return m->state.started ? m->state.phi_bar[i] : (i == 0 ? wind_up(m) : 0);
+}
+
+/* α φ̃, φ̃ = φ_e − φ̄₁ − φ̄₂ = φ_e through s²/(s + ω_d)²: the rate the joint gives way by (dual) */
 static vdc_real drive_damping(const ModelData *m) {
-    return m->compliance_mode == 2 ? m->alpha * (m->q - m->q_link - wind_up_low_pass(m)) : 0;
+    return m->compliance_mode == 2 ? m->alpha * (wind_up(m) - wind_up_low_pass(m, 0) - wind_up_low_pass(m, 1)) : 0;
 }
 
 /* q̂ = θ − φ̂ − δ̂ (δ̂ = 0 with deflection); none: the encoder's angle as it is */
@@ -156,12 +164,15 @@ static vdc_real link_angle_estimate(const ModelData *m) {
     return m->compliance_mode == 0 ? m->q : m->q - deflection_estimate(m) - correction(m);
 }
 
-/* exact first-order holds: τ̄_s → τ_a + d̂ at ω_f; dual: δ̂ → θ − Φ(τ̄_s) − q_link at ω_c, φ̄ → θ − q_link at ω_d */
+/* exact first-order holds: τ̄_s → τ_a + d̂ at ω_f; dual: δ̂ → θ − Φ(τ̄_s) − q_link at ω_c, and at ω_d
+ * φ̄₁ → φ_e and φ̄₂ → φ_e − φ̄₁ */
 static void filter_drive(ModelData *m, vdc_real d_hat, vdc_real dt) {
     if (m->compliance_mode == 0) return;
     if (m->compliance_mode == 2) {
+        vdc_real g = -vdc_expm1(-m->omega_d * dt), hp = wind_up(m) - m->state.phi_bar[0];
         m->state.delta += -vdc_expm1(-m->omega_c * dt) * (m->q - deflection_estimate(m) - m->q_link - m->state.delta);
-        m->state.phi_bar += -vdc_expm1(-m->omega_d * dt) * (m->q - m->q_link - m->state.phi_bar);
+        m->state.phi_bar[0] += g * hp;
+        m->state.phi_bar[1] += g * (hp - m->state.phi_bar[1]);
     }
     m->tau_s_hat += -vdc_expm1(-m->omega_f * dt) * (m->D_tau_a + d_hat - m->tau_s_hat);
 }
@@ -176,6 +187,7 @@ static Sample current_sample(const ModelData *m) {
     now.t = now.period * m->T;
     now.q = link_angle_estimate(m);
     now.qdot = m->qdot;
+    now.give = drive_damping(m);
     return now;
 }
 
@@ -293,6 +305,7 @@ void model_evaluate(ModelData *m) {
     vdc_real f_r;
     m->A_q = now.q;
     m->A_qdot = now.qdot;
+    m->A_give = now.give;
     if (m->B_seq > s->last_seq) { /* a new Communication B */
         s->has_B = 1;
         s->last_seq = m->B_seq;
@@ -328,7 +341,8 @@ int model_step(ModelData *m, double h, char *msg, size_t len) {
     n = (long)substeps;
     commit_sample(m);
     m->state.delta = correction(m);
-    m->state.phi_bar = wind_up_low_pass(m);
+    m->state.phi_bar[0] = wind_up_low_pass(m, 0);
+    m->state.phi_bar[1] = wind_up_low_pass(m, 1);
     m->state.started = 1;
     if (n < 1) n = 1;
     dt = (vdc_real)(h / n);

@@ -10,7 +10,7 @@
 typedef struct {
     long period; /* -1: none */
     double t;    /* s */
-    vdc_real q, qdot;
+    vdc_real q, qdot, give;
 } Sample;
 
 typedef struct {
@@ -20,7 +20,7 @@ typedef struct {
     int has_B;
     int started;  /* a step was taken: the link-angle estimate runs on its own state */
     vdc_real delta; /* δ̂ of dual, once started */
-    vdc_real phi_bar; /* φ̄ of dual, once started */
+    vdc_real phi_bar[2]; /* φ̄₁, φ̄₂ of dual's drive damping, once started */
 } ModelState;
 
 #endif

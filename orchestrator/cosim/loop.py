@@ -62,7 +62,7 @@ class CoSimulation:
             self.chain = self.plant.chain
             self.fmu_files = fmu_paths(sc, n, fmu_dir)
             self.settings = module_settings(sc.controller, robot, sc.T, q0=qd0)
-            self.net = NetworkModel(sc.network, n, default_rng(sc.seed))
+            self.net = NetworkModel(sc.network, n, default_rng(sc.seed), give=sc.controller.compliance.damping is not None)
             self.monitor = Monitor(robot, sc.divergence.max_error, sc.T)
             self.log, self.periods = log, None  # periods: the PeriodBlock, once built
             if log is not None:

@@ -48,8 +48,8 @@ class Message:
 class NetworkModel:
     """Arrival times for uplink messages (A, C: one frame per module) and downlink broadcasts (B, D)."""
 
-    def __init__(self, net: Network, n: int, rng: np.random.Generator):
-        self.net, self.n, self.rng = net, n, rng
+    def __init__(self, net: Network, n: int, rng: np.random.Generator, give: bool = False):
+        self.net, self.n, self.rng, self.give = net, n, rng, give  # give: A carries the drive damping's
         self.bus = net.latency if isinstance(net.latency, Bus) else None
         self.bus_free = 0.0
         self.table = np.zeros((len(KINDS), len(FATES)), dtype=np.int64)  # messages by kind and fate
@@ -64,7 +64,7 @@ class NetworkModel:
     def bits(self, kind: str, modules: int) -> int:
         word = self.bus.word_bits if self.bus else 64
         header = self.bus.header_bits if self.bus else 0
-        return header + modules * ports.words(kind) * word
+        return header + modules * ports.words(kind, self.give) * word
 
     def _lost(self) -> bool:
         return self.net.loss > 0 and self.rng.random() < self.net.loss

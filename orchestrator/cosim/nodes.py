@@ -181,9 +181,9 @@ class ControllerNetwork:
             self.times[k] = t
 
     def A(self, k: int) -> np.ndarray:
-        """Module k's A; a controller without A outputs sends what its encoder read."""
+        """Module k's A; a controller without A outputs sends what its encoder read, and no give."""
         node = self.ports[k]
-        return node.take(node.A, 2, default=self.sensors[k, :2])
+        return node.take(node.A, ports.words("A"), default=np.r_[self.sensors[k, :2], np.zeros(ports.words("A") - 2)])
 
     def diagnostics(self) -> np.ndarray:
         """Every module's logged diagnostics (n × len(ports.DIAGNOSTICS)); NaN where a controller lacks one."""

@@ -34,6 +34,10 @@ def module_names(message: str) -> list[str]:
     return [f"{message}.{f}" for f in FIELDS[message]]
 
 
-def words(message: str) -> int:
-    """Numbers one module's part of the message carries: its payload on the bus."""
-    return len(FIELDS[message])
+GIVE = "give"  # A's field that a module without the drive damping leaves out of its frame
+
+
+def words(message: str, give: bool = True) -> int:
+    """Numbers one module's part of the message carries: its payload on the bus (A's give only where
+    the modules damp their drives)."""
+    return len([f for f in FIELDS[message] if give or f != GIVE])

@@ -225,7 +225,7 @@ class BlockTicks:
 
 
 class _Cycle(ctypes.Structure):
-    _fields_ = ([(name, ctypes.c_int) for name in ("fmi", "n", "nB", "nC", "nd", "n_cycle", "nBi", "n_cycle_i")]
+    _fields_ = ([(name, ctypes.c_int) for name in ("fmi", "n", "nA", "nB", "nC", "nd", "n_cycle", "nBi", "n_cycle_i")]
                 + [(name, ctypes.c_void_p) for name in ("m_comp", "m_set", "m_get", "m_seti", "m_geti")]
                 + [(name, _POINTERS) for name in ("comp", "set", "get", "seti")]
                 + [(name, _UINTS) for name in ("m_vr_A", "m_vr_cycle", "m_vr_B", "m_vr_C", "m_vr_D", "m_vr_cycle_i",
@@ -261,7 +261,8 @@ class BatchCycle:
         m_B, self._cycle_port = master.port(m_ports["B"]), m_ports["cycle"]
         nd = self.nd = ports_diag.n if ports_diag is not None else 0
         self.nB, self.nBi, self.nC = ports_B.real.n, len(ints(ports_B)), ports_C.n
-        self.A, self.diag, self.B = np.zeros((n, 2)), np.zeros((n, max(nd, 1))), np.zeros((n, self.nB))
+        self.nA = ports_A.n
+        self.A, self.diag, self.B = np.zeros((n, self.nA)), np.zeros((n, max(nd, 1))), np.zeros((n, self.nB))
         self.C, self.D, self.tau = np.zeros((n, self.nC)), np.zeros(n), np.zeros(n)
         self.Bi = np.zeros((n, max(self.nBi, 1)), dtype=integer)
         self._inputs = np.zeros(self._cycle_port.n)  # seq, t0, the trajectory, in the port's order
@@ -282,7 +283,7 @@ class BatchCycle:
                           codes=_codes([(master, f) for f in (act.SET, act.SET, act.GET, act.SET, act.GET)] + [
                               (m, f) for m in modules for f in (act.GET, act.GET, act.SET, act.GET, act.SET, act.GET)]))
         self._ctx = ctypes.pointer(_Cycle(
-            fmi=3 if master.fmi3 else 2, n=n, nB=self.nB, nC=self.nC, nd=nd, n_cycle=self.cycle.size,
+            fmi=3 if master.fmi3 else 2, n=n, nA=self.nA, nB=self.nB, nC=self.nC, nd=nd, n_cycle=self.cycle.size,
             nBi=self.nBi, n_cycle_i=len(ints(self._cycle_port)),
             m_comp=master.fmu.component, m_set=ctypes.cast(master.c.set, ptr).value,
             m_get=ctypes.cast(master.c.get, ptr).value, m_seti=ctypes.cast(master.c.set_int, ptr).value,

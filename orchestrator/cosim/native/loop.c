@@ -189,8 +189,8 @@ int vdcsim_record(const Periods *pp, int i) {
         row[n + k] = desired[n + k];
         row[2 * n + k] = q;
         row[3 * n + k] = qdot;
-        row[4 * n + k] = cc->A[2 * k];
-        row[5 * n + k] = cc->A[2 * k + 1];
+        row[4 * n + k] = cc->A[cc->nA * k];
+        row[5 * n + k] = cc->A[cc->nA * k + 1];
         row[6 * n + k] = tau;
         max_error[k] = maximum(max_error[k], fabs(e)); /* Monitor.period */
         sq_error[k] += e * e;

@@ -194,7 +194,7 @@ static int on_A(State *s, const Event *e) {
     if (e->fate != DELIVERED) s->complete = 0;
     note(s, e);
     if (e->fate == DELIVERED)
-        CYCLE_CALL(cycle_set_failed(cc, 0, cc->m_set, cc->m_comp, cc->m_vr_A + 2 * e->k, 2, cc->A + 2 * e->k), 0);
+        CYCLE_CALL(cycle_set_failed(cc, 0, cc->m_set, cc->m_comp, cc->m_vr_A + cc->nA * e->k, cc->nA, cc->A + cc->nA * e->k), 0);
     if (--s->pending || skipped(s, KIND_B, e->t)) return -1;
     /* step 2: the period's number, t0 and the trajectory, then B */
     memcpy(pp->cycle_in, pp->inputs + s->i * cc->n_cycle, sizeof(double) * cc->n_cycle);
@@ -299,7 +299,7 @@ int vdcsim_network_periods(Periods *pp, const Net *net) {
         for (k = 0; k < n; k++) C_ready[k] = NAN;
         if ((failed = vdcsim_plant_tick(c, t0)) != -1) return failed; /* Exchange.tick, then Messages.start */
         for (k = 0; k < n; k++) {
-            CYCLE_CALL(cycle_get_failed(cc, 5 + 6 * k, cc->get[k], cc->comp[k], cc->vr_A, 2, cc->A + 2 * k), 5 + 6 * k);
+            CYCLE_CALL(cycle_get_failed(cc, 5 + 6 * k, cc->get[k], cc->comp[k], cc->vr_A, cc->nA, cc->A + cc->nA * k), 5 + 6 * k);
             if (cc->nd > 0)
                 CYCLE_CALL(cycle_get_failed(cc, 6 + 6 * k, cc->get[k], cc->comp[k], cc->vr_diag, cc->nd,
                                             cc->diag + cc->nd * k), 6 + 6 * k);

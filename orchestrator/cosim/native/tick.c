@@ -105,11 +105,11 @@ int cycle_geti_failed(const Cycle *c, int i, void *f, void *comp, const unsigned
 int vdcsim_cycle(const Cycle *c) {
     int k, n = c->n, nB = c->nB, nC = c->nC, nd = c->nd;
     for (k = 0; k < n; k++) {
-        if (cycle_get_failed(c, 5 + 6 * k, c->get[k], c->comp[k], c->vr_A, 2, c->A + 2 * k)) return 5 + 6 * k;
+        if (cycle_get_failed(c, 5 + 6 * k, c->get[k], c->comp[k], c->vr_A, c->nA, c->A + c->nA * k)) return 5 + 6 * k;
         if (nd > 0 && cycle_get_failed(c, 6 + 6 * k, c->get[k], c->comp[k], c->vr_diag, nd, c->diag + nd * k))
             return 6 + 6 * k;
     }
-    if (cycle_set_failed(c, 0, c->m_set, c->m_comp, c->m_vr_A, 2 * n, c->A)) return 0;
+    if (cycle_set_failed(c, 0, c->m_set, c->m_comp, c->m_vr_A, c->nA * n, c->A)) return 0;
     if (cycle_set_failed(c, 1, c->m_set, c->m_comp, c->m_vr_cycle, c->n_cycle, c->cycle) ||
         cycle_seti_failed(c, 1, c->m_seti, c->m_comp, c->m_vr_cycle_i, c->n_cycle_i, c->cycle_i))
         return 1;

@@ -50,7 +50,7 @@ typedef int (*geti3_t)(void *, const unsigned *, size_t, int64_t *, size_t);
 /* What a cycle (tick.c: vdcsim_cycle, documented there) needs, set up once: the call per period
  * passes this alone. */
 typedef struct {
-    int fmi, n, nB, nC, nd, n_cycle, nBi, n_cycle_i;
+    int fmi, n, nA, nB, nC, nd, n_cycle, nBi, n_cycle_i;
     void *m_comp, *m_set, *m_get, *m_seti, *m_geti;
     void *const *comp, *const *set, *const *get, *const *seti;
     const unsigned *m_vr_A, *m_vr_cycle, *m_vr_B, *m_vr_C, *m_vr_D, *m_vr_cycle_i, *m_vr_Bi;
