@@ -92,17 +92,19 @@ class Compliance:
     tau_s0: float = 0.0  # N m, τ̄_s at the start: the holding torque of the start pose
     alpha: float = 0.0  # 1/s, the drive damping's gain (dual; 0: off)
     omega_d: float = 10.0  # 1/s, the corner of the measured wind-up's second-order high-pass (dual)
+    omega_g: float = 400.0  # 1/s, the low-pass of the give (dual)
     J: float = 0.0  # kg m², the link side's inertia: the wind-up J q̈_kd / K1 the desired motion needs is not damped
 
 
 @dataclass(frozen=True)
 class DriveEstimate:
-    """The state of the link-angle estimate: τ̄_s (N m), the deflection correction δ̂ (rad) and the
-    drive damping's two low-passes φ̄₁, φ̄₂ (rad) of its high-pass."""
+    """The state of the link-angle estimate: τ̄_s (N m), the deflection correction δ̂ (rad), and the
+    drive damping's two low-passes φ̄₁, φ̄₂ (rad) of its high-pass and its give (rad/s)."""
 
     tau_s: float = 0.0
     delta: float = 0.0
     phi_bar: tuple[float, float] = (0.0, 0.0)
+    give: float = 0.0
 
 
 def deflection_law(drive: Stiffness, tau):
@@ -140,32 +142,35 @@ def seeded_drive(de: DriveEstimate, theta, q_link, qd_ddot, c: Compliance) -> Dr
     if c.mode != "dual":
         return de
     return DriveEstimate(de.tau_s, theta - deflection_law(c.drive, de.tau_s) - q_link,
-                         (wind_up(theta, q_link, qd_ddot, c), 0.0))
+                         (wind_up(theta, q_link, qd_ddot, c), 0.0), de.give)
 
 
-def drive_damping(theta, q_link, qd_ddot, de: DriveEstimate, c: Compliance) -> float:
-    """α φ̃, φ̃ = φ_e − φ̄₁ − φ̄₂: φ_e through the second-order high-pass s²/(s + ω_d)², the rate the
-    joint gives way by — in its own loop and, sent up in A, in the master's (1) (docs/drive-damping.md);
-    0 without a link encoder."""
-    if c.mode != "dual":
-        return 0.0
+def high_passed_give(theta, q_link, qd_ddot, de: DriveEstimate, c: Compliance) -> float:
+    """α φ̃, φ̃ = φ_e − φ̄₁ − φ̄₂: φ_e through the second-order high-pass s²/(s + ω_d)²."""
     return c.alpha * (wind_up(theta, q_link, qd_ddot, c) - de.phi_bar[0] - de.phi_bar[1])
+
+
+def drive_damping(de: DriveEstimate, c: Compliance) -> float:
+    """The rate the joint gives way by — in its own loop and, sent up in A, in the master's (1)
+    (docs/drive-damping.md): α φ̃ low-passed at ω_g; 0 without a link encoder."""
+    return de.give if c.mode == "dual" else 0.0
 
 
 def filter_drive(de: DriveEstimate, theta, q_link, qd_ddot, tau_a, d_hat, c: Compliance, dt: float) -> DriveEstimate:
     """One step of the exact first-order holds: τ̄_s → τ̂_s = τ_ak + d̂ at ω_f (the flexspline carries
     what the link needs, τ_a, and what the joint loop has found missing, d̂); δ̂ → θ − Φ(τ̄_s) − q_link
     at ω_c (dual: the link encoder corrects the stiffness model's error at low frequency); at ω_d
-    φ̄₁ → φ_e and φ̄₂ → φ_e − φ̄₁ (dual)."""
+    φ̄₁ → φ_e and φ̄₂ → φ_e − φ̄₁, and the give → α φ̃ at ω_g (dual)."""
     if c.mode == "none":
         return de
-    delta, phi_bar = de.delta, de.phi_bar
+    delta, phi_bar, give = de.delta, de.phi_bar, de.give
     if c.mode == "dual":
         delta += -np.expm1(-c.omega_c * dt) * (theta - deflection_law(c.drive, de.tau_s) - q_link - delta)
+        give += -np.expm1(-c.omega_g * dt) * (high_passed_give(theta, q_link, qd_ddot, de, c) - give)
         g, hp = -np.expm1(-c.omega_d * dt), wind_up(theta, q_link, qd_ddot, c) - phi_bar[0]
         phi_bar = (float(phi_bar[0] + g * hp), float(phi_bar[1] + g * (hp - phi_bar[1])))
     tau_s = de.tau_s + -np.expm1(-c.omega_f * dt) * (tau_a + d_hat - de.tau_s)
-    return DriveEstimate(float(tau_s), float(delta), phi_bar)
+    return DriveEstimate(float(tau_s), float(delta), phi_bar, float(give))
 
 
 @dataclass(frozen=True)

@@ -121,7 +121,7 @@ class ModuleNode:
         return mc.link_angle_estimate(self.q, self.drive, self.s.compliance)
 
     def give(self) -> float:
-        return mc.drive_damping(self.q, self.q_link, self._qd_ddot(), self.drive, self.s.compliance)
+        return mc.drive_damping(self.drive, self.s.compliance)
 
     def _qd_ddot(self) -> float:
         """q̈_kd as B carried it (0 before the first B)."""

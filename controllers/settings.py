@@ -45,7 +45,7 @@ class DriveDamping(Strict):
     """The drive damping of dual (docs/drive-damping.md): each joint's required rate (1) — its own loop's
     and the master's, which A carries it to — gives way by α_k φ̃_k, φ̃ the second-order high-pass at
     ω_d of the wind-up the two encoders measure less J_k q̈_kd / K1_k, what the desired motion's
-    acceleration needs. α_k given per joint, or from the robot's data: α_k = 2 ratio ω_k, ω_k =
+    acceleration needs, low-passed at ω_g. α_k given per joint, or from the robot's data: α_k = 2 ratio ω_k, ω_k =
     √(K1_k / J_k) the drive's frequency with its rotor held, J_k the link-side inertia about the joint
     at the start pose — the ratio the link's mode would have on a motor that followed its required
     rate exactly (the friction, the loops and the arm's other joints take some)."""
@@ -54,6 +54,8 @@ class DriveDamping(Strict):
     gain: Optional[PerJoint] = Field(None, description="α_k itself, one value or one per joint, 1/s (≥ 0)")
     corner: Positive = Field(10.0, description="ω_d, the corner of the wind-up's second-order high-pass (the "
                                                "static wind-up and the motion's slow one it leaves alone), 1/s")
+    roll_off: Positive = Field(4.0, description="ω_g,k / ω_k, the give's low-pass as a multiple of the drive's "
+                                                "frequency ω_k (its lag at the drive mode offsets the high-pass's lead)")
 
     @model_validator(mode="after")
     def _one_gain(self):
@@ -127,13 +129,18 @@ def link_inertia(robot: Robot, q0) -> np.ndarray:
     return np.diag(joint_inertia(robot, q0)) - [m.joint.I_m for m in robot.modules]
 
 
+def drive_frequency(robot: Robot, J) -> np.ndarray:
+    """ω_k = √(K1_k / J_k): the drive's frequency with its rotor held (the catalog K1, not the
+    controller's scaled model)."""
+    with np.errstate(divide="ignore"):  # a link without inertia: ω = inf, which the scenario's checks refuse
+        return np.sqrt([m.harmonic_drive.K1 for m in robot.modules] / np.asarray(J))
+
+
 def damping_gains(d: DriveDamping, robot: Robot, q0) -> np.ndarray:
-    """α_k: given, or 2 ratio √(K1_k / J_k) (link_inertia; the drive's catalog K1, not the controller's
-    scaled model)."""
+    """α_k: given, or 2 ratio ω_k (drive_frequency at link_inertia)."""
     if d.gain is not None:
         return per_joint(d.gain, robot.n)
-    with np.errstate(divide="ignore"):  # a link without inertia: α = inf, which the scenario's checks refuse
-        return 2 * d.ratio * np.sqrt([m.harmonic_drive.K1 for m in robot.modules] / link_inertia(robot, q0))
+    return 2 * d.ratio * drive_frequency(robot, link_inertia(robot, q0))
 
 
 def compliance(c: Compliance, robot: Robot, holding, q0) -> list[mc.Compliance]:
@@ -144,11 +151,13 @@ def compliance(c: Compliance, robot: Robot, holding, q0) -> list[mc.Compliance]:
     d = c.damping
     alpha, J = (damping_gains(d, robot, q0), link_inertia(robot, q0)) if d else (np.zeros(robot.n), np.zeros(robot.n))
     omega_d = d.corner if d else mc.Compliance.omega_d
+    omega_g = d.roll_off * drive_frequency(robot, J) if d else np.full(robot.n, mc.Compliance.omega_g)
     out = []
-    for mod, tau, a, j in zip(robot.modules, holding, alpha, J):
+    for mod, tau, a, j, g in zip(robot.modules, holding, alpha, J, omega_g):
         hd, s = mod.harmonic_drive, c.stiffness_scale
         drive = mc.Stiffness(s * hd.K1, s * hd.K2, s * hd.K3, hd.T1, hd.T2)
-        out.append(mc.Compliance(c.mode, drive, c.omega_f, c.omega_c, float(tau), float(a), omega_d, float(j)))
+        out.append(mc.Compliance(c.mode, drive, c.omega_f, c.omega_c, float(tau), float(a), omega_d, float(g),
+                                 float(j)))
     return out
 
 

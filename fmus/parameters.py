@@ -42,7 +42,8 @@ def module_parameters(s: ModuleSettings) -> dict[str, float]:
     if c.drive is not None:
         out.update({f"drive.{x}": getattr(c.drive, x) for x in ("K1", "K2", "K3", "T1", "T2")})
     out.update({"compliance.omega_f": c.omega_f, "compliance.omega_c": c.omega_c, "compliance.tau_s0": c.tau_s0,
-                "compliance.alpha": c.alpha, "compliance.omega_d": c.omega_d, "compliance.J": c.J})
+                "compliance.alpha": c.alpha, "compliance.omega_d": c.omega_d,
+                "compliance.omega_g": c.omega_g, "compliance.J": c.J})
     if s.truth is not None:
         out.update({**_vector("truth.theta_A", s.truth.theta_A), **_vector("truth.theta_C", s.truth.theta_C),
                     "truth.I_m": s.truth.I_m, "truth.d": s.truth.d})

@@ -29,8 +29,9 @@ def test_the_gain_is_twice_the_ratio_times_the_drives_frequency_with_its_rotor_h
 
 
 def test_the_scenario_gives_each_module_its_gain_corner_and_inertia():
-    """α_k, ω_d and J_k (the desired acceleration's wind-up J_k q̈_kd / K1 left undamped) per module;
-    J_k from Pinocchio's CRBA at the start pose, also where the gains are given per joint."""
+    """α_k, ω_d, ω_g,k = roll_off ω_k and J_k (the desired acceleration's wind-up J_k q̈_kd / K1 left
+    undamped) per module; J_k from Pinocchio's CRBA at the start pose, also where the gains are given
+    per joint."""
     sc, robot = load_scenario(DAMPED, [])
     d = sc.controller.compliance.damping
     J = np.diag(pin.crba(model := build(robot), model.createData(), np.zeros(robot.n)))
@@ -38,9 +39,12 @@ def test_the_scenario_gives_each_module_its_gain_corner_and_inertia():
     assert [c.alpha for c in got] == pytest.approx(damping_gains(d, robot, np.zeros(robot.n)))
     assert all(c.omega_d == d.corner == 10.0 and c.mode == "dual" for c in got)
     assert [c.J for c in got] == pytest.approx(J, rel=1e-9)
+    K1 = np.array([m.harmonic_drive.K1 for m in robot.modules])
+    assert d.roll_off == 4.0 and [c.omega_g for c in got] == pytest.approx(4.0 * np.sqrt(K1 / J), rel=1e-9)
     given = load_scenario(DAMPED, ["controller.compliance.damping={gain: [50, 60, 70]}"])[0]
     got = [s.compliance for s in module_settings(given.controller, robot, sc.T)]
     assert [c.alpha for c in got] == [50, 60, 70] and [c.J for c in got] == pytest.approx(J, rel=1e-9)
+    assert [c.omega_g for c in got] == pytest.approx(4.0 * np.sqrt(K1 / J), rel=1e-9)
     off = [s.compliance for s in module_settings(load_scenario(DAMPED, ["controller.compliance.damping=null"])[0]
                                                  .controller, robot, sc.T)]
     assert all(c.alpha == 0.0 for c in off)

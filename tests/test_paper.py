@@ -60,16 +60,16 @@ PUBLISHED = {
                                            "peak_torque": [1.325, 8.296, 1.339]},
     "paper_3module_compliant_dual": {"max_error": [22.98, 56.77, 37.73], "rms_error": [4.65, 5.53, 4.58],
                                      "peak_torque": [1.350, 8.204, 1.339]},
-    "paper_3module_compliant_damped": {"max_error": [23.95, 46.99, 38.54], "rms_error": [6.26, 5.25, 14.92],
-                                       "peak_torque": [1.312, 7.947, 1.338]},
+    "paper_3module_compliant_damped": {"max_error": [23.08, 46.33, 38.48], "rms_error": [6.20, 5.21, 14.88],
+                                       "peak_torque": [1.314, 8.100, 1.338]},
     "paper_3module_compliant_real_drives": {"max_error": [201.45, 233.70, 310.44],
                                             "rms_error": [68.01, 78.91, 101.93], "peak_torque": [1.323, 8.258, 1.360]},
     "paper_3module_compliant_reversing": {"max_error": [623.85, 247.66, 358.41], "rms_error": [159.10, 104.72, 146.36],
                                           "peak_torque": [8.187, 8.258, 1.525]},
     "arm_5module_twisted_dual": {"max_error": [870.46, 395.56, 303.82, 59.58, 109.28]},
     "arm_6module_twisted_dual": {"max_error": [56.84, 66.95, 33.97, 156.47, 31.70, 2.63]},
-    "arm_5module_twisted_damped": {"max_error": [96.11, 52.13, 77.95, 34.42, 11.13]},
-    "arm_6module_twisted_damped": {"max_error": [78.46, 52.65, 26.01, 127.16, 33.49, 5.75]},
+    "arm_5module_twisted_damped": {"max_error": [94.99, 51.84, 77.76, 33.98, 10.96]},
+    "arm_6module_twisted_damped": {"max_error": [78.42, 51.18, 25.86, 124.22, 32.89, 5.72]},
     "arm_5module": {"max_error": [2.285, 77.06, 63.79, 55.61, 2.330], "rms_error": [0.8747, 12.14, 8.570, 7.043, 0.4094],
                     "peak_torque": [2.589, 36.32, 13.31, 3.489, 0.9079]},
 }
@@ -262,8 +262,10 @@ def test_the_drive_damping_lifts_the_twisted_arms_shared_drive_modes_to_0_2(run,
 def test_the_logged_give_is_alpha_times_the_high_passed_wind_up(run):
     """/drive's drive_damping against α φ̃ worked out from the plant's own wind-up (logged every period):
     φ − J q̈_d / K1 (q̈_d the trajectory's at each period start, as B carries it; K1 the controller's),
-    through the two first-order high-passes at the corner by the exact hold of its 1 kHz samples — the
-    same to the 1 % the controller's 10 kHz filtering of its encoders' readings leaves."""
+    through the two first-order high-passes at the corner and the low-pass at ω_g,k by exact
+    holds of its 1 kHz samples (each step's input the mean of its two ends) — the same to the 2 % the
+    controller's 10 kHz filtering of its encoders' readings leaves, once the start's transient, which
+    1 kHz samples do not resolve (joint 3's ω_g is 2600 1/s), is over (50 ms)."""
     _, d, sc, robot = run("paper_3module_compliant_damped")
     damping = sc.controller.compliance.damping
     settings = [s.compliance for s in module_settings(sc.controller, robot, sc.T)]
@@ -271,16 +273,18 @@ def test_the_logged_give_is_alpha_times_the_high_passed_wind_up(run):
     p, drive = d["/plant"], d["/drive"]
     qd_ddot = np.array([desired(sc, robot.n)(t)[2] for t in p["t"]])
     phi = p["deflection"] - J * qd_ddot / K1
-    decay = np.exp(-damping.corner * np.diff(p["t"]))[:, None]
-    lp = np.zeros((2,) + phi.shape)
+    dt = np.diff(p["t"])[:, None]
+    hold, roll = -np.expm1(-damping.corner * dt), -np.expm1(-np.array([c.omega_g for c in settings]) * dt)
+    lp, want = np.zeros((2,) + phi.shape), np.zeros_like(phi)
     lp[0, 0] = phi[0]
     for i in range(1, len(phi)):
-        hp = phi[i - 1] - lp[0, i - 1]
-        lp[0, i] = lp[0, i - 1] + (1 - decay[i - 1]) * hp
-        lp[1, i] = lp[1, i - 1] + (1 - decay[i - 1]) * (hp - lp[1, i - 1])
-    at = np.searchsorted(drive["t"], p["t"])
-    want, got = alpha * (phi - lp[0] - lp[1]), drive["drive_damping"][at]
-    assert np.abs(got - want).max() <= 0.01 * np.abs(want).max()
+        hp = 0.5 * (phi[i - 1] + phi[i]) - lp[0, i - 1]
+        want[i] = want[i - 1] + roll[i - 1] * (alpha * (hp - lp[1, i - 1]) - want[i - 1])
+        lp[0, i] = lp[0, i - 1] + hold[i - 1] * hp
+        lp[1, i] = lp[1, i - 1] + hold[i - 1] * (hp - lp[1, i - 1])
+    got = drive["drive_damping"][np.searchsorted(drive["t"], p["t"])]
+    late = p["t"] >= 0.05
+    assert np.abs(got - want)[late].max() <= 0.02 * np.abs(want).max()
 
 
 def test_deflections_settled_error_is_the_stiffness_models_error_by_the_catalog_law(run):

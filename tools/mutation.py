@@ -85,6 +85,7 @@ HAND = [
                                               "(wind_up(m) - wind_up_low_pass(m, 0))")]),
     ("wind-up plus the desired acceleration's", [(MODULE_C, "m->q - m->q_link - m->J_link *", "m->q - m->q_link + m->J_link *")]),
     ("A without the give", [(MODULE_C, "m->A_give = now.give;", "m->A_give = 0;")]),
+    ("the give's low-pass at ω_d", [(MODULE_C, "-vdc_expm1(-m->omega_g * dt)", "-vdc_expm1(-m->omega_d * dt)")]),
     ("φ̄ at ω_c", [(MODULE_C, "-vdc_expm1(-m->omega_d * dt)", "-vdc_expm1(-m->omega_c * dt)")]),
     ("(29) k on q̇_r", [(MODULE_C, "m->k * m->dqdot", "m->k * m->qdot_r")]),
     ("(28) τ* − τ_a", [(MODULE_C, "m->tau = m->tau_star + m->D_tau_a;", "m->tau = m->tau_star - m->D_tau_a;")]),

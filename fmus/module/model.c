@@ -93,6 +93,7 @@ int model_check(const ModelData *m, char *msg, size_t len) {
         REQUIRE(m->omega_f > 0, "compliance.omega_f = %g must be > 0", m->omega_f);
         REQUIRE(m->omega_c > 0, "compliance.omega_c = %g must be > 0", m->omega_c);
         REQUIRE(m->omega_d > 0, "compliance.omega_d = %g must be > 0", m->omega_d);
+        REQUIRE(m->omega_g > 0, "compliance.omega_g = %g must be > 0", m->omega_g);
     }
     REQUIRE(m->alpha >= 0, "compliance.alpha = %g must be >= 0", m->alpha);
     REQUIRE(m->J_link >= 0, "compliance.J = %g must be >= 0", m->J_link);
@@ -154,9 +155,14 @@ static vdc_real wind_up_low_pass(const ModelData *m, int i) {
     return m->state.started ? m->state.phi_bar[i] : (i == 0 ? wind_up(m) : 0);
 }
 
-/* α φ̃, φ̃ = φ_e − φ̄₁ − φ̄₂ = φ_e through s²/(s + ω_d)²: the rate the joint gives way by (dual) */
+/* α φ̃, φ̃ = φ_e − φ̄₁ − φ̄₂ = φ_e through s²/(s + ω_d)² */
+static vdc_real high_passed_give(const ModelData *m) {
+    return m->alpha * (wind_up(m) - wind_up_low_pass(m, 0) - wind_up_low_pass(m, 1));
+}
+
+/* the rate the joint gives way by: α φ̃ low-passed at ω_g (0 at the start; dual) */
 static vdc_real drive_damping(const ModelData *m) {
-    return m->compliance_mode == 2 ? m->alpha * (wind_up(m) - wind_up_low_pass(m, 0) - wind_up_low_pass(m, 1)) : 0;
+    return m->compliance_mode == 2 ? m->state.give : 0;
 }
 
 /* q̂ = θ − φ̂ − δ̂ (δ̂ = 0 with deflection); none: the encoder's angle as it is */
@@ -164,13 +170,14 @@ static vdc_real link_angle_estimate(const ModelData *m) {
     return m->compliance_mode == 0 ? m->q : m->q - deflection_estimate(m) - correction(m);
 }
 
-/* exact first-order holds: τ̄_s → τ_a + d̂ at ω_f; dual: δ̂ → θ − Φ(τ̄_s) − q_link at ω_c, and at ω_d
- * φ̄₁ → φ_e and φ̄₂ → φ_e − φ̄₁ */
+/* exact first-order holds: τ̄_s → τ_a + d̂ at ω_f; dual: δ̂ → θ − Φ(τ̄_s) − q_link at ω_c, at ω_d
+ * φ̄₁ → φ_e and φ̄₂ → φ_e − φ̄₁, and the give → α φ̃ at ω_g */
 static void filter_drive(ModelData *m, vdc_real d_hat, vdc_real dt) {
     if (m->compliance_mode == 0) return;
     if (m->compliance_mode == 2) {
         vdc_real g = -vdc_expm1(-m->omega_d * dt), hp = wind_up(m) - m->state.phi_bar[0];
         m->state.delta += -vdc_expm1(-m->omega_c * dt) * (m->q - deflection_estimate(m) - m->q_link - m->state.delta);
+        m->state.give += -vdc_expm1(-m->omega_g * dt) * (high_passed_give(m) - m->state.give);
         m->state.phi_bar[0] += g * hp;
         m->state.phi_bar[1] += g * (hp - m->state.phi_bar[1]);
     }

@@ -21,6 +21,7 @@ typedef struct {
     int started;  /* a step was taken: the link-angle estimate runs on its own state */
     vdc_real delta; /* δ̂ of dual, once started */
     vdc_real phi_bar[2]; /* φ̄₁, φ̄₂ of dual's drive damping, once started */
+    vdc_real give;       /* the drive damping's give, α φ̃ low-passed (0 at the start) */
 } ModelState;
 
 #endif

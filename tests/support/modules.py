@@ -20,6 +20,7 @@ def random_compliance(rng, mode: str) -> mc.Compliance:
     return mc.Compliance(mode, mc.Stiffness(*rng.uniform(2, 20, 3), T1, T1 + rng.uniform(0.2, 0.6)),
                          omega_f=rng.uniform(100, 500), omega_c=rng.uniform(100, 500), tau_s0=rng.normal(),
                          alpha=rng.uniform(5, 50) if damped else 0.0, omega_d=rng.uniform(100, 500),
+                         omega_g=rng.uniform(100, 1000),
                          J=rng.uniform(0.05, 0.5) if damped else 0.0)
 
 
