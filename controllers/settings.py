@@ -43,12 +43,12 @@ class FrictionCompensation(Strict):
 
 class DriveDamping(Strict):
     """The drive damping of dual (docs/drive-damping.md): each joint's required rate (1) — its own loop's
-    and the master's, which A carries it to — gives way by α_k φ̃_k, φ̃ the second-order high-pass at
-    ω_d of the wind-up the two encoders measure less J_k q̈_kd / K1_k, what the desired motion's
-    acceleration needs, low-passed at ω_g. α_k given per joint, or from the robot's data: α_k = 2 ratio ω_k, ω_k =
-    √(K1_k / J_k) the drive's frequency with its rotor held, J_k the link-side inertia about the joint
-    at the start pose — the ratio the link's mode would have on a motor that followed its required
-    rate exactly (the friction, the loops and the arm's other joints take some)."""
+    and the master's, which A carries it to — gives way by α_k φ̃_k low-passed at ω_g,k, φ̃ the
+    second-order high-pass at ω_d of the wind-up the two encoders measure less J_k q̈_kd / K1_k, what
+    the desired motion's acceleration needs. α_k given per joint, or from the robot's data: α_k =
+    2 ratio ω_k, ω_k = √(K1_k / J_k) the drive's frequency with its rotor held, J_k the link-side
+    inertia about the joint at the start pose — the ratio the link's mode would have on a motor that
+    followed its required rate exactly (the friction, the loops and the arm's other joints take some)."""
 
     ratio: Optional[Positive] = Field(None, description="the damping ratio α_k = 2 ratio ω_k aims at")
     gain: Optional[PerJoint] = Field(None, description="α_k itself, one value or one per joint, 1/s (≥ 0)")
