@@ -136,11 +136,11 @@ def drive_frequency(robot: Robot, J) -> np.ndarray:
         return np.sqrt([m.harmonic_drive.K1 for m in robot.modules] / np.asarray(J))
 
 
-def damping_gains(d: DriveDamping, robot: Robot, q0) -> np.ndarray:
-    """α_k: given, or 2 ratio ω_k (drive_frequency at link_inertia)."""
+def damping_gains(d: DriveDamping, robot: Robot, J) -> np.ndarray:
+    """α_k: given, or 2 ratio ω_k (drive_frequency at the link-side inertias J, link_inertia's)."""
     if d.gain is not None:
         return per_joint(d.gain, robot.n)
-    return 2 * d.ratio * drive_frequency(robot, link_inertia(robot, q0))
+    return 2 * d.ratio * drive_frequency(robot, J)
 
 
 def compliance(c: Compliance, robot: Robot, holding, q0) -> list[mc.Compliance]:
@@ -148,16 +148,16 @@ def compliance(c: Compliance, robot: Robot, holding, q0) -> list[mc.Compliance]:
     the holding torque; and its drive damping's gain and link-side inertia."""
     if c.mode == "none":
         return [mc.Compliance()] * robot.n
-    d = c.damping
-    alpha, J = (damping_gains(d, robot, q0), link_inertia(robot, q0)) if d else (np.zeros(robot.n), np.zeros(robot.n))
-    omega_d = d.corner if d else mc.Compliance.omega_d
-    omega_g = d.roll_off * drive_frequency(robot, J) if d else np.full(robot.n, mc.Compliance.omega_g)
+    damped = [{}] * robot.n  # without the damping its fields keep mc.Compliance's defaults (α = 0: off)
+    if (d := c.damping) is not None:
+        J = link_inertia(robot, q0)
+        damped = [dict(alpha=float(a), omega_d=d.corner, omega_g=float(g), J=float(j)) for a, g, j in
+                  zip(damping_gains(d, robot, J), d.roll_off * drive_frequency(robot, J), J)]
     out = []
-    for mod, tau, a, j, g in zip(robot.modules, holding, alpha, J, omega_g):
+    for mod, tau, extra in zip(robot.modules, holding, damped):
         hd, s = mod.harmonic_drive, c.stiffness_scale
         drive = mc.Stiffness(s * hd.K1, s * hd.K2, s * hd.K3, hd.T1, hd.T2)
-        out.append(mc.Compliance(c.mode, drive, c.omega_f, c.omega_c, float(tau), float(a), omega_d, float(g),
-                                 float(j)))
+        out.append(mc.Compliance(c.mode, drive, c.omega_f, c.omega_c, float(tau), **extra))
     return out
 
 

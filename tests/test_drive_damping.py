@@ -24,8 +24,9 @@ def test_the_gain_is_twice_the_ratio_times_the_drives_frequency_with_its_rotor_h
     J = np.diag(pin.crba(model, model.createData(), q0))
     K1 = np.array([m.harmonic_drive.K1 for m in robot.modules])
     assert link_inertia(robot, q0) == pytest.approx(J, rel=1e-9)
-    assert damping_gains(DriveDamping(ratio=0.4), robot, q0) == pytest.approx(0.8 * np.sqrt(K1 / J), rel=1e-9)
-    assert damping_gains(DriveDamping(gain=[10.0 * k for k in range(n)]), robot, q0) == pytest.approx(10.0 * np.arange(n))
+    J_k = link_inertia(robot, q0)
+    assert damping_gains(DriveDamping(ratio=0.4), robot, J_k) == pytest.approx(0.8 * np.sqrt(K1 / J), rel=1e-9)
+    assert damping_gains(DriveDamping(gain=[10.0 * k for k in range(n)]), robot, J_k) == pytest.approx(10.0 * np.arange(n))
 
 
 def test_the_scenario_gives_each_module_its_gain_corner_and_inertia():
@@ -35,11 +36,11 @@ def test_the_scenario_gives_each_module_its_gain_corner_and_inertia():
     sc, robot = load_scenario(DAMPED, [])
     d = sc.controller.compliance.damping
     J = np.diag(pin.crba(model := build(robot), model.createData(), np.zeros(robot.n)))
+    K1 = np.array([m.harmonic_drive.K1 for m in robot.modules])
     got = [s.compliance for s in module_settings(sc.controller, robot, sc.T)]
-    assert [c.alpha for c in got] == pytest.approx(damping_gains(d, robot, np.zeros(robot.n)))
+    assert [c.alpha for c in got] == pytest.approx(0.8 * np.sqrt(K1 / J), rel=1e-9) and d.ratio == 0.4
     assert all(c.omega_d == d.corner == 10.0 and c.mode == "dual" for c in got)
     assert [c.J for c in got] == pytest.approx(J, rel=1e-9)
-    K1 = np.array([m.harmonic_drive.K1 for m in robot.modules])
     assert d.roll_off == 4.0 and [c.omega_g for c in got] == pytest.approx(4.0 * np.sqrt(K1 / J), rel=1e-9)
     given = load_scenario(DAMPED, ["controller.compliance.damping={gain: [50, 60, 70]}"])[0]
     got = [s.compliance for s in module_settings(given.controller, robot, sc.T)]

@@ -236,7 +236,7 @@ class RecordWriter:
         self.stability = log.topic("/stability", [("t", 1), ("nu_a", n), ("nu_c", n), ("nu_joint", n), ("nu_m", n),
                                                   ("nu", 1)], "vdcsim/msg/Stability")
         # the link-angle estimate (controller.compliance): τ̄_s, φ̂ = Φ(τ̄_s), δ̂, and the drive damping's
-        # give α(φ − φ̄); zeros without them
+        # give; zeros without them
         self.drive = log.topic("/drive", [("t", 1), ("tau_s_hat", n), ("phi_hat", n), ("delta_hat", n),
                                           ("drive_damping", n)], "vdcsim/msg/DriveEstimate")
         self.plant_topic = log.topic("/plant", [("t", 1), ("kinetic", 1), ("potential", 1), ("total", 1),

@@ -12,7 +12,7 @@ import numpy as np
 from controllers.description.robot import Robot
 from controllers.description.schema import per_joint
 from controllers.description.yamlio import InputError, problem_at
-from controllers.settings import Bandwidth, damping_gains
+from controllers.settings import Bandwidth, damping_gains, link_inertia
 from plant_exudyn.stability import check_step
 
 from orchestrator.fmi.portmap import fmu_problem, modules_of_master, parameter_problems, resolve
@@ -205,7 +205,8 @@ def _gain_problems(sc: Scenario, robot: Robot) -> list:
               for key, K in (("K_A", c.K_A), ("K_C", c.K_C)) if isinstance(K, Bandwidth)]
     if (damping := c.compliance.damping) is not None:
         loc = ("controller", "compliance", "damping", "gain" if damping.gain is not None else "ratio")
-        alpha = damping_gains(damping, robot, desired(sc, robot.n)(0.0)[0])  # at the pose the run starts in, as the run computes it
+        # at the pose the run starts in, as the run computes it
+        alpha = damping_gains(damping, robot, link_inertia(robot, desired(sc, robot.n)(0.0)[0]))
         if (bad := np.flatnonzero(~(alpha >= 0))).size:
             out.append((loc, f"joint {bad[0] + 1}: α = {alpha[bad[0]]:g} 1/s; the drive damping's gain must be at "
                              "least 0"))
