@@ -57,7 +57,7 @@ def main() -> None:
             path = Path(tmp) / "sweep.yaml"
             path.write_text(yaml.safe_dump(sweep))
             start = time.perf_counter()
-            _, rows = execute_sweep(path, workers=workers)
+            _, rows, _ = execute_sweep(path, workers=workers)
             wall = time.perf_counter() - start
             assert all(r["status"] == "ok" for r in rows)
             rates[workers] = len(rows) / wall * 60

@@ -400,9 +400,12 @@ def cmd_sweep(args) -> int:
     sw = load_sweep(args.sweep)
     con = console()
     with steps(sw.name, None, con=con) as show:
-        table, rows = execute_sweep(args.sweep, args.workers, args.scheduler,
-                                    progress=lambda done, total: show(completed=done, total=total,
-                                                                      status=f"{done}/{total} runs"))
+        table, rows, earlier = execute_sweep(args.sweep, args.workers, args.scheduler,
+                                             progress=lambda done, total: show(completed=done, total=total,
+                                                                               status=f"{done}/{total} runs"))
+    if earlier:
+        con.print(f"{earlier} rows of an earlier base scenario, robot or plan moved from {table} to "
+                  f"{table.with_name('results.earlier.csv')}")
     failed = [r for r in rows if r.get("status") == "failed"]
     con.print(f"{len(rows)} runs in {table}: {sum(r.get('status') == 'ok' for r in rows)} ok, "
                   f"{sum(r.get('status') == 'diverged' for r in rows)} diverged, {len(failed)} failed")

@@ -29,8 +29,23 @@ def coupling(robot: Robot, friction: bool) -> tuple[np.ndarray, np.ndarray]:
     return block(k), block(c)
 
 
+# The bounds worked out in this process, by the robot's data, what of the plant they depend on and q:
+# a sweep checks every point's scenario, mostly of one arm.
+_BOUNDS: dict[tuple, float] = {}
+BOUNDS_KEPT = 64
+
+
 def max_stable_step(robot: Robot, settings: PlantSettings, q) -> float:
     """The largest RK44 step that keeps the arm, linearised at the link angles q, stable (inf: none)."""
+    key = (robot.model_dump_json(), settings.variant, settings.friction, tuple(np.asarray(q, dtype=float).tolist()))
+    if (h := _BOUNDS.get(key)) is None:
+        if len(_BOUNDS) >= BOUNDS_KEPT:
+            _BOUNDS.pop(next(iter(_BOUNDS)))
+        h = _BOUNDS[key] = _max_stable_step(robot, settings, q)
+    return h
+
+
+def _max_stable_step(robot: Robot, settings: PlantSettings, q) -> float:
     n, joints = robot.n, [m.joint for m in robot.modules]
     I_m = np.array([j.I_m for j in joints])
     M = joint_inertia(robot, np.asarray(q, dtype=float))

@@ -7,4 +7,4 @@ description: The 5-module twisted arm on harmonic drives, dual encoders and the 
 controller:
   compliance:
     omega_f: 10
-    damping: {ratio: 0.4, corner: 10}
+    damping: {ratio: 0.3, corner: 10}

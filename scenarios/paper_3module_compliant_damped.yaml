@@ -9,5 +9,5 @@ description: The compliant arm, dual encoders and the drive damping
 controller:
   compliance:
     omega_f: 10             # 1/s; at 30 the torque estimate's path into q̂ takes back most of the damping
-    damping: {ratio: 0.4, corner: 10}
+    damping: {ratio: 0.3, corner: 10}
 logging: {plant_rate: 1000}  # the drives' modes up to ~450 Hz for `vdcsim modes`

@@ -60,16 +60,16 @@ PUBLISHED = {
                                            "peak_torque": [1.325, 8.296, 1.339]},
     "paper_3module_compliant_dual": {"max_error": [22.98, 56.77, 37.73], "rms_error": [4.65, 5.53, 4.58],
                                      "peak_torque": [1.350, 8.204, 1.339]},
-    "paper_3module_compliant_damped": {"max_error": [23.08, 46.33, 38.48], "rms_error": [6.20, 5.21, 14.88],
-                                       "peak_torque": [1.314, 8.100, 1.338]},
+    "paper_3module_compliant_damped": {"max_error": [23.01, 46.57, 30.17], "rms_error": [6.18, 5.11, 11.86],
+                                       "peak_torque": [1.315, 8.115, 1.338]},
     "paper_3module_compliant_real_drives": {"max_error": [201.45, 233.70, 310.44],
                                             "rms_error": [68.01, 78.91, 101.93], "peak_torque": [1.323, 8.258, 1.360]},
     "paper_3module_compliant_reversing": {"max_error": [623.85, 247.66, 358.41], "rms_error": [159.10, 104.72, 146.36],
                                           "peak_torque": [8.187, 8.258, 1.525]},
     "arm_5module_twisted_dual": {"max_error": [870.46, 395.56, 303.82, 59.58, 109.28]},
     "arm_6module_twisted_dual": {"max_error": [56.84, 66.95, 33.97, 156.47, 31.70, 2.63]},
-    "arm_5module_twisted_damped": {"max_error": [94.99, 51.84, 77.76, 33.98, 10.96]},
-    "arm_6module_twisted_damped": {"max_error": [78.42, 51.18, 25.86, 124.22, 32.89, 5.72]},
+    "arm_5module_twisted_damped": {"max_error": [83.03, 43.57, 60.80, 32.26, 10.62]},
+    "arm_6module_twisted_damped": {"max_error": [65.50, 52.88, 26.54, 128.01, 32.21, 4.33]},
     "arm_5module": {"max_error": [2.285, 77.06, 63.79, 55.61, 2.330], "rms_error": [0.8747, 12.14, 8.570, 7.043, 0.4094],
                     "peak_torque": [2.589, 36.32, 13.31, 3.489, 0.9079]},
 }
@@ -246,7 +246,9 @@ def test_the_drive_damping_lifts_the_twisted_arms_shared_drive_modes_to_0_2(run,
     """The arms nobody tuned for: their drive modes are the whole arm's (every joint at one frequency),
     which the gives damp together through the master's required velocities. Every joint's two strongest
     modes at rest ζ ≥ 0.2 with the stiffness model 20 % off either way, and the link closer than without
-    the damping (without it, at the same ω_f, the modes ring at ζ < 0.1)."""
+    the damping (without it, at the same ω_f, the modes ring at ζ < 0.1): within 1e-4 rad on every joint,
+    on the 6-module arm once the start's transient from the estimates 30 % off is over (0.1 s; the rigid
+    arm under the same controller has it too)."""
     damped, d, sc, _ = run(f"arm_{n}module_twisted_damped", f"controller.compliance.stiffness_scale={scale}")
     plain, p, _, _ = run(f"arm_{n}module_twisted_damped", f"controller.compliance.stiffness_scale={scale}",
                          "controller.compliance.damping=null")
@@ -257,6 +259,8 @@ def test_the_drive_damping_lifts_the_twisted_arms_shared_drive_modes_to_0_2(run,
     assert all(m.damping >= 0.2 for joint in found for m in joint)
     assert min(j[0].damping for j in rings) < 0.1
     assert damped.max_error.max() < plain.max_error.max()
+    joints = d["/joints"]
+    assert np.abs(joints["error"][joints["t"] >= (0.1 if n == 6 else 0.0)]).max() <= 1e-4
 
 
 def test_the_logged_give_is_alpha_times_the_high_passed_wind_up(run):
@@ -373,3 +377,21 @@ def test_on_harmonic_drives_each_mode_holds_to_225_us_latency_and_fails_alike_be
                               base + ["network.latency={type: normal, mean: 2.5e-4, std: 2.5e-5}"])
     with pytest.raises(RunFailed, match="diverged"):
         execute(sc, robot, tmp_path / "late.mcap")
+
+
+def test_at_the_networks_edge_the_drive_damping_is_stable_wherever_motor_only_sensing_is(tmp_path):
+    """N(225 µs, 50 µs), one message in eight late: motor-only sensing diverges on some seeds; on every
+    seed where it holds, the damped controller holds too."""
+    late = ["network.latency={type: normal, mean: 2.25e-4, std: 5.0e-5}"]
+    held = {}
+    for seed in (1, 2, 3, 4):
+        for name, extra in (("motor-only", ["controller.compliance.mode=none", "controller.compliance.damping=null"]),
+                            ("damped", [])):
+            sc, robot = load_scenario(SCENARIOS / "paper_3module_compliant_damped.yaml", late + extra + [f"seed={seed}"])
+            try:
+                held[name, seed] = execute(sc, robot, None).stopped is None
+            except RunFailed:
+                held[name, seed] = False
+    print("\nstable (motor-only, damped) by seed:", {s: (held["motor-only", s], held["damped", s]) for s in (1, 2, 3, 4)})
+    assert any(held["motor-only", s] for s in (1, 2, 3, 4)) and not all(held["motor-only", s] for s in (1, 2, 3, 4))
+    assert all(held["damped", s] for s in (1, 2, 3, 4) if held["motor-only", s])

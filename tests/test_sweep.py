@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from orchestrator.apps.sweep import plan, load_sweep, run_id
+from orchestrator.apps.sweep import _read_sweep, check_points, plan, load_sweep, run_id
 from orchestrator.scenario.load import load_scenario
 from orchestrator.supervision.run import execute
 from tests.support.checks import ROOT
@@ -25,17 +25,19 @@ CHILD = """
 import json, sys
 from orchestrator.apps.sweep import execute_sweep
 seen = []
-table, rows = execute_sweep(sys.argv[1], workers=2, progress=lambda done, total: seen.append((done, total)))
-print(json.dumps({"table": str(table), "rows": rows, "done_before": seen[0][0], "total": seen[0][1]}))
+table, rows, earlier = execute_sweep(sys.argv[1], workers=2, progress=lambda done, total: seen.append((done, total)))
+print(json.dumps({"table": str(table), "rows": rows, "done_before": seen[0][0], "earlier": earlier}))
 """
 
 
-def execute_sweep(path, workers=2):
-    """The sweep in a child process: (results table, rows, runs already done before it started)."""
+def execute_sweep(path, workers=2, earlier=0):
+    """The sweep in a child process: (results table, rows, runs already done before it started); earlier:
+    how many rows of another base scenario or plan it must have set aside."""
     assert workers == 2
     res = subprocess.run([sys.executable, "-c", CHILD, str(path)], capture_output=True, text=True, timeout=bound(240))
     assert res.returncode == 0, res.stderr
     out = json.loads(res.stdout.strip().splitlines()[-1])
+    assert out["earlier"] == earlier
     return Path(out["table"]), out["rows"], out["done_before"]
 
 
@@ -60,11 +62,11 @@ def test_sweep_on_a_local_cluster_equals_single_runs_and_resumes(sweep_file, tmp
     assert before == 0 and len(rows) == 8 and all(r["status"] == "ok" for r in rows)
     sw = load_sweep(sweep_file)
     by_id = {r["run_id"]: r for r in rows}
-    assert set(by_id) == {run_id(o) for o in plan(sw)}
-    for overrides in plan(sw)[::3]:  # a few of them, run alone in this process
-        sc, robot = load_scenario(tmp_path / "base.yaml", [f"{k}={v}" for k, v in overrides.items()])
+    loaded = [(o, load_scenario(tmp_path / "base.yaml", [f"{k}={v}" for k, v in o.items()])) for o in plan(sw)]
+    assert set(by_id) == {run_id(o, *scenario) for o, scenario in loaded}
+    for overrides, (sc, robot) in loaded[::3]:  # a few of them, run alone in this process
         alone = execute(sc, robot, tmp_path / "alone.mcap")
-        row = by_id[run_id(overrides)]
+        row = by_id[run_id(overrides, sc, robot)]
         for j in range(3):
             assert float(row[f"max_error_{j + 1}"]) == alone.max_error[j]
             assert float(row[f"peak_torque_{j + 1}"]) == alone.peak_torque[j]
@@ -79,6 +81,12 @@ def test_sweep_on_a_local_cluster_equals_single_runs_and_resumes(sweep_file, tmp
     _, rows3, before = execute_sweep(sweep_file)
     assert before == 6 and len(rows3) == 8  # only the two missing runs ran
     assert as_read(rows3) == as_read(rows)
+    base = tmp_path / "base.yaml"  # the base scenario edited: no row of it is reused, none is lost
+    base.write_text(base.read_text() + "controller: {lambda: 40}\n")
+    _, rows4, before = execute_sweep(sweep_file, earlier=8)
+    assert before == 0 and len(rows4) == 8 and not set(as_read(rows4)) & set(as_read(rows))
+    assert all(r4["max_error"] != r["max_error"] for r4, r in zip(rows4, rows))
+    assert as_read(list(csv.DictReader(open(table.with_name("results.earlier.csv"))))) == as_read(rows)
 
 
 def test_an_invalid_point_refuses_the_whole_sweep_before_any_run_naming_its_axis_and_value(sweep_file):
@@ -160,8 +168,6 @@ def test_ctrl_c_ends_a_sweep_with_one_line_keeping_its_finished_runs_and_no_proc
 @pytest.mark.parametrize("name", sorted(p.name for p in (ROOT / "scenarios").glob("network_study*.yaml")))
 def test_every_run_of_a_shipped_sweep_is_a_valid_scenario(name):
     path = ROOT / "scenarios" / name
-    sw = load_sweep(path)
-    runs = plan(sw)
-    assert len(runs) == len({run_id(o) for o in runs}) > 1
-    for overrides in runs:
-        load_scenario(path.parent / sw.base, [f"{k}={v}" for k, v in {**sw.set, **overrides}.items()])
+    sw, lines = _read_sweep(path)
+    runs = check_points(path, sw, lines, str(path.parent / sw.base))  # raises on an invalid one
+    assert len(runs) == len(plan(sw)) > 1  # each its own name

@@ -163,11 +163,27 @@ def read_regular(path: str | Path, limit: int, what: str) -> bytes:
     return data
 
 
+# The documents parsed in this process, by their bytes: a sweep reads its base scenario and robot
+# once per point (check and run), so the parse, not the read, is what repeats.
+_PARSED: dict[bytes, tuple[Any, dict]] = {}
+PARSED_KEPT, PARSED_AT_MOST = 32, 1 << 18  # documents, bytes each
+
+
 def read_yaml(path: str | Path) -> tuple[Any, dict[Path_, int]]:
-    """Parse one YAML document; returns the data and the line of every key path."""
+    """Parse one YAML document; returns the data and the line of every key path (a copy of its own:
+    callers may change it)."""
     path = Path(path)
-    name = str(path)
     raw = read_regular(path, MAX_BYTES, "a YAML file")
+    if (seen := _PARSED.get(raw)) is None:
+        seen = _parse(raw, str(path))
+        if len(raw) <= PARSED_AT_MOST:
+            if len(_PARSED) >= PARSED_KEPT:
+                _PARSED.pop(next(iter(_PARSED)))
+            _PARSED[raw] = seen
+    return copy.deepcopy(seen[0]), dict(seen[1])
+
+
+def _parse(raw: bytes, name: str) -> tuple[Any, dict[Path_, int]]:
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError:

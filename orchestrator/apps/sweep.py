@@ -15,7 +15,7 @@ import os
 import re
 import signal
 from pathlib import Path
-from typing import Annotated, Any, Literal, Optional
+from typing import Annotated, Any, Literal, NamedTuple, Optional
 
 import numpy as np
 from pydantic import Field, field_validator, model_validator
@@ -119,22 +119,34 @@ def dask_setup(worker) -> None:
     """Run by Dask in each local worker as it starts (the cluster's preload): a terminal's Ctrl-C
     reaches the whole process group, and the sweep's own process ends the cluster in order; a
     worker that acted on it too would die mid-task with tracebacks. (SIGTERM stays: the cluster
-    ends its workers with it.)"""
+    ends its workers with it.) The worker's loop server starts here."""
     for sig in (signal.SIGINT, signal.SIGHUP, signal.SIGQUIT):
         signal.signal(sig, signal.SIG_IGN)
+    from orchestrator.supervision.supervise import start_loop_server
+
+    start_loop_server()  # its imports beside the cluster's start (a worker has threads: its runs need one)
 
 
-def run_id(overrides: dict) -> str:
-    return hashlib.sha256(json.dumps(overrides, sort_keys=True, default=str).encode()).hexdigest()[:12]
+def run_id(overrides: dict, sc, robot) -> str:
+    """A run's name in the table and its log's: its overrides and the whole scenario they give, robot
+    included, so that a row is reused only while the base scenario and its robot are what it ran."""
+    from orchestrator.scenario.model import resolved
+
+    text = json.dumps([overrides, resolved(sc, robot)], sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:12]
 
 
-def run_one(base: str, overrides: dict, log_path: str | None) -> dict:
-    """One run, in a worker: its metrics, or the error that stopped it (never raises)."""
+def _row(name: str, overrides: dict) -> dict:
+    return {"run_id": name, **{k: _text(v) for k, v in overrides.items()}}
+
+
+def run_one(base: str, name: str, overrides: dict, log_path: str | None) -> dict:
+    """One run (name: its run_id), in a worker: its metrics, or the error that stopped it (never raises)."""
     from orchestrator.cosim.loop import RunFailed
     from orchestrator.scenario.load import load_scenario
     from orchestrator.supervision.run import execute
 
-    row = {"run_id": run_id(overrides), **{k: _text(v) for k, v in overrides.items()}}
+    row = _row(name, overrides)
     try:
         sc, robot = load_scenario(base, [f"{k}={_text(v)}" for k, v in overrides.items()])
         try:
@@ -198,13 +210,15 @@ def _read_sweep(path: str | Path) -> tuple[Sweep, dict]:
     return sw, lines
 
 
-def check_points(path: Path, sw: Sweep, lines: dict, base: str) -> None:
+def check_points(path: Path, sw: Sweep, lines: dict, base: str) -> dict[str, dict]:
     """Every planned run's scenario, validated before any starts; its problems (each once) name
-    the sweep file's line of the axis or `set` entry that gave the value."""
+    the sweep file's line of the axis or `set` entry that gave the value. The runs' overrides by
+    their run_id."""
     from orchestrator.scenario.load import load_scenario
 
     origin = {axis.key: ("axes", i) for i, axis in enumerate(sw.axes)}
     problems: dict[str, Problem] = {}
+    runs: dict[str, dict] = {}
     for point in plan(sw):
         sources = []
         for key, value in point.items():
@@ -212,17 +226,24 @@ def check_points(path: Path, sw: Sweep, lines: dict, base: str) -> None:
             where = problem_at(str(path), lines, loc, "")
             sources.append(f"{where.file}:{where.line}: {key_path(loc)} gives {key} = {_text(value)}")
         try:
-            load_scenario(base, [f"{k}={_text(v)}" for k, v in point.items()], sources)
+            runs[run_id(point, *load_scenario(base, [f"{k}={_text(v)}" for k, v in point.items()], sources))] = point
         except InputError as exc:
             for problem in exc.problems:
                 problems.setdefault(str(problem), problem)
     if problems:
         raise InputError(list(problems.values()))
+    return runs
+
+
+class Swept(NamedTuple):
+    table: Path
+    rows: list[dict]  # the plan's, all finished
+    set_aside: int  # rows of another plan or base scenario, moved from the table to results.earlier.csv
 
 
 def execute_sweep(path: str | Path, workers: int | None = None, scheduler: str | None = None,
-                  progress=None) -> tuple[Path, list[dict]]:
-    """Run every planned run not yet in results.csv; returns the table's path and all its rows."""
+                  progress=None) -> Swept:
+    """Run every planned run not yet in results.csv; the table's path and all its rows."""
     cores = os.cpu_count() or 1
     if workers is not None and workers > cores:  # each runs a loop and its supervisor: more only queue
         raise InputError([Problem("--workers", None, "", f"{workers}: this machine has {cores} cores; at most "
@@ -230,17 +251,31 @@ def execute_sweep(path: str | Path, workers: int | None = None, scheduler: str |
     path = Path(path)
     sw, lines = _read_sweep(path)
     base = str((path.parent / sw.base).resolve())
-    check_points(path, sw, lines, base)
+    runs = check_points(path, sw, lines, base)
     out_dir = Path(sw.output) if sw.output else Path("runs") / sw.name
     if not out_dir.is_absolute() and sw.output:
         out_dir = path.parent / out_dir
     table = out_dir / "results.csv"
     with locked(table):  # one sweep at a time writes a table
-        return table, _run_points(sw, base, table, workers, scheduler, progress)
+        rows, earlier = _this_plans(table, runs)
+        return Swept(table, _run_points(sw, runs, rows, base, table, workers, scheduler, progress), earlier)
 
 
-def _run_points(sw: Sweep, base: str, table: Path, workers, scheduler, progress) -> list[dict]:
-    """The runs not yet in the table, on Dask, each row written as it comes in; all the rows."""
+def _this_plans(table: Path, runs: dict[str, dict]) -> tuple[list[dict], int]:
+    """The table's rows of these runs; the others (an edited base scenario, robot or axes ran them)
+    appended to results.earlier.csv first, then left out of the table."""
+    rows = read_results(table)
+    mine = [r for r in rows if r.get("run_id") in runs]
+    if len(mine) < len(rows):
+        aside = table.with_name("results.earlier.csv")
+        write_results(aside, read_results(aside) + [r for r in rows if r.get("run_id") not in runs])
+        write_results(table, mine)
+    return mine, len(rows) - len(mine)
+
+
+def _run_points(sw: Sweep, runs: dict[str, dict], rows: list[dict], base: str, table: Path, workers, scheduler,
+                progress) -> list[dict]:
+    """The runs not yet in rows, on Dask, each row written as it comes in; all the rows."""
     # Dask's own messages as the cluster ends (tasks cancelled by a Ctrl-C, a worker killed, a
     # worker's heartbeat to a scheduler already closed, logged as an error with its traceback) are
     # not the user's: a run that failed is a row with its reason. In this process and in the local
@@ -250,9 +285,8 @@ def _run_points(sw: Sweep, base: str, table: Path, workers, scheduler, progress)
     from dask.distributed import Client, LocalCluster, as_completed
 
     out_dir = table.parent
-    rows = read_results(table)
     done = {r["run_id"] for r in rows}
-    todo = [o for o in plan(sw) if run_id(o) not in done]
+    todo = {name: o for name, o in runs.items() if name not in done}
     total = len(rows) + len(todo)
     if progress:
         progress(len(rows), total)
@@ -268,14 +302,14 @@ def _run_points(sw: Sweep, base: str, table: Path, workers, scheduler, progress)
                                    preload=["orchestrator.apps.sweep"])  # dask_setup: Ctrl-C is this process's
             client = Client(cluster)
         try:
-            futures = {client.submit(run_one, base, o, str(logs / f"{run_id(o)}.mcap") if sw.save_logs else None,
-                                     key=f"run-{run_id(o)}", pure=False): o for o in todo}
+            futures = {client.submit(run_one, base, name, o, str(logs / f"{name}.mcap") if sw.save_logs else None,
+                                     key=f"run-{name}", pure=False): name for name, o in todo.items()}
             for fut in as_completed(futures):
                 try:
                     rows.append(fut.result())
                 except Exception as exc:  # its worker died (each run is supervised, so not by the run itself)
-                    o = futures[fut]
-                    rows.append({"run_id": run_id(o), **{k: _text(v) for k, v in o.items()}, "status": "failed",
+                    name = futures[fut]
+                    rows.append({**_row(name, todo[name]), "status": "failed",
                                  "error": f"its worker process was lost: {type(exc).__name__}: {exc}"})
                 write_results(table, rows)  # resumable: finished runs survive an interrupted sweep
                 if progress:

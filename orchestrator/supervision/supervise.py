@@ -37,7 +37,7 @@ import numpy as np
 
 from orchestrator.cosim import handover, native
 from orchestrator.cosim.monitor import Monitor, RunFailed, Summary, empty_state, summary_of
-from orchestrator.cosim.nodes import helpers_dir
+from orchestrator.cosim.nodes import helpers_dir, instances
 from orchestrator.log.runlog import LogWriterFailed, RunLog
 from orchestrator.process import interrupts
 from orchestrator.process.activity import Activity, describe
@@ -302,21 +302,47 @@ class _LoopServer:
     proc = sock = None
 
     @classmethod
+    def running(cls) -> socket.socket:
+        """The server's socket, the server started where it is not running (call with the lock held)."""
+        if cls.proc is None or cls.proc.poll() is not None:
+            ours, server = socket.socketpair()
+            # a process group of its own: a terminal's Ctrl-C is the supervisors' to act on, not
+            # the server's (it ends with this process all the same: its socket closes)
+            cls.proc = subprocess.Popen([sys.executable, "-m", __spec__.name, str(server.fileno())],
+                                        pass_fds=(server.fileno(),), process_group=0)
+            server.close()
+            cls.sock = ours
+        return cls.sock
+
+    @classmethod
     def start(cls, args: tuple, uplink: int, shared: int) -> _Served:
         data = pickle.dumps(args, protocol=pickle.HIGHEST_PROTOCOL)
         mine, theirs = socket.socketpair()
         with cls.lock:
-            if cls.proc is None or cls.proc.poll() is not None:
-                ours, server = socket.socketpair()
-                # a process group of its own: a terminal's Ctrl-C is the supervisors' to act on, not
-                # the server's (it ends with this process all the same: its socket closes)
-                cls.proc = subprocess.Popen([sys.executable, "-m", __spec__.name, str(server.fileno())],
-                                            pass_fds=(server.fileno(),), process_group=0)
-                server.close()
-                cls.sock = ours
-            socket.send_fds(cls.sock, [len(data).to_bytes(8, "little"), data], [uplink, shared, theirs.fileno()])
+            socket.send_fds(cls.running(), [len(data).to_bytes(8, "little"), data], [uplink, shared, theirs.fileno()])
         theirs.close()
         return _Served(mine)
+
+
+def start_loop_server() -> None:
+    """Start this process's loop server now (a sweep's worker, as it starts: its imports then overlap the
+    cluster's start instead of delaying the first run); runs start it themselves where it is not running."""
+    with _LoopServer.lock:
+        _LoopServer.running()
+
+
+def _read_descriptions(sc, robot, fmu_dir) -> None:
+    """The run's FMUs' model descriptions parsed here, once per file, for every loop forked from here
+    to find (~30 ms an FMU in each loop otherwise). A file that cannot be read is left to the loop,
+    whose set-up says so as the run's failure."""
+    from orchestrator.fmi.fmu_cache import fmu_paths
+    from orchestrator.fmi.portmap import read_description
+
+    try:
+        for _, path in instances(sc, robot.n, fmu_paths(sc, robot.n, fmu_dir)):
+            read_description(path)
+    except Exception:  # noqa: BLE001 - the loop meets the same problem and reports it
+        pass
 
 
 def _serve(sock: socket.socket) -> None:
@@ -335,6 +361,7 @@ def _serve(sock: socket.socket) -> None:
             return  # the process it serves has ended
         args = pickle.loads(_exactly(sock, int.from_bytes(head, "little")))
         uplink, shared, reply = fds
+        _read_descriptions(*args[:3])
         if os.fork() == 0:  # the reaper
             sock.close()
             signal.signal(signal.SIGCHLD, signal.SIG_DFL)
