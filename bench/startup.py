@@ -5,9 +5,10 @@ side (the commands alternate, so that the machine's drift hits them alike):
 
 Prints the median wall time of each, its ratio to `python -c "import numpy"`, and for `vdcsim run`
 of the paper scenario (2 s) the whole command against its loop's own time (the log's summary
-wall_time): what start-up, the supervisor's child, the FMU loads and the log's end add; and where
+wall_time): what start-up, the supervisor's child, the FMU loads and the log's end add; where
 a run's time goes: the interpreter's start and exit, the imports, the scenario, the loop and what is
-around it.
+around it; and the imports one by one, in the order a run makes them (each the time it adds to
+those before it).
 """
 from __future__ import annotations
 
@@ -56,6 +57,25 @@ gc.freeze()
 """
 
 
+# the libraries a run imports, then vdcsim's modules that use them: each step's time is what it adds
+IMPORTS = ["numpy", "pydantic", "yaml", "controllers.description.robot", "orchestrator.scenario.load",
+           "exudyn", "fmpy", "google.protobuf", "mcap", "mcap_protobuf.writer", "orchestrator.supervision.run",
+           "orchestrator.cosim.loop"]
+IMPORTING = """
+import importlib, json, sys, time
+out = {}
+for name in sys.argv[1:]:
+    t = time.perf_counter(); importlib.import_module(name); out[name] = time.perf_counter() - t
+print(json.dumps(out))
+"""
+
+
+def imports() -> dict[str, float]:
+    out = subprocess.run([sys.executable, "-c", IMPORTING, *IMPORTS], check=True, capture_output=True,
+                         text=True, env=ENV).stdout
+    return json.loads(out)
+
+
 def phases(log: Path) -> dict[str, float]:
     """Where the time of a run goes: the steps PHASES times, and the interpreter's start and exit (the
     whole process's wall time less theirs)."""
@@ -84,12 +104,13 @@ def main() -> None:
                  "vdcsim run (paper, 2 s)": [*VDCSIM, "run", PAPER, "-o", str(log), "-q"]}
         timed(cases["vdcsim run (paper, 2 s)"])  # FMU builds, the native loop and bytecode cached, as for a user's second run
         times = {name: [] for name in cases}
-        loops, steps = [], []
+        loops, steps, each = [], [], []
         for _ in range(args.rounds):
             for name, command in cases.items():
                 times[name].append(timed(command))
             loops.append(loop_time(log))
             steps.append(phases(log))
+            each.append(imports())
     base = statistics.median(times["python -c 'import numpy'"])
     print(f"{'command':<28} {'median s':>9} {'× numpy':>8}")
     for name, values in times.items():
@@ -100,7 +121,11 @@ def main() -> None:
           "'around the loop'):")
     for name in steps[0]:
         value = statistics.median(s[name] for s in steps)
-        print(f"  {name:<28} {value:>6.3f} s  {value / base:>5.2f}× numpy")
+        print(f"  {name:<30} {value:>6.3f} s  {value / base:>5.2f}× numpy")
+    print("the imports one by one (medians; each what it adds to those above it):")
+    for name in IMPORTS:
+        value = statistics.median(e[name] for e in each)
+        print(f"  {name:<30} {value:>6.3f} s  {value / base:>5.2f}× numpy")
 
 
 if __name__ == "__main__":

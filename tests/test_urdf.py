@@ -2,6 +2,7 @@
 our kinematics, its joints carry our limits and friction; the log carries it, and the log's /tf
 poses its links where the URDF's own kinematics put them."""
 import sys
+from xml.etree import ElementTree
 
 import numpy as np
 import pinocchio as pin
@@ -65,6 +66,12 @@ def test_pinocchio_reading_the_urdf_has_our_dynamics_kinematics_and_joint_data(n
                                               for j in joints])
     assert np.array_equal(model.damping, [j.viscous for j in joints])
     assert np.array_equal(model.friction, [j.coulomb for j in joints])
+
+
+def test_a_robot_name_with_xmls_special_characters_reads_back_as_written():
+    for name in ('arm "A" & <B>', "it's\tmine\n", "plain"):
+        robot = Robot.model_validate({**load_robot(PAPER_ROBOT).model_dump(), "name": name})
+        assert ElementTree.fromstring(urdf(robot)).get("name") == name
 
 
 def test_the_log_carries_the_urdf_and_its_tf_poses_the_links_as_the_urdf_does(tmp_path):

@@ -11,9 +11,9 @@ and the flexspline, which stay in the robot YAML (an XML comment on each joint g
 """
 from __future__ import annotations
 
+import html
 import sys
 from typing import NamedTuple
-from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
@@ -82,8 +82,18 @@ def fixed_joints(robot: Robot) -> list[Fixed]:
     return out + [Fixed(f"A{robot.n}", f"T{robot.n}", *_compose(mods[-1].A_U_T))]
 
 
+# what xml.sax.saxutils.quoteattr writes for a name without quotes, without its import of urllib's
+# HTTP client (~50 ms of every run's start: the run's log carries the arm's URDF)
+_WHITESPACE = str.maketrans({"\n": "&#10;", "\r": "&#13;", "\t": "&#9;"})
+
+
+def _quoted(value: str) -> str:
+    """An XML attribute's value, quoted."""
+    return '"' + html.escape(value, quote=True).translate(_WHITESPACE) + '"'
+
+
 def _link(name: str, link=None, drawn: list[Shape] = ()) -> list[str]:
-    out = [f"  <link name={quoteattr(name)}>"]
+    out = [f"  <link name={_quoted(name)}>"]
     if link is not None:
         I = link.inertia
         out += ["    <inertial>", f"      <origin xyz=\"{_vec(link.com)}\" rpy=\"0 0 0\"/>",
@@ -110,7 +120,7 @@ UNLIMITED_EFFORT = sys.float_info.max  # N m: a joint without a torque limit
 def urdf(robot: Robot) -> str:
     """The arm as a URDF document (numbers written so that they read back exactly)."""
     drawn, fixed = shapes(robot), fixed_joints(robot)
-    lines = ['<?xml version="1.0"?>', f"<robot name={quoteattr(robot.name)}>",
+    lines = ['<?xml version="1.0"?>', f"<robot name={_quoted(robot.name)}>",
              f"  <!-- vdcsim: {robot.n} modules; gravity (upward, m/s^2) {_vec(robot.g)} -->", *_link("world")]
     mods = robot.modules
     for k, mod in enumerate(mods, start=1):
