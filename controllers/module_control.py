@@ -77,6 +77,7 @@ class Stiffness:
     T2: float
 
 
+TE_HARMONICS = 4  # the transmission-error map's harmonics a module controller (and its FMU) holds
 MODES = ("none", "deflection", "dual")  # their codes 0, 1, 2 are the module FMU's compliance.mode
 
 
@@ -94,6 +95,9 @@ class Compliance:
     omega_d: float = 10.0  # 1/s, the corner of the measured wind-up's second-order high-pass (dual)
     omega_g: float = 400.0  # 1/s, the low-pass of the give (dual)
     J: float = 0.0  # kg m², the link side's inertia: the wind-up J q̈_kd / K1 the desired motion needs is not damped
+    # the drive's transmission-error map ê(θ) = Σ a sin(f θ + p), as (f, a, p): f = order × N per rad
+    # of θ, a at the link (rad); empty: none (deflection, dual)
+    te: tuple[tuple[float, float, float], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -105,6 +109,18 @@ class DriveEstimate:
     delta: float = 0.0
     phi_bar: tuple[float, float] = (0.0, 0.0)
     give: float = 0.0
+
+
+def with_te(x, theta, c: Compliance):
+    """x + ê(θ): a quantity the motor encoder's θ enters, read as the gear's output θ + ê(θ) by the
+    transmission-error map (x itself without a map, bit for bit). ê is added last, to the wind-up's small
+    differences rather than to θ, so that single precision does not round it into θ's last bits."""
+    return x + sum(a * np.sin(f * theta + p) for f, a, p in c.te) if c.te else x
+
+
+def gear_output_rate(theta, theta_dot, c: Compliance):
+    """d/dt (θ + ê(θ)) = θ̇ + θ̇ ê'(θ): the gear output's rate, the joint rate the loops use."""
+    return theta_dot + theta_dot * sum(a * f * np.cos(f * theta + p) for f, a, p in c.te) if c.te else theta_dot
 
 
 def deflection_law(drive: Stiffness, tau):
@@ -123,25 +139,25 @@ def deflection_estimate(de: DriveEstimate, c: Compliance) -> float:
 
 
 def link_angle_estimate(theta, de: DriveEstimate, c: Compliance):
-    """q̂ = θ − φ̂ − δ̂ (δ̂ = 0 with deflection); none: the encoder's angle as it is."""
+    """q̂ = θ + ê(θ) − φ̂ − δ̂ (δ̂ = 0 with deflection); none: the encoder's angle as it is."""
     if c.mode == "none":
         return theta
-    return theta - deflection_estimate(de, c) - de.delta
+    return with_te(theta - deflection_estimate(de, c) - de.delta, theta, c)
 
 
 def wind_up(theta, q_link, qd_ddot, c: Compliance) -> float:
-    """φ_e = θ − q_link − J q̈_kd / K1: the wind-up the encoders measure less what the desired motion's
-    acceleration needs."""
-    return theta - q_link - c.J * qd_ddot / c.drive.K1
+    """φ_e = θ + ê(θ) − q_link − J q̈_kd / K1: the wind-up the encoders measure less what the desired
+    motion's acceleration needs."""
+    return with_te(theta - q_link - c.J * qd_ddot / c.drive.K1, theta, c)
 
 
 def seeded_drive(de: DriveEstimate, theta, q_link, qd_ddot, c: Compliance) -> DriveEstimate:
     """The estimate before the first step: dual starts δ̂ where its filter would settle on the first
-    reading, θ − Φ(τ̄_s) − q_link (so q̂ = q_link at the start), not at a stiffness model's error, and
-    the damping's high-pass at rest on the reading (φ̄₁ = φ_e, φ̄₂ = 0: no give at the start)."""
+    reading, θ + ê(θ) − Φ(τ̄_s) − q_link (so q̂ = q_link at the start), not at a stiffness model's error,
+    and the damping's high-pass at rest on the reading (φ̄₁ = φ_e, φ̄₂ = 0: no give at the start)."""
     if c.mode != "dual":
         return de
-    return DriveEstimate(de.tau_s, theta - deflection_law(c.drive, de.tau_s) - q_link,
+    return DriveEstimate(de.tau_s, with_te(theta - deflection_law(c.drive, de.tau_s) - q_link, theta, c),
                          (wind_up(theta, q_link, qd_ddot, c), 0.0), de.give)
 
 
@@ -158,14 +174,15 @@ def drive_damping(de: DriveEstimate, c: Compliance) -> float:
 
 def filter_drive(de: DriveEstimate, theta, q_link, qd_ddot, tau_a, d_hat, c: Compliance, dt: float) -> DriveEstimate:
     """One step of the exact first-order holds: τ̄_s → τ̂_s = τ_ak + d̂ at ω_f (the flexspline carries
-    what the link needs, τ_a, and what the joint loop has found missing, d̂); δ̂ → θ − Φ(τ̄_s) − q_link
-    at ω_c (dual: the link encoder corrects the stiffness model's error at low frequency); at ω_d
+    what the link needs, τ_a, and what the joint loop has found missing, d̂); δ̂ → θ + ê(θ) − Φ(τ̄_s) −
+    q_link at ω_c (dual: the link encoder corrects the stiffness model's error at low frequency); at ω_d
     φ̄₁ → φ_e and φ̄₂ → φ_e − φ̄₁, and the give → α φ̃ at ω_g (dual)."""
     if c.mode == "none":
         return de
     delta, phi_bar, give = de.delta, de.phi_bar, de.give
     if c.mode == "dual":
-        delta += -np.expm1(-c.omega_c * dt) * (theta - deflection_law(c.drive, de.tau_s) - q_link - delta)
+        delta += -np.expm1(-c.omega_c * dt) * with_te(theta - deflection_law(c.drive, de.tau_s) - q_link - delta,
+                                                      theta, c)
         give += -np.expm1(-c.omega_g * dt) * (high_passed_give(theta, q_link, qd_ddot, de, c) - give)
         g, hp = -np.expm1(-c.omega_d * dt), wind_up(theta, q_link, qd_ddot, c) - phi_bar[0]
         phi_bar = (float(phi_bar[0] + g * hp), float(phi_bar[1] + g * (hp - phi_bar[1])))

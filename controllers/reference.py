@@ -110,7 +110,7 @@ class ModuleNode:
         p = int(np.floor(self.time / self.s.T + 1e-9))
         if self.samples and self.samples[-1].period == p:
             return self.samples[-1]
-        return _Sample(p, p * self.s.T, self.q_hat(), self.qdot, self.give())
+        return _Sample(p, p * self.s.T, self.q_hat(), self.rate(), self.give())
 
     @property
     def drive(self) -> mc.DriveEstimate:
@@ -119,6 +119,10 @@ class ModuleNode:
 
     def q_hat(self) -> float:
         return mc.link_angle_estimate(self.q, self.drive, self.s.compliance)
+
+    def rate(self) -> float:
+        """The joint rate the loops use: the gear output's (the motor's without a transmission-error map)."""
+        return mc.gear_output_rate(self.q, self.qdot, self.s.compliance)
 
     def give(self) -> float:
         return mc.drive_damping(self.drive, self.s.compliance)
@@ -151,7 +155,7 @@ class ModuleNode:
             smp = self._sample_for_B()
             self.link = mc.link_step(smp.q, smp.qdot, self.B, self.est, s.gains)
         q_hat = self.q_hat()
-        tau_star, qdot_r, qddot_r = mc.joint_command(q_hat, self.qdot, *self._desired(self.time), self.est,
+        tau_star, qdot_r, qddot_r = mc.joint_command(q_hat, self.rate(), *self._desired(self.time), self.est,
                                                      s.gains, s.friction, self.give())
         zeros6, zeros13 = np.zeros(6), np.zeros(13)
         link = self.link
@@ -164,7 +168,7 @@ class ModuleNode:
             "tau": mc.joint_torque(tau_star, self.tau_a), "tau_star": tau_star, "qdot_r": qdot_r, "qddot_r": qddot_r,
             "theta_hat_A": self.est.theta_A, "theta_hat_C": self.est.theta_C, "I_m_hat": self.est.I_m,
             "d_hat": self.est.d, "s_A": link.s_A if link else zeros13, "s_C": link.s_C if link else zeros13,
-            "dV_A": dV_A, "dV_C": dV_C, "dqdot": qdot_r - self.qdot,
+            "dV_A": dV_A, "dV_C": dV_C, "dqdot": qdot_r - self.rate(),
             "q_hat": q_hat, "tau_s_hat": self.drive.tau_s, "phi_hat": mc.deflection_estimate(self.drive, s.compliance),
             "delta_hat": self.drive.delta, "drive_damping": self.give(),
         }
@@ -173,7 +177,7 @@ class ModuleNode:
             t = s.truth
             out["nu_A"] = nu_link(mass_matrix_from_theta(t.theta_A), A_Vr, A_V, t.theta_A, self.est.theta_A, ad.rho_A)
             out["nu_C"] = nu_link(mass_matrix_from_theta(t.theta_C), C_Vr, C_V, t.theta_C, self.est.theta_C, ad.rho_C)
-            out["nu_joint"] = nu_joint(t.I_m, qdot_r, self.qdot, self.est.I_m, ad.rho_m, t.d, self.est.d, ad.rho_d)
+            out["nu_joint"] = nu_joint(t.I_m, qdot_r, self.rate(), self.est.I_m, ad.rho_m, t.d, self.est.d, ad.rho_d)
             out["nu_m"] = out["nu_A"] + out["nu_C"] + out["nu_joint"]  # (36)
         self.out = out
         return out
@@ -185,10 +189,10 @@ class ModuleNode:
         n = max(1, int(np.ceil(h / self.s.adaptation_step - 1e-9)))
         dt = h / n
         for i in range(n):  # every update from the values at the sub-step's start
-            _, qdot_r, qddot_r = mc.joint_command(self.q_hat(), self.qdot, *self._desired(self.time + i * dt),
+            _, qdot_r, qddot_r = mc.joint_command(self.q_hat(), self.rate(), *self._desired(self.time + i * dt),
                                                   self.est, self.s.gains, self.s.friction, self.give())
             d_hat = self.est.d
-            self.est = mc.adapt_joint(self.est, qdot_r, self.qdot, qddot_r, self.s.adaptation, dt)
+            self.est = mc.adapt_joint(self.est, qdot_r, self.rate(), qddot_r, self.s.adaptation, dt)
             if self.link is not None:
                 self.est = mc.adapt_links(self.est, self.link, self.s.adaptation, dt)
             self._drive = mc.filter_drive(self._drive, self.q, self.q_link, self._qd_ddot(), self.tau_a, d_hat,

@@ -64,6 +64,17 @@ class DriveDamping(Strict):
         return self
 
 
+class TransmissionErrorMap(Strict):
+    """The gear's transmission error as the controller knows it (a calibration's map): the robot's
+    harmonics e(θ_m) = Σ a_i sin(i θ_m + p_i), their amplitudes scaled and the wave generator's angle
+    offset as a calibration may have them wrong. The drive's estimates read the motor encoder as the
+    gear's output θ + ê(θ), and the loops its rate (docs/drive-damping.md)."""
+
+    scale: NonNegative = Field(1.0, description="the map's amplitudes as a multiple of the robot's (1: exact)")
+    offset: Finite = Field(0.0, description="the map's wave-generator angle less the true one, rad of the motor "
+                                            "(harmonic i's phase off by i × offset)")
+
+
 class Compliance(Strict):
     mode: Literal[mc.MODES] = Field(
         "none", description="none: the encoder's angle is the link's; deflection: q̂ = θ − Φ(τ̄_s) from the motor "
@@ -75,12 +86,21 @@ class Compliance(Strict):
                                                        "data (1: an exact stiffness model)")
     damping: Optional[DriveDamping] = Field(None, description="the drive damping (dual only: it reads the link "
                                                               "encoder); none: off")
+    transmission_error: Optional[TransmissionErrorMap] = Field(
+        None, description="the transmission error's map the drive's estimates subtract (deflection, dual); none: off")
 
     @model_validator(mode="after")
     def _damping_reads_the_link_encoder(self):
         if self.damping is not None and self.mode != "dual":
             raise ValueError(f"damping needs mode: dual (it measures the wind-up with the link encoder); mode is "
                              f"{self.mode}")
+        return self
+
+    @model_validator(mode="after")
+    def _map_of_a_drive(self):
+        if self.transmission_error is not None and self.mode == "none":
+            raise ValueError("transmission_error needs mode: deflection or dual (the map corrects the drive's "
+                             "estimates); mode is none")
         return self
 
 
@@ -157,8 +177,18 @@ def compliance(c: Compliance, robot: Robot, holding, q0) -> list[mc.Compliance]:
     for mod, tau, extra in zip(robot.modules, holding, damped):
         hd, s = mod.harmonic_drive, c.stiffness_scale
         drive = mc.Stiffness(s * hd.K1, s * hd.K2, s * hd.K3, hd.T1, hd.T2)
-        out.append(mc.Compliance(c.mode, drive, c.omega_f, c.omega_c, float(tau), **extra))
+        out.append(mc.Compliance(c.mode, drive, c.omega_f, c.omega_c, float(tau), **extra,
+                                 te=transmission_error_map(c.transmission_error, mod)))
     return out
+
+
+def transmission_error_map(te: TransmissionErrorMap | None, mod) -> tuple[tuple[float, float, float], ...]:
+    """ê(θ) of a module as (f, a, p): e(θ_m) at θ_m = N θ, f = i N, a = scale a_i, p = p_i + i offset."""
+    if te is None:
+        return ()
+    N = mod.joint.gear_ratio
+    return tuple((float(h.order * N), float(te.scale * h.amplitude), float(h.phase + h.order * te.offset))
+                 for h in mod.harmonic_drive.transmission_error if te.scale * h.amplitude != 0)
 
 
 def module_settings(c: Controller, robot: Robot, T: float, q0=None) -> list[ModuleSettings]:

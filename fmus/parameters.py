@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from controllers.module_control import MODES
+from controllers.module_control import MODES, TE_HARMONICS
 from controllers.reference import ModuleSettings
 from controllers.description.robot import Robot, Transform
 
@@ -44,6 +44,9 @@ def module_parameters(s: ModuleSettings) -> dict[str, float]:
     out.update({"compliance.omega_f": c.omega_f, "compliance.omega_c": c.omega_c, "compliance.tau_s0": c.tau_s0,
                 "compliance.alpha": c.alpha, "compliance.omega_d": c.omega_d,
                 "compliance.omega_g": c.omega_g, "compliance.J": c.J})
+    if c.te:  # the harmonics first, the rest unused (a = 0)
+        f, a, p = (list(x) + [0.0] * (TE_HARMONICS - len(c.te)) for x in zip(*c.te))
+        out.update({**_vector("compliance.te_f", f), **_vector("compliance.te_a", a), **_vector("compliance.te_p", p)})
     if s.truth is not None:
         out.update({**_vector("truth.theta_A", s.truth.theta_A), **_vector("truth.theta_C", s.truth.theta_C),
                     "truth.I_m": s.truth.I_m, "truth.d": s.truth.d})

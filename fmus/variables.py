@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
+from controllers.module_control import TE_HARMONICS
+
 GENERATED = Path(__file__).resolve().parent / "generated"
 EYE3 = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
 V6 = ["m/s"] * 3 + ["rad/s"] * 3
@@ -24,7 +26,7 @@ UNITS = {
     "rad": (0, 0, 0, 1), "rad/s": (0, 0, -1, 1), "rad/s2": (0, 0, -2, 1), "kg": (1, 0, 0, 0),
     "kg.m": (1, 1, 0, 0), "kg.m2": (1, 2, 0, 0), "N": (1, 1, -2, 0), "N.m": (1, 2, -2, 0),
     "N.m.s/rad": (1, 2, -1, -1), "N.m/rad": (1, 2, -2, -1), "N.s/m": (1, 0, -1, 0),
-    "N.m.s2/rad2": (1, 2, 0, -2), "J": (1, 2, -2, 0),
+    "N.m.s2/rad2": (1, 2, 0, -2), "J": (1, 2, -2, 0), "1/rad": (0, 0, 0, -1),
 }
 
 
@@ -251,6 +253,10 @@ def _module_parameters() -> list[Row]:
     Row("compliance.omega_g", "omega_g", "parameter", 1, 400.0, "1/s", "low-pass of the drive damping's give (dual)"),
     Row("compliance.J", "J_link", "parameter", 1, 0.0, "kg.m2",
         "the link side's inertia J_k: the wind-up J_k q̈_kd / K1 the desired motion needs is not damped (dual)"),
+    Row("compliance.te_f", "te_f", "parameter", TE_HARMONICS, 0.0, "1/rad",
+        "the transmission-error map's frequencies f_i in θ (order × gear ratio): ê(θ) = Σ a_i sin(f_i θ + p_i)"),
+    Row("compliance.te_a", "te_a", "parameter", TE_HARMONICS, 0.0, "rad", "the map's amplitudes a_i at the link (0: unused)"),
+    Row("compliance.te_p", "te_p", "parameter", TE_HARMONICS, 0.0, "rad", "the map's phases p_i"),
     Row("truth.theta_A", "true_theta_A", "parameter", 13, 0.0, THETA, "true θ_A, for the diagnostic ν only"),
     Row("truth.theta_C", "true_theta_C", "parameter", 13, 0.0, THETA, "true θ_C, for the diagnostic ν only"),
     Row("truth.I_m", "true_I_m", "parameter", 1, 0.0, "kg.m2", "true I_m, for the diagnostic ν only"),

@@ -38,7 +38,7 @@ def test_the_scenario_gives_each_module_its_gain_corner_and_inertia():
     J = np.diag(pin.crba(model := build(robot), model.createData(), np.zeros(robot.n)))
     K1 = np.array([m.harmonic_drive.K1 for m in robot.modules])
     got = [s.compliance for s in module_settings(sc.controller, robot, sc.T)]
-    assert [c.alpha for c in got] == pytest.approx(0.8 * np.sqrt(K1 / J), rel=1e-9) and d.ratio == 0.4
+    assert [c.alpha for c in got] == pytest.approx(0.6 * np.sqrt(K1 / J), rel=1e-9) and d.ratio == 0.3
     assert all(c.omega_d == d.corner == 10.0 and c.mode == "dual" for c in got)
     assert [c.J for c in got] == pytest.approx(J, rel=1e-9)
     assert d.roll_off == 4.0 and [c.omega_g for c in got] == pytest.approx(4.0 * np.sqrt(K1 / J), rel=1e-9)
@@ -65,3 +65,32 @@ def test_the_scenario_gives_each_module_its_gain_corner_and_inertia():
 def test_bad_damping_is_refused_naming_the_key(override, message):
     run = vdcsim("validate", DAMPED, "--set", override)
     assert run.returncode == 2 and message in run.stderr and "Traceback" not in run.stderr, run.stderr
+
+
+MAPPED = ROOT / "scenarios" / "paper_3module_real_drives_mapped.yaml"
+
+
+@pytest.mark.parametrize("overrides, message", [
+    (["controller.compliance.damping=null", "controller.compliance.mode=none"],
+     "controller.compliance: transmission_error needs mode: deflection or dual"),
+    (["controller.compliance.transmission_error.scale=-1"],
+     "controller.compliance.transmission_error.scale: Input should be greater than or equal to 0"),
+    (["controller.compliance.transmission_error.offest=1"], "unknown key (did you mean 'offset'?)"),
+])
+def test_a_bad_transmission_error_map_is_refused_naming_the_key(overrides, message):
+    run = vdcsim("validate", MAPPED, *(x for o in overrides for x in ("--set", o)))
+    assert run.returncode == 2 and message in run.stderr and "Traceback" not in run.stderr, run.stderr
+
+
+def test_a_map_beyond_the_fmus_harmonics_is_refused_and_one_of_drives_without_an_error_warned(tmp_path):
+    harmonics = "".join(f"\n          - {{order: {i}, amplitude: 1.0e-5}}" for i in range(1, 6))
+    (tmp_path / "robot.yaml").write_text(
+        f"robot:\n  extends: {ROOT / 'scenarios/robots/paper_3module_real_drives.yaml'}\n  modules:\n"
+        f"    module2:\n      harmonic_drive:\n        transmission_error:{harmonics}\n")
+    (tmp_path / "s.yaml").write_text(f"extends: {MAPPED}\nrobot: robot.yaml\n")
+    run = vdcsim("validate", tmp_path / "s.yaml")
+    line = next(i for i, text in enumerate(MAPPED.read_text().splitlines(), 1) if "transmission_error:" in text)
+    assert run.returncode == 2 and (f"{MAPPED.name}:{line}: controller.compliance.transmission_error: joint 2's "
+                                    "drive has 5 transmission-error harmonics") in run.stderr, run.stderr
+    run = vdcsim("validate", DAMPED, "--set", "controller.compliance.transmission_error={scale: 1}")
+    assert run.returncode == 0 and "the robot's drives have no transmission error" in run.stderr, run.stderr

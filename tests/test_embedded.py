@@ -97,6 +97,7 @@ def test_a_lossy_late_network_replays_exactly(policy):
     ("paper_3module_compliant_real_drives", "cortex-m7", "double"),
     ("paper_3module_compliant_dual", "cortex-m4f", "single"),
     ("paper_3module_compliant_damped", "cortex-m4f", "single"),
+    ("paper_3module_real_drives_mapped", "cortex-m7", "double"),
 ])
 def test_compliant_runs_replay_on_the_part_as_on_the_host(scenario, target, precision):
     """The link-angle estimate (the stiffness law's segments, the flexspline-torque low-pass, the

@@ -64,6 +64,8 @@ PUBLISHED = {
                                        "peak_torque": [1.315, 8.115, 1.338]},
     "paper_3module_compliant_real_drives": {"max_error": [201.45, 233.70, 310.44],
                                             "rms_error": [68.01, 78.91, 101.93], "peak_torque": [1.323, 8.258, 1.360]},
+    "paper_3module_real_drives_mapped": {"max_error": [22.99, 26.46, 44.31], "rms_error": [6.17, 4.15, 8.32],
+                                         "peak_torque": [1.316, 8.164, 1.406]},
     "paper_3module_compliant_reversing": {"max_error": [623.85, 247.66, 358.41], "rms_error": [159.10, 104.72, 146.36],
                                           "peak_torque": [8.187, 8.258, 1.525]},
     "arm_5module_twisted_dual": {"max_error": [870.46, 395.56, 303.82, 59.58, 109.28]},
@@ -238,6 +240,24 @@ def test_the_drive_damping_lifts_every_drive_mode_of_the_paper_arm_to_0_2(run, o
     _, plain, _, _ = run("paper_3module_compliant_damped", *filter(None, [override]), "controller.compliance.damping=null")
     assert drive_modes(plain)[0][0].damping < 0.1
     assert np.abs(d["/drive"]["drive_damping"]).max() > 1e-4 and not np.any(plain["/drive"]["drive_damping"])
+
+
+@pytest.mark.parametrize("override", ["", "controller.compliance.stiffness_scale=0.8",
+                                      "controller.compliance.stiffness_scale=1.2"])
+def test_with_the_transmission_errors_map_the_real_drives_stay_within_1e_4_and_damped(run, override):
+    """The paper's motion on drives with hysteresis and a transmission error: with the map the damping
+    keeps every joint's strongest modes at ζ ≥ 0.2 and the link within 1e-4 rad, the stiffness model
+    20 % off either way too; without it the gear's kinematic error, read as a wind-up and a link motion,
+    takes the link far past it."""
+    mapped, d, _, _ = run("paper_3module_real_drives_mapped", *filter(None, [override]))
+    found = drive_modes(d)
+    print(f"\n{override or 'as shipped'}: max |e| µrad", mapped.max_error * 1e6,
+          " modes (Hz, ζ):", [[(round(m.frequency, 1), round(m.damping, 3)) for m in j] for j in found])
+    assert all(m.damping >= 0.2 for joint in found for m in joint)
+    assert np.all(mapped.max_error <= 1e-4)
+    unmapped, _, _, _ = run("paper_3module_real_drives_mapped", *filter(None, [override]),
+                            "controller.compliance.transmission_error=null")
+    assert unmapped.max_error.max() > 3e-4
 
 
 @pytest.mark.parametrize("n", [5, 6])

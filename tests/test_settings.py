@@ -110,3 +110,26 @@ def test_the_settings_do_not_change_once_made():
 def _paper():
     sc, robot = load_scenario(ROOT / "scenarios" / "paper_3module.yaml")
     return sc.controller, robot, sc.T
+
+
+@pytest.mark.parametrize("scale, offset", [(1.0, 0.0), (0.8, 0.03)])
+def test_the_transmission_error_map_is_the_robots_harmonics_as_the_calibration_has_them(scale, offset):
+    """ê(θ) against the robot's own e(θ_m) at θ_m = N θ (+ offset, × scale), and its rate against a
+    central difference of it; without the key no map, and the loops' rate is θ̇ itself."""
+    from controllers import module_control as mc
+
+    name = ROOT / "scenarios" / "paper_3module_real_drives_mapped.yaml"
+    sc, robot = load_scenario(name, [f"controller.compliance.transmission_error={{scale: {scale}, offset: {offset}}}"])
+    rng = np.random.default_rng(3)
+    for s, mod in zip(module_settings(sc.controller, robot, sc.T), robot.modules):
+        c, N, hd = s.compliance, mod.joint.gear_ratio, mod.harmonic_drive
+        assert len(c.te) == len(hd.transmission_error) > 0
+        for theta, theta_dot in zip(rng.uniform(-2, 2, 20), rng.normal(size=20)):
+            e, _ = hd.transmission_error_at(N * theta + offset)
+            assert mc.with_te(0.0, theta, c) == pytest.approx(scale * e, rel=1e-9, abs=1e-15)
+            h = 1e-7
+            slope = 1 + (mc.with_te(0.0, theta + h, c) - mc.with_te(0.0, theta - h, c)) / (2 * h)
+            assert mc.gear_output_rate(theta, theta_dot, c) == pytest.approx(theta_dot * slope, rel=1e-6)
+    sc, robot = load_scenario(name, ["controller.compliance.transmission_error=null"])
+    for s in module_settings(sc.controller, robot, sc.T):
+        assert s.compliance.te == () and mc.gear_output_rate(0.7, 0.3, s.compliance) == 0.3

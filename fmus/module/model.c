@@ -131,22 +131,52 @@ static vdc_real deflection_law(const ModelData *m, vdc_real tau) {
     return tau > 0 ? phi : (tau < 0 ? -phi : 0);
 }
 
+/* x + ê(θ), ê(θ) = Σ a_i sin(f_i θ + p_i): a quantity the motor encoder's θ enters, read as the gear's
+ * output θ + ê(θ) by the transmission-error map (x itself without a map). ê is added last, to the
+ * wind-up's small differences rather than to θ, so that single precision does not round it into θ's
+ * last bits. */
+static vdc_real with_te(const ModelData *m, vdc_real x) {
+    vdc_real e = 0;
+    size_t i;
+    int mapped = 0;
+    for (i = 0; i < sizeof(m->te_a) / sizeof(m->te_a[0]); i++)
+        if (m->te_a[i] != 0) {
+            e += m->te_a[i] * vdc_sin(m->te_f[i] * m->q + m->te_p[i]);
+            mapped = 1;
+        }
+    return mapped ? x + e : x;
+}
+
+/* θ̇ + θ̇ ê'(θ), ê'(θ) = Σ a_i f_i cos(f_i θ + p_i): the gear output's rate, the joint rate the loops
+ * use (θ̇ without a map) */
+static vdc_real joint_rate(const ModelData *m) {
+    vdc_real slope = 0;
+    size_t i;
+    int mapped = 0;
+    for (i = 0; i < sizeof(m->te_a) / sizeof(m->te_a[0]); i++)
+        if (m->te_a[i] != 0) {
+            slope += m->te_a[i] * m->te_f[i] * vdc_cos(m->te_f[i] * m->q + m->te_p[i]);
+            mapped = 1;
+        }
+    return mapped ? m->qdot + m->qdot * slope : m->qdot;
+}
+
 /* φ̂ = Φ(τ̄_s); none: 0 */
 static vdc_real deflection_estimate(const ModelData *m) {
     return m->compliance_mode == 0 ? 0 : deflection_law(m, m->tau_s_hat);
 }
 
 /* δ̂; before the first step dual's is seeded where its filter would settle on the first reading,
- * θ − Φ(τ̄_s) − q_link (q̂ = q_link at the start), not at a stiffness model's error */
+ * θ + ê(θ) − Φ(τ̄_s) − q_link (q̂ = q_link at the start), not at a stiffness model's error */
 static vdc_real correction(const ModelData *m) {
-    if (m->compliance_mode == 2 && !m->state.started) return m->q - deflection_estimate(m) - m->q_link;
+    if (m->compliance_mode == 2 && !m->state.started) return with_te(m, m->q - deflection_estimate(m) - m->q_link);
     return m->state.delta;
 }
 
-/* φ_e = θ − q_link − J q̈_kd / K1: the wind-up the encoders measure less what the desired motion's
- * acceleration needs (dual) */
+/* φ_e = θ + ê(θ) − q_link − J q̈_kd / K1: the wind-up the encoders measure less what the desired
+ * motion's acceleration needs (dual) */
 static vdc_real wind_up(const ModelData *m) {
-    return m->q - m->q_link - m->J_link * (m->state.has_B ? m->B_qd_ddot : 0) / m->K1;
+    return with_te(m, m->q - m->q_link - m->J_link * (m->state.has_B ? m->B_qd_ddot : 0) / m->K1);
 }
 
 /* the high-pass's two low-pass states; before the first step seeded at the reading, φ̄₁ = φ_e and
@@ -165,18 +195,18 @@ static vdc_real drive_damping(const ModelData *m) {
     return m->compliance_mode == 2 ? m->state.give : 0;
 }
 
-/* q̂ = θ − φ̂ − δ̂ (δ̂ = 0 with deflection); none: the encoder's angle as it is */
+/* q̂ = θ + ê(θ) − φ̂ − δ̂ (δ̂ = 0 with deflection); none: the encoder's angle as it is */
 static vdc_real link_angle_estimate(const ModelData *m) {
-    return m->compliance_mode == 0 ? m->q : m->q - deflection_estimate(m) - correction(m);
+    return m->compliance_mode == 0 ? m->q : with_te(m, m->q - deflection_estimate(m) - correction(m));
 }
 
-/* exact first-order holds: τ̄_s → τ_a + d̂ at ω_f; dual: δ̂ → θ − Φ(τ̄_s) − q_link at ω_c, at ω_d
+/* exact first-order holds: τ̄_s → τ_a + d̂ at ω_f; dual: δ̂ → θ + ê(θ) − Φ(τ̄_s) − q_link at ω_c, at ω_d
  * φ̄₁ → φ_e and φ̄₂ → φ_e − φ̄₁, and the give → α φ̃ at ω_g */
 static void filter_drive(ModelData *m, vdc_real d_hat, vdc_real dt) {
     if (m->compliance_mode == 0) return;
     if (m->compliance_mode == 2) {
         vdc_real g = -vdc_expm1(-m->omega_d * dt), hp = wind_up(m) - m->state.phi_bar[0];
-        m->state.delta += -vdc_expm1(-m->omega_c * dt) * (m->q - deflection_estimate(m) - m->q_link - m->state.delta);
+        m->state.delta += -vdc_expm1(-m->omega_c * dt) * with_te(m, m->q - deflection_estimate(m) - m->q_link - m->state.delta);
         m->state.give += -vdc_expm1(-m->omega_g * dt) * (high_passed_give(m) - m->state.give);
         m->state.phi_bar[0] += g * hp;
         m->state.phi_bar[1] += g * (hp - m->state.phi_bar[1]);
@@ -193,7 +223,7 @@ static Sample current_sample(const ModelData *m) {
     if (s->samples[s->latest].period == now.period) return s->samples[s->latest];
     now.t = now.period * m->T;
     now.q = link_angle_estimate(m);
-    now.qdot = m->qdot;
+    now.qdot = joint_rate(m);
     now.give = drive_damping(m);
     return now;
 }
@@ -283,7 +313,7 @@ static void required(const ModelData *m, double t, vdc_real *qdot_r, vdc_real *q
     vdc_real qd, qd_dot, qd_ddot;
     desired(m, t, &qd, &qd_dot, &qd_ddot);
     *qdot_r = qd_dot + m->lambda_ * (qd - link_angle_estimate(m)) - drive_damping(m); /* (1), local, on q̂ */
-    *qddot_r = qd_ddot + m->lambda_ * (qd_dot - m->qdot);
+    *qddot_r = qd_ddot + m->lambda_ * (qd_dot - joint_rate(m));
 }
 
 /* ½ ΔVᵀ M(θ) ΔV + ½ Σ (θ − θ̂)²/ρ (37), (38); M is linear in θ */
@@ -320,7 +350,7 @@ void model_evaluate(ModelData *m) {
     }
     required(m, m->time, &m->qdot_r, &m->qddot_r);
     f_r = m->F_c * vdc_tanh(m->qdot_r / m->eps) + m->b * m->qdot_r; /* spec §5.3 */
-    m->dqdot = m->qdot_r - m->qdot;
+    m->dqdot = m->qdot_r - joint_rate(m);
     m->tau_star = m->I_m_hat * m->qddot_r + f_r + m->k * m->dqdot + m->d_hat; /* (29) */
     m->tau = m->tau_star + m->D_tau_a;                                           /* (28) */
     m->q_hat = link_angle_estimate(m);
@@ -356,8 +386,8 @@ int model_step(ModelData *m, double h, char *msg, size_t len) {
     for (i = 0; i < n; i++) { /* every update from the values at the sub-step's start */
         vdc_real qdot_r, qddot_r, d_hat = m->d_hat;
         required(m, m->time + i * dt, &qdot_r, &qddot_r);
-        m->I_m_hat = p_update(m->I_m_hat, (qdot_r - m->qdot) * qddot_r, m->rho_m, m->I_m_lo, m->I_m_hi, dt); /* (32), (34) */
-        m->d_hat = p_update(m->d_hat, qdot_r - m->qdot, m->rho_d, m->d_lo, m->d_hi, dt);                   /* (33), (35) */
+        m->I_m_hat = p_update(m->I_m_hat, (qdot_r - joint_rate(m)) * qddot_r, m->rho_m, m->I_m_lo, m->I_m_hi, dt); /* (32), (34) */
+        m->d_hat = p_update(m->d_hat, qdot_r - joint_rate(m), m->rho_d, m->d_lo, m->d_hi, dt);                   /* (33), (35) */
         if (m->state.has_B) {
             for (j = 0; j < 13; j++) { /* (18), (19) */
                 m->theta_hat_A[j] = p_update(m->theta_hat_A[j], m->s_A[j], m->rho_A[j], m->theta_A_lo[j], m->theta_A_hi[j], dt);

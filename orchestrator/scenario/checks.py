@@ -12,6 +12,7 @@ import numpy as np
 from controllers.description.robot import Robot
 from controllers.description.schema import per_joint
 from controllers.description.yamlio import InputError, problem_at
+from controllers.module_control import TE_HARMONICS
 from controllers.settings import Bandwidth, damping_gains, link_inertia
 from plant_exudyn.stability import check_step
 
@@ -173,9 +174,24 @@ def _unit_problems(sc: Scenario, robot: Robot, file: str, lines) -> list:
     if sc.duration < sc.T:
         problems.append(problem_at(file, lines, ("duration",), f"{sc.duration:g} s is shorter than one period "
                                    f"(T = 1/rates.master = {sc.T:g} s): the run would have nothing to log"))
-    for why in (_trajectory_problems(sc, robot), _gain_problems(sc, robot), _network_problems(sc)):
+    for why in (_trajectory_problems(sc, robot), _gain_problems(sc, robot), _network_problems(sc),
+                _map_problems(sc, robot)):
         problems += [problem_at(file, lines, loc, text) for loc, text in why]
     return problems
+
+
+def _map_problems(sc: Scenario, robot: Robot) -> list:
+    """A transmission-error map with more harmonics than a module FMU holds."""
+    if sc.controller.compliance.transmission_error is None:
+        return []
+    return [(("controller", "compliance", "transmission_error"),
+             f"joint {k + 1}'s drive has {len(te)} transmission-error harmonics (robot file); the module FMU's map "
+             f"holds at most {TE_HARMONICS}") for k, mod in enumerate(robot.modules)
+            if len(te := _harmonics(mod)) > TE_HARMONICS]
+
+
+def _harmonics(mod) -> list:
+    return mod.harmonic_drive.transmission_error if mod.harmonic_drive is not None else []
 
 
 def _trajectory_problems(sc: Scenario, robot: Robot) -> list:
@@ -265,8 +281,8 @@ def warnings(sc: Scenario, robot: Robot) -> list[str]:
     """What is valid but probably not meant: a trajectory that does not start at rest (the run puts
     the arm in that motion at t = 0, which no real arm does; the controller answers with a torque
     transient that the peak torque and the first periods' errors then hold); a network on which a
-    cycle's mean time is past its deadline (most cycles late); records asked for faster than the
-    periods that make them."""
+    cycle's mean time is past its deadline (most cycles late); a transmission-error map of drives
+    without one; records asked for faster than the periods that make them."""
     out = []
     _, qd_dot0, _ = desired(sc, robot.n)(0.0)
     moving = [f"joint {k + 1}: {v:.4g} rad/s" for k, v in enumerate(qd_dot0) if abs(v) > START_AT_REST]
@@ -282,6 +298,10 @@ def warnings(sc: Scenario, robot: Robot) -> list[str]:
             out.append(f"network: a cycle takes {cycle:g} s on average (4 latencies, 2 master and 1 slave "
                        f"computations), past its deadline {net.deadline:g} × T = {net.deadline * T:g} s: most "
                        "cycles will be late (times are in s)")
+    if sc.controller.compliance.transmission_error is not None and not any(
+            _harmonics(m) for m in robot.modules):
+        out.append("controller.compliance.transmission_error: the robot's drives have no transmission error "
+                   "(harmonic_drive.transmission_error): the map is empty and corrects nothing")
     for key in ("display_rate", "plant_rate", "power_flow_rate"):
         if (rate := getattr(sc.logging, key)) > sc.rates.master:
             out.append(f"logging.{key}: {rate:g} Hz is above the master rate {sc.rates.master:g} Hz; these "

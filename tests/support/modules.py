@@ -2,6 +2,7 @@
 import numpy as np
 
 from controllers import module_control as mc
+from controllers.module_control import TE_HARMONICS
 from controllers.reference import ModuleSettings
 
 
@@ -12,7 +13,8 @@ def random_pd(rng, scale):
 
 def random_compliance(rng, mode: str) -> mc.Compliance:
     """A soft drive (φ̂ of the order of the angles) with segment ends the torques cross, fast filters:
-    every branch of Φ and both filters move within a short run."""
+    every branch of Φ and both filters move within a short run; a transmission-error map of 1 to 4
+    harmonics, mrad-sized, several periods over the run's angles."""
     if mode == "none":
         return mc.Compliance()
     T1 = rng.uniform(0.2, 0.5)
@@ -21,7 +23,9 @@ def random_compliance(rng, mode: str) -> mc.Compliance:
                          omega_f=rng.uniform(100, 500), omega_c=rng.uniform(100, 500), tau_s0=rng.normal(),
                          alpha=rng.uniform(5, 50) if damped else 0.0, omega_d=rng.uniform(100, 500),
                          omega_g=rng.uniform(100, 1000),
-                         J=rng.uniform(0.05, 0.5) if damped else 0.0)
+                         J=rng.uniform(0.05, 0.5) if damped else 0.0,
+                         te=tuple((rng.uniform(50, 300), rng.uniform(1e-3, 1e-2), rng.uniform(-np.pi, np.pi))
+                                  for _ in range(rng.integers(1, TE_HARMONICS + 1))))
 
 
 def random_settings(rng, tight_bounds=True, compliance: str = "none") -> ModuleSettings:
