@@ -1,7 +1,8 @@
 """What the drives' hysteresis and transmission error cost each compliance mode, side by side in one
 run: the paper scenario (2 s, estimates 30 % off, ideal network) for controller.compliance none,
-deflection and dual, and dual with the drive damping, on the paper arm's drives as they are, with hysteresis, with the transmission
-error, and with both (robots/paper_3module_real_drives.yaml), and each case's wall time.
+deflection and dual, dual with the drive damping and with the transmission error's map too, on the paper arm's drives
+as they are, with hysteresis, with the transmission error, and with both (robots/paper_3module_real_drives.yaml),
+and each case's wall time.
 
     .venv/bin/python bench/drive_imperfections.py [--quantised] [--te-scale 0.5 1 2]
 
@@ -26,7 +27,8 @@ from orchestrator.process import interrupts
 
 ROOT = Path(__file__).resolve().parent.parent
 MODES = {"none": "paper_3module_compliant", "deflection": "paper_3module_compliant_deflection",
-         "dual": "paper_3module_compliant_dual", "damped": "paper_3module_compliant_damped"}
+         "dual": "paper_3module_compliant_dual", "damped": "paper_3module_compliant_damped",
+         "mapped": "paper_3module_real_drives_mapped"}  # damped, and the transmission error's map (exact: the robot's)
 QUANTISED = ["plant.encoder.counts_per_rev=131072", "plant.encoder.velocity=difference"]
 
 

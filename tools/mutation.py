@@ -319,7 +319,10 @@ def main(argv=None) -> int:
     def job(package):
         with tempfile.TemporaryDirectory(prefix=f"vdcsim-mutants-{package}-") as tmp:
             where = scratch_copy(Path(tmp))
-            assert run_tests(where, package, args.timeout) == "survived", f"{package}: the unmutated code fails its tests"
+            fate = run_tests(where, package, args.timeout)
+            assert fate == "survived", (f"{package}: the unmutated code's tests took longer than --timeout "
+                                        f"{args.timeout:g} s" if fate == "timeout" else
+                                        f"{package}: the unmutated code fails its tests")
             if package == "hand":
                 fates = hand_mutants(where, args.timeout, log, args.hand)
             else:
