@@ -225,18 +225,25 @@ def drive_modes(d, after=1.0):
     return [modes(p["t"][sel], p["deflection"][sel, k])[:2] for k in range(p["deflection"].shape[1])]
 
 
+def damped_within_the_bound(run, name: str, override: str) -> dict:
+    """The run's log, once every joint's two strongest modes at rest are held at ζ ≥ 0.2 and the link
+    within 1e-4 rad."""
+    summary, d, _, _ = run(name, *filter(None, [override]))
+    found = drive_modes(d)
+    print(f"\n{override or 'as shipped'}: max |e| µrad", summary.max_error * 1e6,
+          " modes (Hz, ζ):", [[(round(m.frequency, 1), round(m.damping, 3)) for m in j] for j in found])
+    assert all(m.damping >= 0.2 for joint in found for m in joint)
+    assert np.all(summary.max_error <= 1e-4)
+    return d
+
+
 @pytest.mark.parametrize("override", ["", "controller.compliance.stiffness_scale=0.8",
                                       "controller.compliance.stiffness_scale=1.2",
                                       "network={latency: {type: uniform, low: 5.0e-5, high: 1.5e-4}, loss: 0.01}"])
 def test_the_drive_damping_lifts_every_drive_mode_of_the_paper_arm_to_0_2(run, override):
     """With the damping every joint's strongest modes at rest have ζ ≥ 0.2 (the stiffness model 20 % off, or a
     lossy network, alike) and the link stays within 1e-4 rad; the same run without it rings at ζ < 0.1."""
-    damped, d, _, _ = run("paper_3module_compliant_damped", *filter(None, [override]))
-    found = drive_modes(d)
-    print(f"\n{override or 'as shipped'}: max |e| µrad", damped.max_error * 1e6,
-          " modes (Hz, ζ):", [[(round(m.frequency, 1), round(m.damping, 3)) for m in j] for j in found])
-    assert all(m.damping >= 0.2 for joint in found for m in joint)
-    assert np.all(damped.max_error <= 1e-4)
+    d = damped_within_the_bound(run, "paper_3module_compliant_damped", override)
     _, plain, _, _ = run("paper_3module_compliant_damped", *filter(None, [override]), "controller.compliance.damping=null")
     assert drive_modes(plain)[0][0].damping < 0.1
     assert np.abs(d["/drive"]["drive_damping"]).max() > 1e-4 and not np.any(plain["/drive"]["drive_damping"])
@@ -249,12 +256,7 @@ def test_with_the_transmission_errors_map_the_real_drives_stay_within_1e_4_and_d
     keeps every joint's strongest modes at ζ ≥ 0.2 and the link within 1e-4 rad, the stiffness model
     20 % off either way too; without it the gear's kinematic error, read as a wind-up and a link motion,
     takes the link far past it."""
-    mapped, d, _, _ = run("paper_3module_real_drives_mapped", *filter(None, [override]))
-    found = drive_modes(d)
-    print(f"\n{override or 'as shipped'}: max |e| µrad", mapped.max_error * 1e6,
-          " modes (Hz, ζ):", [[(round(m.frequency, 1), round(m.damping, 3)) for m in j] for j in found])
-    assert all(m.damping >= 0.2 for joint in found for m in joint)
-    assert np.all(mapped.max_error <= 1e-4)
+    damped_within_the_bound(run, "paper_3module_real_drives_mapped", override)
     unmapped, _, _, _ = run("paper_3module_real_drives_mapped", *filter(None, [override]),
                             "controller.compliance.transmission_error=null")
     assert unmapped.max_error.max() > 3e-4
