@@ -9,7 +9,7 @@ from pydantic import Field, model_validator
 
 from . import module_control as mc
 from .description.rigid_body import mass_matrix
-from .description.robot import Robot
+from .description.robot import Robot, TransmissionHarmonic
 from .description.schema import Finite, NonNegative, PerJoint, Positive, Strict, per_joint
 from .reference import ModuleSettings, inverse_dynamics, joint_inertia
 
@@ -65,12 +65,16 @@ class DriveDamping(Strict):
 
 
 class TransmissionErrorMap(Strict):
-    """The gear's transmission error as the controller knows it (a calibration's map): the robot's
-    harmonics e(θ_m) = Σ a_i sin(i θ_m + p_i), their amplitudes scaled and the wave generator's angle
-    offset as a calibration may have them wrong. The drive's estimates read the motor encoder as the
-    gear's output θ + ê(θ), and the loops its rate (docs/drive-damping.md)."""
+    """The gear's transmission error as the controller knows it: e(θ_m) = Σ a_i sin(i θ_m + p_i), a
+    calibration's harmonics (`vdcsim te-map` of a calibration run) or the robot's, their amplitudes
+    scaled and the wave generator's angle offset as a calibration may have them wrong. The drive's
+    estimates read the motor encoder as the gear's output θ + ê(θ), and the loops its rate
+    (docs/drive-damping.md)."""
 
-    scale: NonNegative = Field(1.0, description="the map's amplitudes as a multiple of the robot's (1: exact)")
+    harmonics: Optional[list[list[TransmissionHarmonic]]] = Field(
+        None, description="the map's harmonics, one list per joint (order, amplitude rad at the link, phase rad); "
+                          "none: the robot file's (harmonic_drive.transmission_error)")
+    scale: NonNegative = Field(1.0, description="the map's amplitudes as a multiple of these (1: as given)")
     offset: Finite = Field(0.0, description="the map's wave-generator angle less the true one, rad of the motor "
                                             "(harmonic i's phase off by i × offset)")
 
@@ -178,17 +182,18 @@ def compliance(c: Compliance, robot: Robot, holding, q0) -> list[mc.Compliance]:
         hd, s = mod.harmonic_drive, c.stiffness_scale
         drive = mc.Stiffness(s * hd.K1, s * hd.K2, s * hd.K3, hd.T1, hd.T2)
         out.append(mc.Compliance(c.mode, drive, c.omega_f, c.omega_c, float(tau), **extra,
-                                 te=transmission_error_map(c.transmission_error, mod)))
+                                 te=transmission_error_map(c.transmission_error, mod, len(out))))
     return out
 
 
-def transmission_error_map(te: TransmissionErrorMap | None, mod) -> tuple[tuple[float, float, float], ...]:
-    """ê(θ) of a module as (f, a, p): e(θ_m) at θ_m = N θ, f = i N, a = scale a_i, p = p_i + i offset."""
+def transmission_error_map(te: TransmissionErrorMap | None, mod, k: int) -> tuple[tuple[float, float, float], ...]:
+    """ê(θ) of module k as (f, a, p): e(θ_m) at θ_m = N θ, f = i N, a = scale a_i, p = p_i + i offset."""
     if te is None:
         return ()
     N = mod.joint.gear_ratio
+    given = te.harmonics[k] if te.harmonics is not None else mod.harmonic_drive.transmission_error
     return tuple((float(h.order * N), float(te.scale * h.amplitude), float(h.phase + h.order * te.offset))
-                 for h in mod.harmonic_drive.transmission_error if te.scale * h.amplitude != 0)
+                 for h in given if te.scale * h.amplitude != 0)
 
 
 def module_settings(c: Controller, robot: Robot, T: float, q0=None) -> list[ModuleSettings]:

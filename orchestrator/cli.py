@@ -38,7 +38,7 @@ def _standard_streams() -> None:
 SPUN = {"validate": "checking", "build-fmus": "building the FMUs", "codegen": "generating the regressor",
         "export-ssp": "packing the SSP", "export-plant": "generating and compiling the plant",
         "recover": "reading what is whole", "inspect": "reading the log", "modes": "fitting the modes",
-        "embedded": "building for the part"}
+        "te-map": "fitting the map", "embedded": "building for the part"}
 
 
 def spinner(args):
@@ -382,6 +382,31 @@ def cmd_modes(args) -> int:
     return EXIT_OK
 
 
+def cmd_te_map(args) -> int:
+    """The transmission error's map fitted to a calibration run's log: a table, or the scenario's keys."""
+    with interrupts.deferred():
+        import yaml
+        from rich.table import Table
+
+        from orchestrator.apps.te_map import of_log, scenario_fragment
+        from orchestrator.log.runlog import read_regular_mcap
+
+    read_regular_mcap(Path(args.run))
+    maps = of_log(args.run, args.orders, args.degree, args.start, args.end)
+    if args.yaml:
+        print(yaml.safe_dump(scenario_fragment(maps), sort_keys=False, default_flow_style=None), end="")
+        return EXIT_OK
+    table = Table("joint", "order", "amplitude µrad", "phase rad", "residual RMS µrad", "turns",
+                  title=f"{args.run}: the transmission error e(θ_m) = Σ a_i sin(i θ_m + p_i)")
+    for k, m in enumerate(maps, start=1):
+        for j, (i, a, p) in enumerate(m.harmonics):
+            table.add_row(str(k) if j == 0 else "", str(i), f"{a * 1e6:.2f}", f"{p:.4f}",
+                          f"{m.residual * 1e6:.2f}" if j == 0 else "", f"{m.turns:.1f}" if j == 0 else "")
+    console().print(table)
+    print("the scenario's keys: vdcsim te-map RUN --yaml")
+    return EXIT_OK
+
+
 def cmd_plot(args) -> int:
     with interrupts.deferred():
         from orchestrator.apps.plots import plot_run
@@ -530,6 +555,25 @@ ELSEWHERE = {"build-fmus": ("fmus.build", "build the controller FMUs (FMI 2.0 an
                                                             "emulated run against the host, cycle budget")}
 
 
+def _orders(text: str) -> list[int]:
+    return [positive_int(x) for x in text.split(",")]
+
+
+def _te_map_parser(sub) -> None:
+    p = sub.add_parser("te-map", help="the transmission error's map fitted to a calibration run's log, for "
+                                      "controller.compliance.transmission_error.harmonics")
+    p.add_argument("run", help="a calibration run's .mcap log with logging.sensors: true (each joint turning one way "
+                               "slowly: scenarios/paper_3module_te_calibration.yaml)")
+    p.add_argument("--orders", type=_orders, default=[1, 2],
+                   help="the harmonics fitted, per wave-generator turn (default 1,2)")
+    p.add_argument("--degree", type=positive_int, default=8, help="of the polynomial in θ that takes the wind-up "
+                                                                  "(default 8)")
+    p.add_argument("--start", type=float, help="window start, s (default: the log's start)")
+    p.add_argument("--end", type=float, help="window end, s (default: the log's end)")
+    p.add_argument("--yaml", action="store_true", help="print the map as the scenario's keys")
+    p.set_defaults(func=cmd_te_map)
+
+
 def _modes_parser(sub) -> None:
     p = sub.add_parser("modes", help="the lightly damped modes in a run's log: frequency, damping ratio, amplitude")
     p.add_argument("run", help="a run's .mcap log (the drives' modes: /plant every period, logging.plant_rate at the master rate)")
@@ -606,6 +650,7 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="the same as JSON, for scripts")
     p.set_defaults(func=cmd_inspect)
     _modes_parser(sub)
+    _te_map_parser(sub)
     p = sub.add_parser("plot", help="write figures of a run (positions, errors, torques, latencies)")
     p.add_argument("run", help="a run's .mcap log")
     p.add_argument("-o", "--output", help="folder (default: beside the log)")

@@ -181,13 +181,20 @@ def _unit_problems(sc: Scenario, robot: Robot, file: str, lines) -> list:
 
 
 def _map_problems(sc: Scenario, robot: Robot) -> list:
-    """A transmission-error map with more harmonics than a module FMU holds."""
-    if sc.controller.compliance.transmission_error is None:
+    """A transmission-error map with harmonics for another number of joints, or more than a module FMU
+    holds."""
+    te, key = sc.controller.compliance.transmission_error, ("controller", "compliance", "transmission_error")
+    if te is None:
         return []
-    return [(("controller", "compliance", "transmission_error"),
-             f"joint {k + 1}'s drive has {len(te)} transmission-error harmonics (robot file); the module FMU's map "
-             f"holds at most {TE_HARMONICS}") for k, mod in enumerate(robot.modules)
-            if len(te := _harmonics(mod)) > TE_HARMONICS]
+    if te.harmonics is not None:
+        if len(te.harmonics) != robot.n:
+            return [((*key, "harmonics"), f"{len(te.harmonics)} joints' harmonics given; the robot has {robot.n} "
+                                          "joints (one list each)")]
+        return [((*key, "harmonics", k), f"joint {k + 1}: {len(h)} harmonics; the module FMU's map holds at most "
+                                         f"{TE_HARMONICS}") for k, h in enumerate(te.harmonics) if len(h) > TE_HARMONICS]
+    return [(key, f"joint {k + 1}'s drive has {len(h)} transmission-error harmonics (robot file); the module FMU's "
+                  f"map holds at most {TE_HARMONICS}") for k, mod in enumerate(robot.modules)
+            if len(h := _harmonics(mod)) > TE_HARMONICS]
 
 
 def _harmonics(mod) -> list:
@@ -298,7 +305,7 @@ def warnings(sc: Scenario, robot: Robot) -> list[str]:
             out.append(f"network: a cycle takes {cycle:g} s on average (4 latencies, 2 master and 1 slave "
                        f"computations), past its deadline {net.deadline:g} × T = {net.deadline * T:g} s: most "
                        "cycles will be late (times are in s)")
-    if sc.controller.compliance.transmission_error is not None and not any(
+    if (te := sc.controller.compliance.transmission_error) is not None and te.harmonics is None and not any(
             _harmonics(m) for m in robot.modules):
         out.append("controller.compliance.transmission_error: the robot's drives have no transmission error "
                    "(harmonic_drive.transmission_error): the map is empty and corrects nothing")
