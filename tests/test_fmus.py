@@ -320,6 +320,7 @@ def test_the_messages_are_declared_once_in_the_variable_tables():
     ({"compliance.mode": 2, "compliance.alpha": -1.0}, "compliance.alpha = -1 must be >= 0"),
     ({"compliance.mode": 2, "compliance.J": -0.5}, "compliance.J = -0.5 must be >= 0"),
     ({"compliance.mode": 2, "compliance.omega_g": 0.0}, "compliance.omega_g = 0 must be > 0"),
+    ({"compliance.te_a[2]": 1e-4}, "compliance.te_a[2] = 0.0001 needs compliance.mode = 1 or 2"),
 ])
 def test_bad_module_parameters_are_refused_by_name(fmus, fmi, change, message):
     with FMUInstance(fmus[("vdc_module", fmi)], "bad") as fmu, \

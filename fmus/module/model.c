@@ -99,6 +99,9 @@ int model_check(const ModelData *m, char *msg, size_t len) {
     REQUIRE(m->J_link >= 0, "compliance.J = %g must be >= 0", m->J_link);
     REQUIRE(m->alpha == 0 || m->compliance_mode == 2,
             "compliance.alpha = %g needs compliance.mode = 2 (dual): the damping reads the link encoder", m->alpha);
+    for (i = 0; i < (int)(sizeof(m->te_a) / sizeof(m->te_a[0])); i++)
+        REQUIRE(m->te_a[i] == 0 || m->compliance_mode != 0, "compliance.te_a[%d] = %g needs compliance.mode = 1 or 2: "
+                "the transmission-error map corrects the drive's estimates", i + 1, m->te_a[i]);
     if (check_bounds("theta_A", m->theta_A_lo, m->theta_A_hi, m->theta_A0, 13, msg, len) ||
         check_bounds("theta_C", m->theta_C_lo, m->theta_C_hi, m->theta_C0, 13, msg, len) ||
         check_bounds("I_m", &m->I_m_lo, &m->I_m_hi, &m->I_m0, 1, msg, len) ||
