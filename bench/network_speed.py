@@ -1,7 +1,7 @@
 """Networked runs against the ideal network, side by side in one run: wall-clock s per simulated s of
 the run loop (Summary.wall_time), best of the rounds, the cases alternating within each round.
 
-    .venv/bin/python bench/network_speed.py [--rounds 3] [--duration 1] [--against REF]
+    .venv/bin/python bench/network_speed.py [--rounds 3] [--duration 1] [--against REF [--sweep-rounds 1]]
 
 1. the paper's arm on the ideal network (whole periods in C), on the daisy-chain bus
    (paper_3module_bus) and on the lossy network (paper_3module_lossy: U(50, 150) µs, 1 % loss), each
@@ -106,10 +106,11 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--duration", type=float, default=1.0, help="simulated s per run")
     ap.add_argument("--against", help="also the network study's sweep against this commit")
+    ap.add_argument("--sweep-rounds", type=int, default=1, help="the sweeps' rounds, best of (each ~1.5 min a pair)")
     args = ap.parse_args()
     loops(args.rounds, args.duration)
     if args.against:
-        sweeps(args.against, 1)
+        sweeps(args.against, args.sweep_rounds)
 
 
 if __name__ == "__main__":
