@@ -21,7 +21,11 @@ class Adaptation(Strict):
     rho_m: Positive = Field(1000.0, description="ρ_m of (32): kg m² per (s · its regressor's rad²/s³)")
     rho_d: Positive = Field(1e4, description="ρ_d of (33): N m per (s · rad/s)")
     initial_error: Annotated[float, Field(gt=-1, allow_inf_nan=False)] = Field(
-        0.3, description="θ̂ and Î_m start at (1 + initial_error) × truth; d̂ at 0")
+        0.3, description="θ̂ and Î_m start at (1 + initial_error) × truth; d̂ as initial_disturbance says")
+    initial_disturbance: Literal["zero", "holding"] = Field(
+        "zero", description="d̂'s start: zero (the paper's experiment), or holding: the torque that holds the arm "
+                            "at its start less what the initial estimates' model holds it with, so the controller "
+                            "takes over the holding command without a bump (d̂'s bounds widened to take it in)")
     bound_width: Positive = Field(1.0, description="bounds are truth ± bound_width·|truth| ± bound_floor "
                                                   "(I_m's lower bound at least 1e-3 × truth: an inertia stays positive)")
     bound_floor: NonNegative = Field(0.05, description="absolute margin of every bound, in the unit of each parameter (kg, kg m, kg m², N m)")
@@ -198,8 +202,8 @@ def transmission_error_map(te: TransmissionErrorMap | None, mod, k: int) -> tupl
 
 def module_settings(c: Controller, robot: Robot, T: float, q0=None) -> list[ModuleSettings]:
     """One ModuleSettings per module for the master period T: gains, adaptation bounds around the
-    truth, initial estimates (1 + initial_error) × truth, friction compensation from the robot's
-    friction data. The arm starts held at rest at q0 (default: zeros): the link-angle estimate starts
+    truth, initial estimates (1 + initial_error) × truth (d̂ per initial_disturbance), friction
+    compensation from the robot's friction data. The arm starts held at rest at q0 (default: zeros): the link-angle estimate starts
     from the torque the motor holds it with (gravity and d, the plant's start), which a controller
     reads off its own command — not from its 30 % wrong model, which would put 0.3 φ into q̂."""
     ad = c.adaptation
@@ -214,12 +218,17 @@ def module_settings(c: Controller, robot: Robot, T: float, q0=None) -> list[Modu
     for j, mod in enumerate(robot.modules):
         truth = mc.Estimates(mod.link_a.theta, mod.link_b.theta, mod.joint.I_m, mod.joint.disturbance)
         e = ad.initial_error
-        initial = mc.Estimates((1 + e) * truth.theta_A, (1 + e) * truth.theta_C, (1 + e) * truth.I_m, 0.0)
+        # τ at rest is linear in θ (Y θ): the initial estimates' model holds the arm with (1 + e) × gravity
+        gravity = holding[j] - truth.d
+        d0 = holding[j] - (1 + e) * gravity if ad.initial_disturbance == "holding" else 0.0
+        initial = mc.Estimates((1 + e) * truth.theta_A, (1 + e) * truth.theta_C, (1 + e) * truth.I_m, d0)
         if ad.enabled:
             (A_lo, A_hi), (C_lo, C_hi) = (_bounds(truth.theta_A, ad.bound_width, ad.bound_floor),
                                           _bounds(truth.theta_C, ad.bound_width, ad.bound_floor))
             I_lo, I_hi = max(truth.I_m * (1 - ad.bound_width), 1e-3 * truth.I_m), truth.I_m * (1 + ad.bound_width)
             d_lo, d_hi = _bounds(truth.d, ad.bound_width, ad.bound_floor)
+            if ad.initial_disturbance == "holding":  # still around the truth: the P function's lemma holds
+                d_lo, d_hi = min(d_lo, d0), max(d_hi, d0)
         else:  # bounds closed on the initial estimates: the P function holds them
             A_lo = A_hi = initial.theta_A
             C_lo = C_hi = initial.theta_C

@@ -8,3 +8,6 @@ controller:
   compliance:
     omega_f: 10
     damping: {ratio: 0.3, corner: 10}
+  # the estimates start 30 % off, as in the paper's experiment, but the controller takes over the
+  # command that holds the arm at rest: the start does not kick it with the model's error there
+  adaptation: {initial_disturbance: holding}

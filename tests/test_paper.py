@@ -70,8 +70,8 @@ PUBLISHED = {
                                           "peak_torque": [8.187, 8.258, 1.525]},
     "arm_5module_twisted_dual": {"max_error": [870.46, 395.56, 303.82, 59.58, 109.28]},
     "arm_6module_twisted_dual": {"max_error": [56.84, 66.95, 33.97, 156.47, 31.70, 2.63]},
-    "arm_5module_twisted_damped": {"max_error": [83.03, 43.57, 60.80, 32.26, 10.62]},
-    "arm_6module_twisted_damped": {"max_error": [65.50, 52.88, 26.54, 128.01, 32.21, 4.33]},
+    "arm_5module_twisted_damped": {"max_error": [82.30, 43.96, 60.99, 9.12, 8.22]},
+    "arm_6module_twisted_damped": {"max_error": [68.35, 29.65, 9.99, 12.95, 3.48, 4.19]},
     "arm_5module": {"max_error": [2.285, 77.06, 63.79, 55.61, 2.330], "rms_error": [0.8747, 12.14, 8.570, 7.043, 0.4094],
                     "peak_torque": [2.589, 36.32, 13.31, 3.489, 0.9079]},
 }
@@ -267,10 +267,11 @@ def test_with_the_transmission_errors_map_the_real_drives_stay_within_1e_4_and_d
 def test_the_drive_damping_lifts_the_twisted_arms_shared_drive_modes_to_0_2(run, n, scale):
     """The arms nobody tuned for: their drive modes are the whole arm's (every joint at one frequency),
     which the gives damp together through the master's required velocities. Every joint's two strongest
-    modes at rest ζ ≥ 0.2 with the stiffness model 20 % off either way, and the link closer than without
-    the damping (without it, at the same ω_f, the modes ring at ζ < 0.1): within 1e-4 rad on every joint,
-    on the 6-module arm once the start's transient from the estimates 30 % off is over (0.1 s; the rigid
-    arm under the same controller has it too)."""
+    modes at rest ζ ≥ 0.2 with the stiffness model 20 % off either way (without the damping, at the same
+    ω_f, they ring at ζ < 0.1), and the link within 1e-4 rad on every joint from the start, the estimates
+    30 % off (the controller takes over the holding command). On the 5-module arm the ringing is what
+    the link's error is, and the damping brings it closer; on the 6-module arm the give's answer to the
+    motion's own wind-up (what J q̈_d / K1 leaves of it) costs joint 1 more than the ringing does."""
     damped, d, sc, _ = run(f"arm_{n}module_twisted_damped", f"controller.compliance.stiffness_scale={scale}")
     plain, p, _, _ = run(f"arm_{n}module_twisted_damped", f"controller.compliance.stiffness_scale={scale}",
                          "controller.compliance.damping=null")
@@ -280,9 +281,31 @@ def test_the_drive_damping_lifts_the_twisted_arms_shared_drive_modes_to_0_2(run,
                                                      for j in found], "without:", [round(j[0].damping, 3) for j in rings])
     assert all(m.damping >= 0.2 for joint in found for m in joint)
     assert min(j[0].damping for j in rings) < 0.1
-    assert damped.max_error.max() < plain.max_error.max()
-    joints = d["/joints"]
-    assert np.abs(joints["error"][joints["t"] >= (0.1 if n == 6 else 0.0)]).max() <= 1e-4
+    assert damped.max_error.max() <= 1e-4
+    if n == 5:
+        assert damped.max_error.max() < plain.max_error.max()
+
+
+def test_the_holding_start_takes_over_the_torque_that_holds_the_arm(run):
+    """initial_disturbance: holding — the first period's command (logged at the second row: a row holds
+    the torques before its D) is the gravity torque at the start pose by Pinocchio plus the joint's
+    disturbance, which the plant starts held with; with d̂ at 0 the estimates' model, 30 % off, kicks
+    the arm with its error there. The start's kick is what took the 6-module arm's joint 4 to 128 µrad
+    (the link within 1e-4 rad from the start: the test above)."""
+    import pinocchio as pin
+
+    from tests.support.pinocchio_model import build
+
+    _, held, sc, robot = run("arm_6module_twisted_damped")
+    _, kicked, _, _ = run("arm_6module_twisted_damped", "controller.adaptation.initial_disturbance=zero")
+    model = build(robot)
+    q0 = held["/joints"]["q"][0]
+    holding = pin.computeGeneralizedGravity(model, model.createData(), q0) + [m.joint.disturbance for m in robot.modules]
+    scale = np.abs(holding).max()
+    assert np.abs(held["/torques"]["tau"][1] - holding).max() <= 1e-9 * scale
+    kick = kicked["/torques"]["tau"][1] - holding
+    assert np.abs(kick).max() >= 0.1 * sc.controller.adaptation.initial_error * scale
+    assert np.abs(kicked["/joints"]["error"]).max() > 1e-4 >= np.abs(held["/joints"]["error"]).max()
 
 
 def test_the_logged_give_is_alpha_times_the_high_passed_wind_up(run):

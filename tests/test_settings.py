@@ -52,6 +52,29 @@ def test_module_settings_follow_the_keys_meaning(enabled):
         assert np.all((ad.theta_A_lo <= s.initial.theta_A) & (s.initial.theta_A <= ad.theta_A_hi))
 
 
+def test_the_holding_start_puts_the_models_error_at_the_start_pose_into_d_hat(rng):
+    """d̂(0) = holding torque − the initial estimates' model's: d − e G(q0), G by Pinocchio at a pose
+    drawn at random; d̂'s bounds widened to take it in, still around the truth; zero: the paper's d̂ = 0."""
+    import pinocchio as pin
+
+    from tests.support.pinocchio_model import build
+
+    sc, robot = load_scenario(ROOT / "scenarios" / "arm_5module.yaml",
+                              ["controller.adaptation.initial_disturbance=holding",
+                               "controller.adaptation.initial_error=-0.2"])
+    q0 = rng.uniform(-1.0, 1.0, robot.n)
+    model = build(robot)
+    G = pin.computeGeneralizedGravity(model, model.createData(), q0)
+    for s, mod, g in zip(module_settings(sc.controller, robot, sc.T, q0=q0), robot.modules, G):
+        d = mod.joint.disturbance
+        assert s.initial.d == pytest.approx(d + 0.2 * g, rel=1e-9, abs=1e-12)
+        ad = s.adaptation
+        assert (ad.d_lo, ad.d_hi) == pytest.approx((min(s.initial.d, d - abs(d) - 0.05),
+                                                    max(s.initial.d, d + abs(d) + 0.05)), rel=1e-12)
+    zero, _ = load_scenario(ROOT / "scenarios" / "arm_5module.yaml")
+    assert all(s.initial.d == 0.0 for s in module_settings(zero.controller, robot, zero.T, q0=q0))
+
+
 def test_the_inertia_bound_stays_positive_and_the_start_error_above_minus_one():
     """bound_width ≥ 1 would put I_m's lower bound at or below 0: it stays at 1e-3 × truth."""
     sc, robot = load_scenario(ROOT / "scenarios" / "paper_3module.yaml", ["controller.adaptation.bound_width=1.5"])
