@@ -3,6 +3,7 @@ its outputs on an emulated core against the host FMU on a recorded run, its inst
 and the single-precision build in the closed loop. The toolchains come from `make test`."""
 from __future__ import annotations
 
+import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -98,6 +99,7 @@ def test_a_lossy_late_network_replays_exactly(policy):
     ("paper_3module_compliant_dual", "cortex-m4f", "single"),
     ("paper_3module_compliant_damped", "cortex-m4f", "single"),
     ("paper_3module_real_drives_mapped", "cortex-m7", "double"),
+    ("paper_3module_real_drives_mapped", "cortex-m4f", "single"),
 ])
 def test_compliant_runs_replay_on_the_part_as_on_the_host(scenario, target, precision):
     """The link-angle estimate (the stiffness law's segments, the flexspline-torque low-pass, the
@@ -132,6 +134,42 @@ def test_emulated_single_build_equals_the_single_host_fmu_to_float_rounding():
     sc, robot = load_scenario(PAPER, ["duration=0.3", "logging.sensors=true", "fmus.fmi_version=2"])
     for r in replay_run(sc, robot, build(TARGETS["cortex-m4f"], "single")):
         assert r.host_vs_log == 0.0 and r.deviation <= 1e-5
+
+
+def test_the_single_builds_sin_and_cos_are_within_an_ulp_of_1(tmp_path):
+    """vdc_sin, vdc_cos of a single-precision build (fmus/common/vdc_math.h: its own, so that the part
+    and the host round alike) against double-precision sin and cos of the same floats: within float's
+    ulp of 1 (2^-23) wherever the reduction holds (|x| < 6400: joint angles, the transmission error's
+    map at up to 400 × π), relatively within it on [−π/4, π/4] (no reduction), at the quadrants' seams,
+    and beyond 6400 and for NaN as the C library's."""
+    import ctypes
+
+    from fmus.build import COMMON, precision_h
+
+    (tmp_path / "precision.h").write_text(precision_h("single"))
+    (tmp_path / "trig.c").write_text('#include "vdc_math.h"\n'
+                                     "void sincos_n(const float *x, float *s, float *c, int n) {\n"
+                                     "    for (int i = 0; i < n; i++) { s[i] = vdc_sin(x[i]); c[i] = vdc_cos(x[i]); }\n}\n")
+    lib = tmp_path / "trig.so"
+    subprocess.run(["cc", "-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra", "-Werror", f"-I{tmp_path}",
+                    f"-I{COMMON}", "-o", str(lib), str(tmp_path / "trig.c"), "-lm"], check=True)
+    sincos = ctypes.CDLL(str(lib)).sincos_n
+
+    def evaluate(x):
+        x = np.ascontiguousarray(x, dtype=np.float32)
+        s, c = np.empty_like(x), np.empty_like(x)
+        sincos(*(a.ctypes.data_as(ctypes.POINTER(ctypes.c_float)) for a in (x, s, c)), len(x))
+        return x.astype(float), s.astype(float), c.astype(float)
+
+    rng = np.random.default_rng(3)
+    seams = (np.arange(-4000, 4001) * np.pi / 4)[:, None] + np.array([-1e-3, 0.0, 1e-3])
+    x, s, c = evaluate(np.concatenate([rng.uniform(-6399, 6399, 300_000), rng.uniform(-4, 4, 300_000), seams.ravel()]))
+    assert np.abs(s - np.sin(x)).max() <= 2.0**-23 and np.abs(c - np.cos(x)).max() <= 2.0**-23
+    x, s, c = evaluate(np.concatenate([rng.uniform(-np.pi / 4, np.pi / 4, 100_000), 10 ** rng.uniform(-30, -1, 10_000)]))
+    assert np.all(np.abs(s - np.sin(x)) <= 2.0**-23 * np.abs(np.sin(x)))
+    assert np.all(np.abs(c - np.cos(x)) <= 2.0**-23 * np.abs(np.cos(x)))
+    x, s, c = evaluate([7000.0, -1.0e6, np.nan, np.inf])
+    assert np.abs(s[:2] - np.sin(x[:2])).max() <= 2.0**-22 and np.isnan(s[2:]).all() and np.isnan(c[2:]).all()
 
 
 @pytest.mark.slow

@@ -9,6 +9,7 @@ missing is reported as such, not built.
 """
 from __future__ import annotations
 
+import os
 import shutil
 import subprocess
 import tempfile
@@ -92,10 +93,13 @@ def build(target: Target, precision: str = "double", out_dir: Path = OUT) -> Ima
         (src / "config.h").write_text(config_h(table, token(table, precision=precision)))
         (src / "precision.h").write_text(precision_h(precision))
         c_files = sorted(str(p) for p in src.glob("*.c"))
-        cmd = [target.cc, *target.flags, *target.libc, *CFLAGS, f"-I{src}", *LDFLAGS, "-o", str(elf), *c_files, "-lm"]
+        built = src / elf.name  # linked here, then put in place at once: another process may be reading elf
+        cmd = [target.cc, *target.flags, *target.libc, *CFLAGS, f"-I{src}", *LDFLAGS, "-o", str(built), *c_files, "-lm"]
         res = subprocess.run(cmd, capture_output=True, text=True)
         if res.returncode != 0:
             raise RuntimeError(f"cross-compiling for {target.name} failed:\n{res.stderr}")
+        shutil.copy(built, out_dir / f".{elf.name}.{os.getpid()}")
+        os.replace(out_dir / f".{elf.name}.{os.getpid()}", elf)
     return image(target, precision, elf)
 
 
