@@ -203,9 +203,10 @@ def transmission_error_map(te: TransmissionErrorMap | None, mod, k: int) -> tupl
 def module_settings(c: Controller, robot: Robot, T: float, q0=None) -> list[ModuleSettings]:
     """One ModuleSettings per module for the master period T: gains, adaptation bounds around the
     truth, initial estimates (1 + initial_error) × truth (d̂ per initial_disturbance), friction
-    compensation from the robot's friction data. The arm starts held at rest at q0 (default: zeros): the link-angle estimate starts
-    from the torque the motor holds it with (gravity and d, the plant's start), which a controller
-    reads off its own command — not from its 30 % wrong model, which would put 0.3 φ into q̂."""
+    compensation from the robot's friction data. The arm starts held at rest at q0 (default: zeros):
+    the link-angle estimate starts from the torque the motor holds it with (gravity and d, the
+    plant's start), which a controller reads off its own command — not from its 30 % wrong model,
+    which would put 0.3 φ into q̂."""
     ad = c.adaptation
     q0 = np.zeros(robot.n) if q0 is None else np.asarray(q0, dtype=float)
     zeros = np.zeros(robot.n)

@@ -98,8 +98,9 @@ def build(target: Target, precision: str = "double", out_dir: Path = OUT) -> Ima
         res = subprocess.run(cmd, capture_output=True, text=True)
         if res.returncode != 0:
             raise RuntimeError(f"cross-compiling for {target.name} failed:\n{res.stderr}")
-        shutil.copy(built, out_dir / f".{elf.name}.{os.getpid()}")
-        os.replace(out_dir / f".{elf.name}.{os.getpid()}", elf)
+        partial = out_dir / f".{elf.name}.{os.getpid()}"  # beside elf: os.replace needs one file system
+        shutil.copy(built, partial)
+        os.replace(partial, elf)
     return image(target, precision, elf)
 
 
