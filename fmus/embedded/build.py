@@ -93,13 +93,12 @@ def build(target: Target, precision: str = "double", out_dir: Path = OUT) -> Ima
         (src / "config.h").write_text(config_h(table, token(table, precision=precision)))
         (src / "precision.h").write_text(precision_h(precision))
         c_files = sorted(str(p) for p in src.glob("*.c"))
-        built = src / elf.name  # linked here, then put in place at once: another process may be reading elf
-        cmd = [target.cc, *target.flags, *target.libc, *CFLAGS, f"-I{src}", *LDFLAGS, "-o", str(built), *c_files, "-lm"]
+        partial = out_dir / f".{elf.name}.{os.getpid()}"  # then put in place at once: another process may read elf
+        cmd = [target.cc, *target.flags, *target.libc, *CFLAGS, f"-I{src}", *LDFLAGS, "-o", str(partial), *c_files, "-lm"]
         res = subprocess.run(cmd, capture_output=True, text=True)
         if res.returncode != 0:
+            partial.unlink(missing_ok=True)
             raise RuntimeError(f"cross-compiling for {target.name} failed:\n{res.stderr}")
-        partial = out_dir / f".{elf.name}.{os.getpid()}"  # beside elf: os.replace needs one file system
-        shutil.copy(built, partial)
         os.replace(partial, elf)
     return image(target, precision, elf)
 

@@ -387,10 +387,11 @@ int model_step(ModelData *m, double h, char *msg, size_t len) {
     if (n < 1) n = 1;
     dt = (vdc_real)(h / n);
     for (i = 0; i < n; i++) { /* every update from the values at the sub-step's start */
-        vdc_real qdot_r, qddot_r, d_hat = m->d_hat;
+        vdc_real qdot_r, qddot_r, s_joint, d_hat = m->d_hat;
         required(m, m->time + i * dt, &qdot_r, &qddot_r);
-        m->I_m_hat = p_update(m->I_m_hat, (qdot_r - joint_rate(m)) * qddot_r, m->rho_m, m->I_m_lo, m->I_m_hi, dt); /* (32), (34) */
-        m->d_hat = p_update(m->d_hat, qdot_r - joint_rate(m), m->rho_d, m->d_lo, m->d_hi, dt);                   /* (33), (35) */
+        s_joint = qdot_r - joint_rate(m);
+        m->I_m_hat = p_update(m->I_m_hat, s_joint * qddot_r, m->rho_m, m->I_m_lo, m->I_m_hi, dt); /* (32), (34) */
+        m->d_hat = p_update(m->d_hat, s_joint, m->rho_d, m->d_lo, m->d_hi, dt);                   /* (33), (35) */
         if (m->state.has_B) {
             for (j = 0; j < 13; j++) { /* (18), (19) */
                 m->theta_hat_A[j] = p_update(m->theta_hat_A[j], m->s_A[j], m->rho_A[j], m->theta_A_lo[j], m->theta_A_hi[j], dt);
